@@ -1,0 +1,5 @@
+add_subdirectory(log)
+add_subdirectory(config)
+add_subdirectory(messages)
+add_subdirectory(transport)
+add_subdirectory(process)

@@ -1,0 +1,4 @@
+add_library(aeroact_log STATIC src/log.cpp)
+target_include_directories(aeroact_log PUBLIC include)
+target_link_libraries(aeroact_log PRIVATE aeroact_warnings)
+set_target_properties(aeroact_log PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,3 @@
+add_library(aeroact_process STATIC src/child_process.cpp)
+target_include_directories(aeroact_process PUBLIC include)
+target_link_libraries(aeroact_process PRIVATE aeroact_warnings)

@@ -1,0 +1,224 @@
+#pragma once
+// The typed DDS API every process uses:
+//
+//   aeroact::transport::Node node(options);
+//   auto pub = node.create_publisher<nav_msgs::msg::Odometry>("odom", Qos::sensor());
+//   auto sub = node.create_subscription<nav_msgs::msg::Odometry>("odom", Qos::sensor(),
+//       [](const nav_msgs::msg::Odometry& msg, const SampleInfo&) { ... });
+//
+// Callbacks run on the DDS vendor's receive thread: keep them short and hand heavy work off.
+// Without a callback, samples are taken with take() / wait_for().
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "aeroact/transport/backend.hpp"
+#include "aeroact/transport/cdr.hpp"
+#include "aeroact/transport/options.hpp"
+#include "aeroact/transport/qos.hpp"
+
+namespace aeroact::transport {
+
+// Counters of one endpoint, for tests, health reporting and the latency monitor.
+struct EndpointStatus {
+  int matched = 0;
+  uint64_t samples = 0;               // written (publisher) or delivered (subscription)
+  uint64_t incompatible_qos = 0;      // QoS mismatch events seen
+  std::string last_incompatible_policy;
+  uint64_t malformed = 0;             // samples refused because they could not be decoded
+  std::string last_error;
+};
+
+// Shared bookkeeping of publishers and subscriptions: status counters and the log lines that
+// name the topic when something goes wrong.
+class EndpointMonitor {
+ public:
+  EndpointMonitor(std::string node, std::string topic, std::string type, Qos qos, bool is_reader);
+  EndpointEvents events(std::function<void()> on_data = {});
+  void count_sample();
+  void refuse(const std::string& reason);  // malformed sample: count and log, never throw
+  EndpointStatus status() const;
+  const std::string& topic() const { return topic_; }
+
+ private:
+  std::string node_, topic_, type_;
+  Qos qos_;
+  bool is_reader_;
+  mutable std::mutex mutex_;
+  EndpointStatus status_;
+};
+
+template <class T>
+class Publisher {
+ public:
+  Publisher(std::unique_ptr<EndpointMonitor> monitor, std::unique_ptr<RawWriter> writer)
+      : monitor_(std::move(monitor)), writer_(std::move(writer)) {}
+
+  // False if the vendor refused the sample (logged).
+  bool publish(const T& msg) {
+    Bytes cdr = serialize(msg);
+    if (!writer_->write(cdr)) return false;
+    monitor_->count_sample();
+    return true;
+  }
+  EndpointStatus status() const {
+    auto s = monitor_->status();
+    s.matched = writer_->matched();
+    return s;
+  }
+  const std::string& topic() const { return monitor_->topic(); }
+
+ private:
+  std::unique_ptr<EndpointMonitor> monitor_;
+  std::unique_ptr<RawWriter> writer_;
+};
+
+// Publishes payloads that are already CDR (replay, fault injection) under a given type name.
+class RawPublisher {
+ public:
+  RawPublisher(std::unique_ptr<EndpointMonitor> monitor, std::unique_ptr<RawWriter> writer)
+      : monitor_(std::move(monitor)), writer_(std::move(writer)) {}
+  bool publish(std::span<const uint8_t> cdr) {
+    if (!writer_->write(cdr)) return false;
+    monitor_->count_sample();
+    return true;
+  }
+  int matched() const { return writer_->matched(); }
+
+ private:
+  std::unique_ptr<EndpointMonitor> monitor_;
+  std::unique_ptr<RawWriter> writer_;
+};
+
+template <class T>
+class Subscription {
+ public:
+  using Callback = std::function<void(const T&, const SampleInfo&)>;
+
+  // The reader is attached after construction (it needs this object's event handlers).
+  Subscription(std::unique_ptr<EndpointMonitor> monitor, Callback callback)
+      : monitor_(std::move(monitor)), callback_(std::move(callback)) {}
+  ~Subscription() { reader_.reset(); }  // stops callbacks before members go away
+
+  void attach(std::unique_ptr<RawReader> reader) {
+    std::lock_guard lock(take_mutex_);
+    reader_ = std::move(reader);
+    if (callback_) drain();
+  }
+
+  // The oldest pending sample, skipping (and reporting) any that cannot be decoded.
+  std::optional<T> take(SampleInfo* info = nullptr) {
+    std::lock_guard lock(take_mutex_);
+    return take_locked(info);
+  }
+
+  // Waits until a sample can be taken or the timeout passes.
+  std::optional<T> wait_for(std::chrono::nanoseconds timeout, SampleInfo* info = nullptr) {
+    auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      if (auto msg = take(info)) return msg;
+      std::unique_lock lock(signal_mutex_);
+      if (!signal_cv_.wait_until(lock, deadline, [&] { return pending_; })) return std::nullopt;
+      pending_ = false;
+    }
+  }
+
+  EndpointStatus status() const {
+    auto s = monitor_->status();
+    std::lock_guard lock(take_mutex_);
+    s.matched = reader_ ? reader_->matched() : 0;
+    return s;
+  }
+  const std::string& topic() const { return monitor_->topic(); }
+
+  // Vendor thread: new data. Delivers to the callback, or wakes wait_for().
+  void on_data() {
+    if (callback_) {
+      std::lock_guard lock(take_mutex_);
+      drain();
+      return;
+    }
+    {
+      std::lock_guard lock(signal_mutex_);
+      pending_ = true;
+    }
+    signal_cv_.notify_all();
+  }
+
+  EndpointMonitor& monitor() { return *monitor_; }
+
+ private:
+  std::optional<T> take_locked(SampleInfo* info) {
+    if (!reader_) return std::nullopt;
+    while (reader_->take(raw_)) {
+      T msg;
+      if (auto error = deserialize(raw_.cdr, msg); !error.empty()) {
+        monitor_->refuse(error);
+        continue;
+      }
+      monitor_->count_sample();
+      if (info) *info = raw_.info;
+      return msg;
+    }
+    return std::nullopt;
+  }
+  void drain() {
+    SampleInfo info;
+    while (auto msg = take_locked(&info)) callback_(*msg, info);
+  }
+
+  std::unique_ptr<EndpointMonitor> monitor_;
+  Callback callback_;
+  mutable std::recursive_mutex take_mutex_;  // recursive: a callback may ask status()
+  std::unique_ptr<RawReader> reader_;
+  RawSample raw_;
+  std::mutex signal_mutex_;
+  std::condition_variable signal_cv_;
+  bool pending_ = false;
+};
+
+class Node {
+ public:
+  explicit Node(NodeOptions options);
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  template <class T>
+  std::unique_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& qos) {
+    const TypeSupport& type = type_support<T>();
+    auto monitor = make_monitor(topic, type, qos, false);
+    auto writer = backend_->create_writer(monitor->topic(), type, qos, monitor->events());
+    return std::make_unique<Publisher<T>>(std::move(monitor), std::move(writer));
+  }
+
+  template <class T>
+  std::unique_ptr<Subscription<T>> create_subscription(const std::string& topic, const Qos& qos,
+                                                       typename Subscription<T>::Callback callback = {}) {
+    const TypeSupport& type = type_support<T>();
+    auto sub = std::make_unique<Subscription<T>>(make_monitor(topic, type, qos, true), std::move(callback));
+    Subscription<T>* raw = sub.get();
+    sub->attach(backend_->create_reader(raw->topic(), type, qos, raw->monitor().events([raw] { raw->on_data(); })));
+    return sub;
+  }
+
+  // For payloads that are already CDR: `type` names the DDS type (e.g. from a recording).
+  std::unique_ptr<RawPublisher> create_raw_publisher(const std::string& topic, const TypeSupport& type,
+                                                     const Qos& qos);
+
+  const NodeOptions& options() const { return options_; }
+  Implementation implementation() const { return options_.implementation; }
+
+ private:
+  std::unique_ptr<EndpointMonitor> make_monitor(const std::string& topic, const TypeSupport& type, const Qos& qos,
+                                                bool is_reader) const;
+  NodeOptions options_;
+  std::unique_ptr<Backend> backend_;
+};
+
+}  // namespace aeroact::transport

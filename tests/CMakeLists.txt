@@ -1,0 +1,19 @@
+include(GoogleTest)
+
+# Each test case runs as its own ctest test (so they run in parallel) and picks its own DDS
+# domain id from tests/transport/test_domains.hpp, so parallel tests never hear each other.
+add_executable(transport_tests
+  transport/cdr_test.cpp
+  transport/naming_test.cpp
+  transport/loopback_test.cpp
+  transport/faults_test.cpp
+  transport/interop_process_test.cpp)
+target_link_libraries(transport_tests PRIVATE aeroact_transport aeroact_dds_exchange aeroact_messages_testing
+  aeroact_process aeroact_config GTest::gtest_main aeroact_warnings)
+target_compile_definitions(transport_tests PRIVATE AEROACT_DDS_PEER="$<TARGET_FILE:aeroact-dds-peer>")
+add_dependencies(transport_tests aeroact-dds-peer)
+gtest_discover_tests(transport_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+
+add_executable(config_tests config/config_test.cpp)
+target_link_libraries(config_tests PRIVATE aeroact_config aeroact_transport GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,86 @@
+#include <gtest/gtest.h>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/transport/options.hpp"
+
+namespace aeroact {
+namespace {
+
+using config::Config;
+using config::ConfigError;
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DefaultsCoverTheTransportSection) {
+  auto cfg = Config::defaults();
+  EXPECT_EQ(cfg.get<std::string>("transport.implementation"), "fastdds");
+  EXPECT_EQ(cfg.get<int>("transport.domain_id"), 0);
+  EXPECT_TRUE(cfg.get<std::vector<std::string>>("transport.peers").empty());
+}
+
+TEST(Config, UserFileOverridesDefaults) {
+  auto cfg = Config::parse("transport:\n  domain_id: 42\n  peers: [10.0.0.2, 10.0.0.3]\n", "user.yaml");
+  EXPECT_EQ(cfg.get<int>("transport.domain_id"), 42);
+  EXPECT_EQ(cfg.get<std::vector<std::string>>("transport.peers").size(), 2u);
+  EXPECT_EQ(cfg.get<std::string>("transport.namespace"), "drone0") << "untouched keys keep their defaults";
+}
+
+TEST(Config, UnknownKeyIsRefusedWithItsName) {
+  auto what = message_of([] { Config::parse("transport:\n  domian_id: 3\n", "user.yaml"); });
+  EXPECT_NE(what.find("unknown key 'transport.domian_id'"), std::string::npos) << what;
+  EXPECT_NE(what.find("user.yaml"), std::string::npos) << what;
+}
+
+TEST(Config, ShapeMismatchIsRefused) {
+  auto what = message_of([] { Config::parse("transport: 5\n", "user.yaml"); });
+  EXPECT_NE(what.find("'transport' must be a mapping"), std::string::npos) << what;
+}
+
+TEST(Config, MissingKeyAndBadTypeNameTheKey) {
+  auto cfg = Config::defaults();
+  auto missing = message_of([&] { cfg.get<int>("transport.no_such_key"); });
+  EXPECT_NE(missing.find("missing config key 'transport.no_such_key'"), std::string::npos) << missing;
+  cfg.set("transport.domain_id=abc");
+  auto bad = message_of([&] { cfg.get<int>("transport.domain_id"); });
+  EXPECT_NE(bad.find("transport.domain_id"), std::string::npos) << bad;
+}
+
+TEST(Config, SetOverridesOneKeyAndChecksIt) {
+  auto cfg = Config::defaults();
+  cfg.set("transport.network=loopback");
+  EXPECT_EQ(cfg.get<std::string>("transport.network"), "loopback");
+  EXPECT_THROW(cfg.set("transport.nope=1"), ConfigError);
+  EXPECT_THROW(cfg.set("no equals sign"), ConfigError);
+}
+
+TEST(TransportOptions, EnvironmentOverridesConfigAsInRos2) {
+  auto cfg = Config::parse("transport:\n  implementation: fastdds\n  domain_id: 3\n", "user.yaml");
+  auto o = transport::NodeOptions::from_config(
+      cfg, "n", {{"AEROACT_DDS_IMPLEMENTATION", "rmw_cyclonedds_cpp"}, {"ROS_DOMAIN_ID", "17"}});
+  EXPECT_EQ(o.implementation, transport::Implementation::CycloneDds);
+  EXPECT_EQ(o.domain_id, 17u);
+  auto plain = transport::NodeOptions::from_config(cfg, "n", {});
+  EXPECT_EQ(plain.implementation, transport::Implementation::FastDds);
+  EXPECT_EQ(plain.domain_id, 3u);
+}
+
+TEST(TransportOptions, BadValuesAreRefusedWithTheirSource) {
+  auto cfg = Config::defaults();
+  auto impl = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {{"AEROACT_DDS_IMPLEMENTATION", "zenoh"}}); });
+  EXPECT_NE(impl.find("AEROACT_DDS_IMPLEMENTATION"), std::string::npos) << impl;
+  auto domain = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {{"ROS_DOMAIN_ID", "300"}}); });
+  EXPECT_NE(domain.find("0..232"), std::string::npos) << domain;
+  cfg.set("transport.network=unicast");
+  auto peers = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {}); });
+  EXPECT_NE(peers.find("peer"), std::string::npos) << peers;
+}
+
+}  // namespace
+}  // namespace aeroact

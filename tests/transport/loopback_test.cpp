@@ -1,0 +1,105 @@
+// Real DDS between nodes of one process, for the four pairings of the two backends: every
+// message type round-trips, keyed instances stay apart, latched samples reach late joiners.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <thread>
+
+#include "aeroact/dds_demo/exchange.hpp"
+#include "aeroact/msg/all.hpp"
+#include "test_support.hpp"
+
+namespace aeroact {
+namespace {
+
+using test::eventually;
+using test::loopback_options;
+using transport::Implementation;
+using transport::Node;
+using transport::Qos;
+
+struct Pairing {
+  Implementation publisher;
+  Implementation subscriber;
+};
+
+std::string pairing_name(const ::testing::TestParamInfo<Pairing>& info) {
+  return std::string(test::name_of(info.param.publisher)) + "To" + test::name_of(info.param.subscriber);
+}
+
+const auto kPairings = ::testing::Values(Pairing{Implementation::FastDds, Implementation::FastDds},
+                                         Pairing{Implementation::CycloneDds, Implementation::CycloneDds},
+                                         Pairing{Implementation::FastDds, Implementation::CycloneDds},
+                                         Pairing{Implementation::CycloneDds, Implementation::FastDds});
+
+// Distinct domain per (test, pairing): parallel ctest runs never share one.
+uint32_t domain_for(uint32_t base, const Pairing& p) {
+  return base * 4 - 300 + static_cast<uint32_t>(p.publisher) * 2 + static_cast<uint32_t>(p.subscriber);
+}
+
+class Loopback : public ::testing::TestWithParam<Pairing> {};
+
+TEST_P(Loopback, EveryMessageTypeRoundTrips) {
+  const uint32_t domain = domain_for(test::kLoopbackAllTypesFast, GetParam());
+  Node prober(loopback_options("prober", GetParam().publisher, domain));
+  Node echoer(loopback_options("echoer", GetParam().subscriber, domain));
+  std::atomic<bool> stop{false};
+  std::thread echo([&] { dds_demo::run_echo(echoer, stop); });
+  dds_demo::ProbeOptions options;
+  options.samples_per_type = 2;
+  auto results = dds_demo::run_probe(prober, options);
+  stop = true;
+  echo.join();
+  ASSERT_EQ(results.size(), std::tuple_size_v<msg::AllMessageTypes>);
+  for (const auto& r : results) EXPECT_TRUE(r.ok()) << r.type << ": sent " << r.sent << ", echoed " << r.echoed;
+}
+
+TEST_P(Loopback, KeyedInstancesStayApart) {
+  const uint32_t domain = domain_for(test::kKeyedInstances, GetParam());
+  Node a(loopback_options("a", GetParam().publisher, domain));
+  using aeroact_msgs::msg::Heartbeat;
+  // Transient-local keep-last 1 keeps one sample per instance: three instances keep three
+  // samples, and the second write to instance (1,1) replaces its first. Only right if both
+  // vendors derive the same instance from the key.
+  auto pub = a.create_publisher<Heartbeat>("heartbeat", Qos::latched(1));
+  for (auto [vehicle, node, seq] : {std::tuple{1u, 1u, 10ull}, {1u, 2u, 11ull}, {2u, 1u, 12ull}, {1u, 1u, 13ull}}) {
+    Heartbeat hb;
+    hb.vehicle_id(vehicle);
+    hb.node_id(node);
+    hb.sequence_number(seq);
+    ASSERT_TRUE(pub->publish(hb));
+  }
+  Node b(loopback_options("b", GetParam().subscriber, domain));
+  auto sub = b.create_subscription<Heartbeat>("heartbeat", Qos::latched(1));
+  std::set<uint64_t> seen;
+  eventually([&] {
+    while (auto hb = sub->take()) seen.insert(hb->sequence_number());
+    return seen.size() >= 3;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  while (auto hb = sub->take()) seen.insert(hb->sequence_number());
+  EXPECT_EQ(seen, (std::set<uint64_t>{11, 12, 13}));
+}
+
+TEST_P(Loopback, LatchedSampleReachesALateSubscriber) {
+  const uint32_t domain = domain_for(test::kLatched, GetParam());
+  Node a(loopback_options("a", GetParam().publisher, domain));
+  auto pub = a.create_publisher<aeroact_msgs::msg::FlightMode>("flight_mode", Qos::latched(1));
+  for (uint8_t mode : {1, 2, 3}) {
+    aeroact_msgs::msg::FlightMode m;
+    m.mode(mode);
+    m.reason("step");
+    pub->publish(m);
+  }
+  Node b(loopback_options("b", GetParam().subscriber, domain));
+  auto sub = b.create_subscription<aeroact_msgs::msg::FlightMode>("flight_mode", Qos::latched(1));
+  auto m = sub->wait_for(std::chrono::seconds(10));
+  ASSERT_TRUE(m.has_value());
+  EXPECT_EQ(m->mode(), 3) << "only the newest sample is kept for late joiners";
+  EXPECT_FALSE(sub->wait_for(std::chrono::milliseconds(300)).has_value());
+}
+
+INSTANTIATE_TEST_SUITE_P(Pairings, Loopback, kPairings, pairing_name);
+
+}  // namespace
+}  // namespace aeroact

@@ -1,0 +1,51 @@
+#pragma once
+// Helpers shared by the transport tests.
+#include <chrono>
+#include <functional>
+#include <thread>
+
+#include "aeroact/transport/node.hpp"
+
+namespace aeroact::test {
+
+// Every test that touches DDS uses its own domain id, listed here so that no two collide when
+// ctest runs them in parallel. Range 100..199 is reserved for tests.
+enum Domain : uint32_t {
+  kLoopbackAllTypesFast = 101,
+  kLoopbackAllTypesCyclone = 102,
+  kCrossVendorInProcess = 103,
+  kKeyedInstances = 104,
+  kQosMismatch = 105,
+  kMalformed = 106,
+  kLatched = 107,
+  kProcessFastProbe = 110,
+  kProcessCycloneProbe = 111,
+  kPeerDies = 112,
+};
+
+inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,
+                                               uint32_t domain) {
+  transport::NodeOptions o;
+  o.name = name;
+  o.ns = "test";
+  o.implementation = impl;
+  o.domain_id = domain;
+  o.network = transport::NetworkMode::Loopback;
+  return o;
+}
+
+inline bool eventually(const std::function<bool()>& condition,
+                       std::chrono::milliseconds timeout = std::chrono::milliseconds(10000)) {
+  auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+inline const char* name_of(transport::Implementation impl) {
+  return impl == transport::Implementation::FastDds ? "FastDds" : "CycloneDds";
+}
+
+}  // namespace aeroact::test

@@ -1,0 +1,2 @@
+add_subdirectory(dds_demo)
+add_subdirectory(bench)
