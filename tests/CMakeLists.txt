@@ -10,7 +10,8 @@ add_executable(transport_tests
   transport/interop_process_test.cpp)
 target_link_libraries(transport_tests PRIVATE aeroact_transport aeroact_dds_exchange aeroact_messages_testing
   aeroact_process aeroact_config GTest::gtest_main aeroact_warnings)
-target_compile_definitions(transport_tests PRIVATE AEROACT_DDS_PEER="$<TARGET_FILE:aeroact-dds-peer>")
+target_compile_definitions(transport_tests PRIVATE AEROACT_DDS_PEER="$<TARGET_FILE:aeroact-dds-peer>"
+  AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(transport_tests aeroact-dds-peer)
 gtest_discover_tests(transport_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 

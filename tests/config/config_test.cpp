@@ -73,7 +73,9 @@ TEST(TransportOptions, EnvironmentOverridesConfigAsInRos2) {
 
 TEST(TransportOptions, BadValuesAreRefusedWithTheirSource) {
   auto cfg = Config::defaults();
-  auto impl = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {{"AEROACT_DDS_IMPLEMENTATION", "zenoh"}}); });
+  auto impl = message_of([&] {
+    transport::NodeOptions::from_config(cfg, "n", {{"AEROACT_DDS_IMPLEMENTATION", "zenoh"}});
+  });
   EXPECT_NE(impl.find("AEROACT_DDS_IMPLEMENTATION"), std::string::npos) << impl;
   auto domain = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {{"ROS_DOMAIN_ID", "300"}}); });
   EXPECT_NE(domain.find("0..232"), std::string::npos) << domain;

@@ -21,6 +21,7 @@ enum Domain : uint32_t {
   kProcessFastProbe = 110,
   kProcessCycloneProbe = 111,
   kPeerDies = 112,
+  kDiscoveryProfiles = 113,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -18,10 +18,14 @@ std::vector<std::string> split(const std::string& key) {
 
 const char* kind(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Scalar: return "a value";
-    default: return "empty";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Scalar:
+      return "a value";
+    default:
+      return "empty";
   }
 }
 
@@ -51,7 +55,9 @@ void overlay(YAML::Node base, const YAML::Node& user, const std::string& path, c
 
 }  // namespace
 
-Config Config::defaults() { return Config(YAML::Load(kEmbeddedDefaults), "defaults"); }
+Config Config::defaults() {
+  return Config(YAML::Load(kEmbeddedDefaults), "defaults");
+}
 
 Config Config::parse(const std::string& yaml_text, const std::string& origin) {
   Config cfg = defaults();

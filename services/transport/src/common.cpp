@@ -23,27 +23,46 @@ std::string Qos::describe() const {
 std::string qos_policy_name(uint32_t id) {
   // DDS 1.4, 2.2.3 "Supported QoS": the ids both vendors report.
   switch (id) {
-    case 1: return "USER_DATA";
-    case 2: return "DURABILITY";
-    case 3: return "PRESENTATION";
-    case 4: return "DEADLINE";
-    case 5: return "LATENCY_BUDGET";
-    case 6: return "OWNERSHIP";
-    case 7: return "OWNERSHIP_STRENGTH";
-    case 8: return "LIVELINESS";
-    case 9: return "TIME_BASED_FILTER";
-    case 10: return "PARTITION";
-    case 11: return "RELIABILITY";
-    case 12: return "DESTINATION_ORDER";
-    case 13: return "HISTORY";
-    case 14: return "RESOURCE_LIMITS";
-    case 23: return "DATA_REPRESENTATION";
-    case 24: return "TYPE_CONSISTENCY_ENFORCEMENT";
-    default: return "policy " + std::to_string(id);
+    case 1:
+      return "USER_DATA";
+    case 2:
+      return "DURABILITY";
+    case 3:
+      return "PRESENTATION";
+    case 4:
+      return "DEADLINE";
+    case 5:
+      return "LATENCY_BUDGET";
+    case 6:
+      return "OWNERSHIP";
+    case 7:
+      return "OWNERSHIP_STRENGTH";
+    case 8:
+      return "LIVELINESS";
+    case 9:
+      return "TIME_BASED_FILTER";
+    case 10:
+      return "PARTITION";
+    case 11:
+      return "RELIABILITY";
+    case 12:
+      return "DESTINATION_ORDER";
+    case 13:
+      return "HISTORY";
+    case 14:
+      return "RESOURCE_LIMITS";
+    case 23:
+      return "DATA_REPRESENTATION";
+    case 24:
+      return "TYPE_CONSISTENCY_ENFORCEMENT";
+    default:
+      return "policy " + std::to_string(id);
   }
 }
 
-std::string to_string(Implementation impl) { return impl == Implementation::FastDds ? "fastdds" : "cyclonedds"; }
+std::string to_string(Implementation impl) {
+  return impl == Implementation::FastDds ? "fastdds" : "cyclonedds";
+}
 
 bool parse_implementation(const std::string& text, Implementation& out) {
   if (text == "fastdds" || text == "rmw_fastrtps_cpp") {
@@ -78,8 +97,7 @@ NodeOptions NodeOptions::from_config(const config::Config& cfg, const std::strin
     impl_origin = "AEROACT_DDS_IMPLEMENTATION";
   }
   if (!parse_implementation(impl, o.implementation)) {
-    throw TransportError(impl_origin + ": unknown DDS implementation '" + impl +
-                         "' (expected fastdds or cyclonedds)");
+    throw TransportError(impl_origin + ": unknown DDS implementation '" + impl + "' (expected fastdds or cyclonedds)");
   }
   long domain = cfg.get<long>("transport.domain_id");
   if (auto it = env.find("ROS_DOMAIN_ID"); it != env.end() && !it->second.empty()) {
@@ -90,10 +108,14 @@ NodeOptions NodeOptions::from_config(const config::Config& cfg, const std::strin
   if (domain < 0 || domain > 232) throw TransportError("domain id " + std::to_string(domain) + " is outside 0..232");
   o.domain_id = static_cast<uint32_t>(domain);
   const std::string network = cfg.get<std::string>("transport.network");
-  if (network == "default") o.network = NetworkMode::Default;
-  else if (network == "loopback") o.network = NetworkMode::Loopback;
-  else if (network == "unicast") o.network = NetworkMode::Unicast;
-  else throw TransportError("config key transport.network: '" + network + "' is not default, loopback or unicast");
+  if (network == "default")
+    o.network = NetworkMode::Default;
+  else if (network == "loopback")
+    o.network = NetworkMode::Loopback;
+  else if (network == "unicast")
+    o.network = NetworkMode::Unicast;
+  else
+    throw TransportError("config key transport.network: '" + network + "' is not default, loopback or unicast");
   o.interface_address = cfg.get<std::string>("transport.interface");
   o.peers = cfg.get<std::vector<std::string>>("transport.peers");
   o.max_participants_per_host = cfg.get<uint32_t>("transport.max_participants_per_host");

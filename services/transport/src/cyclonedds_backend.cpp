@@ -20,6 +20,10 @@
 namespace aeroact::transport {
 namespace {
 
+std::string nanos_text(double seconds) {
+  return std::to_string(static_cast<long long>(seconds * 1e9)) + "ns";
+}
+
 struct ByteSertype : ddsi_sertype {
   TypeSupport support;
 };
@@ -53,7 +57,9 @@ bool sd_eqkey(const ddsi_serdata* a, const ddsi_serdata* b) {
   return static_cast<const ByteSerdata*>(a)->key == static_cast<const ByteSerdata*>(b)->key;
 }
 
-uint32_t sd_get_size(const ddsi_serdata* d) { return static_cast<uint32_t>(static_cast<const ByteSerdata*>(d)->cdr.size()); }
+uint32_t sd_get_size(const ddsi_serdata* d) {
+  return static_cast<uint32_t>(static_cast<const ByteSerdata*>(d)->cdr.size());
+}
 
 ddsi_serdata* sd_from_ser(const ddsi_sertype* type, ddsi_serdata_kind kind, const nn_rdata* frag, size_t size) {
   auto* sd = new_serdata(type, kind);
@@ -114,7 +120,9 @@ ddsi_serdata* sd_to_ser_ref(const ddsi_serdata* d, size_t off, size_t sz, ddsrt_
   return ddsi_serdata_ref(d);
 }
 
-void sd_to_ser_unref(ddsi_serdata* d, const ddsrt_iovec_t*) { ddsi_serdata_unref(d); }
+void sd_to_ser_unref(ddsi_serdata* d, const ddsrt_iovec_t*) {
+  ddsi_serdata_unref(d);
+}
 
 bool sd_to_sample(const ddsi_serdata* d, void* sample, void**, void*) {
   *static_cast<Bytes*>(sample) = static_cast<const ByteSerdata*>(d)->cdr;
@@ -133,7 +141,9 @@ bool sd_untyped_to_sample(const ddsi_sertype*, const ddsi_serdata*, void* sample
   return true;
 }
 
-void sd_free(ddsi_serdata* d) { delete static_cast<ByteSerdata*>(d); }
+void sd_free(ddsi_serdata* d) {
+  delete static_cast<ByteSerdata*>(d);
+}
 
 size_t sd_print(const ddsi_sertype* type, const ddsi_serdata* d, char* buf, size_t size) {
   return static_cast<size_t>(std::snprintf(buf, size, "%s: %zu bytes of CDR", type->type_name,
@@ -235,14 +245,13 @@ ByteSertype* make_sertype(const TypeSupport& support) {
 
 // --- entities -----------------------------------------------------------------------------
 
-std::string nanos_text(double seconds) { return std::to_string(static_cast<long long>(seconds * 1e9)) + "ns"; }
-
 dds_qos_t* make_qos(const Qos& q, bool keyed) {
   dds_qos_t* qos = dds_create_qos();
-  dds_qset_reliability(qos, q.reliability == Reliability::Reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+  dds_qset_reliability(qos,
+                       q.reliability == Reliability::Reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_SECS(1));
-  dds_qset_durability(qos, q.durability == Durability::TransientLocal ? DDS_DURABILITY_TRANSIENT_LOCAL
-                                                                       : DDS_DURABILITY_VOLATILE);
+  dds_qset_durability(
+      qos, q.durability == Durability::TransientLocal ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(q.depth));
   // Late joiners of a transient-local writer get durability_service history, not the writer's.
   dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, static_cast<int32_t>(q.depth), DDS_LENGTH_UNLIMITED,
@@ -273,7 +282,9 @@ void on_offered_incompatible(dds_entity_t, const dds_offered_incompatible_qos_st
   if (ev->on_incompatible_qos) ev->on_incompatible_qos(qos_policy_name(s.last_policy_id));
 }
 
-std::string dds_error(dds_return_t rc) { return dds_strretcode(rc); }
+std::string dds_error(dds_return_t rc) {
+  return dds_strretcode(rc);
+}
 
 class CycloneWriter : public RawWriter {
  public:
@@ -359,8 +370,8 @@ class CycloneBackend : public Backend {
     dds_delete_qos(qos);
     if (participant_ < 0) {
       release_domain();
-      throw TransportError("Cyclone DDS: cannot create a participant on domain " + std::to_string(o.domain_id) +
-                           ": " + dds_error(participant_));
+      throw TransportError("Cyclone DDS: cannot create a participant on domain " + std::to_string(o.domain_id) + ": " +
+                           dds_error(participant_));
     }
   }
   ~CycloneBackend() override {
@@ -380,7 +391,8 @@ class CycloneBackend : public Backend {
     w->writer_ = dds_create_writer(participant_, w->topic_, qos, l);
     dds_delete_listener(l);
     dds_delete_qos(qos);
-    if (w->writer_ < 0) throw TransportError("Cyclone DDS: cannot create a writer on " + topic + ": " + dds_error(w->writer_));
+    if (w->writer_ < 0)
+      throw TransportError("Cyclone DDS: cannot create a writer on " + topic + ": " + dds_error(w->writer_));
     return w;
   }
 
@@ -397,7 +409,8 @@ class CycloneBackend : public Backend {
     r->reader_ = dds_create_reader(participant_, r->topic_, qos, l);
     dds_delete_listener(l);
     dds_delete_qos(qos);
-    if (r->reader_ < 0) throw TransportError("Cyclone DDS: cannot create a reader on " + topic + ": " + dds_error(r->reader_));
+    if (r->reader_ < 0)
+      throw TransportError("Cyclone DDS: cannot create a reader on " + topic + ": " + dds_error(r->reader_));
     return r;
   }
 
@@ -414,22 +427,6 @@ class CycloneBackend : public Backend {
     return topic;
   }
 
-  std::string network_xml() const {
-    const bool loopback = options_.network == NetworkMode::Loopback;
-    const std::string address = loopback ? "127.0.0.1" : options_.interface_address;
-    std::vector<std::string> peers = loopback ? std::vector<std::string>{"127.0.0.1"} : options_.peers;
-    std::ostringstream x;
-    x << "<CycloneDDS><Domain id=\"any\"><General>";
-    if (!address.empty()) x << "<Interfaces><NetworkInterface address=\"" << address << "\"/></Interfaces>";
-    x << "<AllowMulticast>false</AllowMulticast><MaxMessageSize>65500B</MaxMessageSize></General>"
-      << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>"
-      << options_.max_participants_per_host << "</MaxAutoParticipantIndex><Peers>";
-    for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
-    x << "</Peers></Discovery><Internal><HeartbeatInterval>" << nanos_text(options_.heartbeat_period_s)
-      << "</HeartbeatInterval><SocketReceiveBufferSize min=\"default\" max=\"4MB\"/><SocketSendBufferSize min=\"default\" max=\"4MB\"/></Internal></Domain></CycloneDDS>";
-    return x.str();
-  }
-
   void acquire_domain() {
     std::lock_guard lock(g_domains_mutex);
     auto it = g_domains.find(options_.domain_id);
@@ -439,7 +436,7 @@ class CycloneBackend : public Backend {
       return;
     }
     // Keep the user's own Cyclone XML (CYCLONEDDS_URI) and lay the network settings over it.
-    std::string config = network_xml();
+    std::string config = cyclonedds_network_xml(options_);
     if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri && *uri) config = std::string(uri) + "," + config;
     dds_entity_t domain = dds_create_domain(options_.domain_id, config.c_str());
     if (domain < 0) {
@@ -467,6 +464,23 @@ class CycloneBackend : public Backend {
 };
 
 }  // namespace
+
+std::string cyclonedds_network_xml(const NodeOptions& options) {
+  const bool loopback = options.network == NetworkMode::Loopback;
+  const std::string address = loopback ? "127.0.0.1" : options.interface_address;
+  std::vector<std::string> peers = loopback ? std::vector<std::string>{"127.0.0.1"} : options.peers;
+  std::ostringstream x;
+  x << "<CycloneDDS><Domain id=\"any\"><General>";
+  if (!address.empty()) x << "<Interfaces><NetworkInterface address=\"" << address << "\"/></Interfaces>";
+  x << "<AllowMulticast>false</AllowMulticast><MaxMessageSize>65500B</MaxMessageSize></General>"
+    << "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>"
+    << options.max_participants_per_host << "</MaxAutoParticipantIndex><Peers>";
+  for (const auto& p : peers) x << "<Peer address=\"" << p << "\"/>";
+  x << "</Peers></Discovery><Internal><HeartbeatInterval>" << nanos_text(options.heartbeat_period_s)
+    << "</HeartbeatInterval><SocketReceiveBufferSize min=\"default\" max=\"4MB\"/>"
+    << "<SocketSendBufferSize min=\"default\" max=\"4MB\"/></Internal></Domain></CycloneDDS>";
+  return x.str();
+}
 
 std::unique_ptr<Backend> make_cyclonedds_backend(const NodeOptions& options) {
   return std::make_unique<CycloneBackend>(options);

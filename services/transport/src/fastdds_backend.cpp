@@ -1,5 +1,9 @@
 // Fast DDS 2.9 backend: moves CDR payloads through a byte-level TopicDataType, so every
 // message type shares this one piece of code.
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/utils/md5.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -11,10 +15,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-#include <fastrtps/utils/md5.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -194,7 +194,8 @@ class FastDdsBackend : public Backend {
   explicit FastDdsBackend(const NodeOptions& o) : options_(o) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos pqos;
-    factory->get_default_participant_qos(pqos);  // includes FASTRTPS_DEFAULT_PROFILES_FILE
+    factory->load_profiles();  // FASTRTPS_DEFAULT_PROFILES_FILE / ./DEFAULT_FASTRTPS_PROFILES.xml
+    factory->get_default_participant_qos(pqos);
     pqos.name(o.name);
     configure_network(pqos);
     participant_ = factory->create_participant(o.domain_id, pqos);
@@ -270,8 +271,8 @@ class FastDdsBackend : public Backend {
     builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);
     if (options_.network == NetworkMode::Default) return;
     const std::string address = options_.network == NetworkMode::Loopback ? "127.0.0.1" : options_.interface_address;
-    std::vector<std::string> peers = options_.network == NetworkMode::Loopback ? std::vector<std::string>{"127.0.0.1"}
-                                                                                : options_.peers;
+    std::vector<std::string> peers =
+        options_.network == NetworkMode::Loopback ? std::vector<std::string>{"127.0.0.1"} : options_.peers;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     if (!address.empty()) udp->interfaceWhiteList.push_back(address);
     udp->maxInitialPeersRange = options_.max_participants_per_host;
@@ -306,8 +307,8 @@ class FastDdsBackend : public Backend {
     auto it = topics_.find(name);
     if (it != topics_.end()) {
       if (it->second->get_type_name() != type.name) {
-        throw TransportError("topic " + name + " is already used with type " + it->second->get_type_name() +
-                             ", not " + type.name);
+        throw TransportError("topic " + name + " is already used with type " + it->second->get_type_name() + ", not " +
+                             type.name);
       }
       return it->second;
     }
@@ -326,8 +327,12 @@ class FastDdsBackend : public Backend {
   std::map<std::string, fdds::Topic*> topics_;
 };
 
-FastDdsWriter::~FastDdsWriter() { owner_.destroy(writer_); }
-FastDdsReader::~FastDdsReader() { owner_.destroy(reader_); }
+FastDdsWriter::~FastDdsWriter() {
+  owner_.destroy(writer_);
+}
+FastDdsReader::~FastDdsReader() {
+  owner_.destroy(reader_);
+}
 
 }  // namespace
 

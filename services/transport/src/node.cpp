@@ -20,9 +20,9 @@ EndpointEvents EndpointMonitor::events(std::function<void()> on_data) {
       ++status_.incompatible_qos;
       status_.last_incompatible_policy = policy;
     }
-    log::warn(node_, is_reader_ ? "subscription " : "publisher ", topic_, " (", qos_.describe(),
-              "): a ", is_reader_ ? "publisher" : "subscription", " with incompatible QoS was found; policy ",
-              policy, " differs, so they will not communicate");
+    log::warn(node_, is_reader_ ? "subscription " : "publisher ", topic_, " (", qos_.describe(), "): a ",
+              is_reader_ ? "publisher" : "subscription", " with incompatible QoS was found; policy ", policy,
+              " differs, so they will not communicate");
   };
   return ev;
 }
@@ -54,14 +54,14 @@ EndpointStatus EndpointMonitor::status() const {
 Node::Node(NodeOptions options) : options_(std::move(options)) {
   options_.validate();
   backend_ = options_.implementation == Implementation::FastDds ? make_fastdds_backend(options_)
-                                                                  : make_cyclonedds_backend(options_);
+                                                                : make_cyclonedds_backend(options_);
   log::debug(options_.name, "joined DDS domain ", options_.domain_id, " with ", to_string(options_.implementation));
 }
 
 Node::~Node() = default;
 
-std::unique_ptr<EndpointMonitor> Node::make_monitor(const std::string& topic, const TypeSupport& type,
-                                                    const Qos& qos, bool is_reader) const {
+std::unique_ptr<EndpointMonitor> Node::make_monitor(const std::string& topic, const TypeSupport& type, const Qos& qos,
+                                                    bool is_reader) const {
   return std::make_unique<EndpointMonitor>(options_.name, dds_topic_name(options_.ns, topic), type.name, qos,
                                            is_reader);
 }

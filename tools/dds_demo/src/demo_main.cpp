@@ -1,5 +1,9 @@
 // aeroact-dds-demo: the README's main job until the SITL flight exists. Starts two processes on
 // different DDS implementations, exchanges every message type both ways and prints the result.
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -36,9 +40,12 @@ int main(int argc, char** argv) {
       std::cerr << "aeroact-dds-demo: unknown or incomplete argument '" << a << "'\n" << kUsage;
       return 2;
     }
-    if (a == "--domain") domain = argv[++i];
-    else if (a == "--network") network = argv[++i];
-    else if (a == "--samples") samples = argv[++i];
+    if (a == "--domain")
+      domain = argv[++i];
+    else if (a == "--network")
+      network = argv[++i];
+    else if (a == "--samples")
+      samples = argv[++i];
     else {
       std::cerr << "aeroact-dds-demo: unknown argument '" << a << "'\n" << kUsage;
       return 2;
@@ -47,10 +54,16 @@ int main(int argc, char** argv) {
   const std::string peer = aeroact::process::executable_dir() + "/aeroact-dds-peer";
   bool ok = true;
   for (auto [probe, echo] : {std::pair{"fastdds", "cyclonedds"}, std::pair{"cyclonedds", "fastdds"}}) {
-    std::cout << "\n=== " << probe << " prober (pid below) <-> " << echo << " echoer, domain " << domain << ", network "
-              << network << " ===\n"
+    std::cout << "\n=== " << probe << " prober <-> " << echo << " echoer, domain " << domain << ", network " << network
+              << " ===\n"
               << std::flush;
-    ChildProcess echoer({peer, "--role", "echo", "--implementation", echo, "--domain", domain, "--network", network});
+    const std::string echo_log = "/tmp/aeroact-dds-demo-echo-" + std::to_string(getpid()) + ".log";
+    ChildProcess echoer({peer, "--role", "echo", "--implementation", echo, "--domain", domain, "--network", network},
+                        {}, echo_log);
+    if (!aeroact::process::wait_for_text(echo_log, "echoing", std::chrono::seconds(20))) {
+      std::cerr << "aeroact-dds-demo: the echoer did not come up; its log is " << echo_log << "\n";
+      return 1;
+    }
     ChildProcess prober({peer, "--role", "probe", "--implementation", probe, "--domain", domain, "--network", network,
                          "--samples", samples});
     std::cout << "echoer pid " << echoer.pid() << ", prober pid " << prober.pid() << "\n" << std::flush;
@@ -60,9 +73,12 @@ int main(int argc, char** argv) {
       prober.stop();
     }
     echoer.stop();
+    std::ifstream log(echo_log);
+    std::cout << log.rdbuf();
+    std::remove(echo_log.c_str());
     ok = ok && code && *code == 0;
   }
-  std::cout << "\n" << (ok ? "DEMO OK: every message type crossed Fast DDS <-> Cyclone DDS both ways\n"
-                           : "DEMO FAILED\n");
+  std::cout << "\n"
+            << (ok ? "DEMO OK: every message type crossed Fast DDS <-> Cyclone DDS both ways\n" : "DEMO FAILED\n");
   return ok ? 0 : 1;
 }

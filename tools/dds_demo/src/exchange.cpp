@@ -31,7 +31,9 @@ std::string suffix_of() {
 // Reliable and deep enough that a burst is never overwritten before it is echoed; transient-local
 // so that a sample sent before the far reader has matched this writer is still delivered (a
 // writer can see "matched" before the remote reader has discovered it).
-Qos exchange_qos() { return {transport::Reliability::Reliable, transport::Durability::TransientLocal, 64}; }
+Qos exchange_qos() {
+  return {transport::Reliability::Reliable, transport::Durability::TransientLocal, 64};
+}
 
 template <class T>
 void make_large(T&) {}
@@ -103,8 +105,10 @@ class ProbeChannel : public ProbeChannelBase {
     }
     std::lock_guard lock(mutex_);
     for (size_t i = 0; i < returned_.size() && i < sent.size(); ++i) {
-      if (returned_[i] == sent[i]) ++result.echoed;
-      else ++result.mismatched;
+      if (returned_[i] == sent[i])
+        ++result.echoed;
+      else
+        ++result.mismatched;
     }
     return result;
   }
@@ -155,7 +159,8 @@ uint64_t run_echo(transport::Node& node, const std::atomic<bool>& stop) {
 
 std::vector<TypeResult> run_probe(transport::Node& node, const ProbeOptions& o) {
   std::vector<std::unique_ptr<ProbeChannelBase>> channels;
-  for_each_message_type([&](auto sample) { channels.push_back(std::make_unique<ProbeChannel<decltype(sample)>>(node)); });
+  for_each_message_type(
+      [&](auto sample) { channels.push_back(std::make_unique<ProbeChannel<decltype(sample)>>(node)); });
   const auto deadline = Clock::now() + o.match_timeout;
   std::vector<bool> matched;
   for (auto& c : channels) matched.push_back(c->wait_matched(deadline));
@@ -172,7 +177,8 @@ std::vector<TypeResult> run_probe(transport::Node& node, const ProbeOptions& o) 
 std::string format_results(const std::vector<TypeResult>& results) {
   std::ostringstream s;
   s << std::left << std::setw(46) << "type" << std::right << std::setw(6) << "sent" << std::setw(8) << "echoed"
-    << std::setw(10) << "bytes" << std::setw(10) << "rtt ms" << "  result\n";
+    << std::setw(10) << "bytes" << std::setw(10) << "rtt ms"
+    << "  result\n";
   for (const auto& r : results) {
     s << std::left << std::setw(46) << r.type << std::right << std::setw(6) << r.sent << std::setw(8) << r.echoed
       << std::setw(10) << r.max_bytes << std::setw(10) << std::fixed << std::setprecision(2) << r.max_round_trip_ms

@@ -13,7 +13,9 @@
 namespace {
 
 std::atomic<bool> g_stop{false};
-void on_signal(int) { g_stop = true; }
+void on_signal(int) {
+  g_stop = true;
+}
 
 const char* kUsage = R"(usage: aeroact-dds-peer --role echo|probe [options]
 
@@ -29,6 +31,7 @@ options:
   --config FILE              YAML configuration over deploy/config/defaults.yaml
   --set KEY=VALUE            override one configuration key (repeatable)
   --samples N                probe: random samples per type (default 3)
+  --match-timeout S          probe: seconds to wait for the echoer to match (default 10)
   --duration S               echo: stop after S seconds (default: until SIGINT/SIGTERM)
   -h, --help                 this text
 
@@ -44,6 +47,7 @@ int main(int argc, char** argv) {
   long domain = -1;
   int samples = 3;
   double duration = 0;
+  double match_timeout = 10;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -56,15 +60,26 @@ int main(int argc, char** argv) {
     if (a == "-h" || a == "--help") {
       std::cout << kUsage;
       return 0;
-    } else if (a == "--role") role = value();
-    else if (a == "--implementation") impl = value();
-    else if (a == "--domain") domain = std::stol(value());
-    else if (a == "--network") sets.push_back("transport.network=" + value());
-    else if (a == "--namespace") sets.push_back("transport.namespace=" + value());
-    else if (a == "--config") config_file = value();
-    else if (a == "--set") sets.push_back(value());
-    else if (a == "--samples") samples = std::stoi(value());
-    else if (a == "--duration") duration = std::stod(value());
+    } else if (a == "--role")
+      role = value();
+    else if (a == "--implementation")
+      impl = value();
+    else if (a == "--domain")
+      domain = std::stol(value());
+    else if (a == "--network")
+      sets.push_back("transport.network=" + value());
+    else if (a == "--namespace")
+      sets.push_back("transport.namespace=" + value());
+    else if (a == "--config")
+      config_file = value();
+    else if (a == "--set")
+      sets.push_back(value());
+    else if (a == "--samples")
+      samples = std::stoi(value());
+    else if (a == "--duration")
+      duration = std::stod(value());
+    else if (a == "--match-timeout")
+      match_timeout = std::stod(value());
     else {
       std::cerr << "aeroact-dds-peer: unknown argument '" << a << "'\n" << kUsage;
       return 2;
@@ -104,9 +119,9 @@ int main(int argc, char** argv) {
     }
     dds_demo::ProbeOptions po;
     po.samples_per_type = samples;
+    po.match_timeout = std::chrono::milliseconds(static_cast<long>(match_timeout * 1000));
     auto results = dds_demo::run_probe(node, po);
-    std::cout << "probe (" << who << ") on domain " << options.domain_id << ":\n"
-              << dds_demo::format_results(results);
+    std::cout << "probe (" << who << ") on domain " << options.domain_id << ":\n" << dds_demo::format_results(results);
     bool ok = true;
     for (const auto& r : results) ok = ok && r.ok();
     std::cout << (ok ? "all types came back intact\n" : "SOME TYPES FAILED\n");

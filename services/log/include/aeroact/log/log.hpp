@@ -24,12 +24,20 @@ void emit(Level lvl, std::string_view component, const Args&... args) {
   write(lvl, component, s.str());
 }
 template <class... Args>
-void debug(std::string_view c, const Args&... a) { emit(Level::Debug, c, a...); }
+void debug(std::string_view c, const Args&... a) {
+  emit(Level::Debug, c, a...);
+}
 template <class... Args>
-void info(std::string_view c, const Args&... a) { emit(Level::Info, c, a...); }
+void info(std::string_view c, const Args&... a) {
+  emit(Level::Info, c, a...);
+}
 template <class... Args>
-void warn(std::string_view c, const Args&... a) { emit(Level::Warn, c, a...); }
+void warn(std::string_view c, const Args&... a) {
+  emit(Level::Warn, c, a...);
+}
 template <class... Args>
-void error(std::string_view c, const Args&... a) { emit(Level::Error, c, a...); }
+void error(std::string_view c, const Args&... a) {
+  emit(Level::Error, c, a...);
+}
 
 }  // namespace aeroact::log

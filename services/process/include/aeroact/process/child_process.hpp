@@ -34,6 +34,9 @@ class ChildProcess {
   std::optional<int> exit_code_;
 };
 
+// Waits until the file at `path` contains `text` (a child's "ready" line in its log).
+bool wait_for_text(const std::string& path, const std::string& text, std::chrono::milliseconds timeout);
+
 // Directory of the running executable (to find sibling programs).
 std::string executable_dir();
 

@@ -27,8 +27,8 @@ struct RawSample {
 
 // Called from the vendor's threads; handlers must be quick and thread-safe.
 struct EndpointEvents {
-  std::function<void()> on_data;                                 // reader: samples can be taken
-  std::function<void(int matched)> on_matched;                   // total currently matched
+  std::function<void()> on_data;                // reader: samples can be taken
+  std::function<void(int matched)> on_matched;  // total currently matched
   std::function<void(const std::string& policy)> on_incompatible_qos;
 };
 
@@ -52,13 +52,17 @@ class Backend {
  public:
   virtual ~Backend() = default;
   virtual Implementation implementation() const = 0;
-  virtual std::unique_ptr<RawWriter> create_writer(const std::string& topic, const TypeSupport& type,
-                                                   const Qos& qos, EndpointEvents events) = 0;
-  virtual std::unique_ptr<RawReader> create_reader(const std::string& topic, const TypeSupport& type,
-                                                   const Qos& qos, EndpointEvents events) = 0;
+  virtual std::unique_ptr<RawWriter> create_writer(const std::string& topic, const TypeSupport& type, const Qos& qos,
+                                                   EndpointEvents events) = 0;
+  virtual std::unique_ptr<RawReader> create_reader(const std::string& topic, const TypeSupport& type, const Qos& qos,
+                                                   EndpointEvents events) = 0;
 };
 
 std::unique_ptr<Backend> make_fastdds_backend(const NodeOptions& options);
 std::unique_ptr<Backend> make_cyclonedds_backend(const NodeOptions& options);
+
+// The Cyclone XML a node with `options` lays over CYCLONEDDS_URI when its network mode is not
+// Default (also handed to Cyclone's own tools, e.g. ddsperf, so they join the same network).
+std::string cyclonedds_network_xml(const NodeOptions& options);
 
 }  // namespace aeroact::transport

@@ -27,10 +27,10 @@ namespace aeroact::transport {
 // Counters of one endpoint, for tests, health reporting and the latency monitor.
 struct EndpointStatus {
   int matched = 0;
-  uint64_t samples = 0;               // written (publisher) or delivered (subscription)
-  uint64_t incompatible_qos = 0;      // QoS mismatch events seen
+  uint64_t samples = 0;           // written (publisher) or delivered (subscription)
+  uint64_t incompatible_qos = 0;  // QoS mismatch events seen
   std::string last_incompatible_policy;
-  uint64_t malformed = 0;             // samples refused because they could not be decoded
+  uint64_t malformed = 0;  // samples refused because they could not be decoded
   std::string last_error;
 };
 
@@ -208,8 +208,7 @@ class Node {
   }
 
   // For payloads that are already CDR: `type` names the DDS type (e.g. from a recording).
-  std::unique_ptr<RawPublisher> create_raw_publisher(const std::string& topic, const TypeSupport& type,
-                                                     const Qos& qos);
+  std::unique_ptr<RawPublisher> create_raw_publisher(const std::string& topic, const TypeSupport& type, const Qos& qos);
 
   const NodeOptions& options() const { return options_; }
   Implementation implementation() const { return options_.implementation; }

@@ -32,7 +32,7 @@ struct NodeOptions {
   Implementation implementation = Implementation::FastDds;
   uint32_t domain_id = 0;
   NetworkMode network = NetworkMode::Default;
-  std::string interface_address;  // NetworkMode::Unicast only
+  std::string interface_address;   // NetworkMode::Unicast only
   std::vector<std::string> peers;  // NetworkMode::Unicast only
   uint32_t max_participants_per_host = 32;
   double heartbeat_period_s = 0.1;

@@ -13,7 +13,7 @@
 namespace aeroact::dds_demo {
 
 struct TypeResult {
-  std::string type;      // DDS type name
+  std::string type;  // DDS type name
   int sent = 0;
   int echoed = 0;        // came back equal
   int mismatched = 0;    // came back different

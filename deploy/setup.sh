@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the missing Debian packages (quietly does nothing when all are present), then
+# configures and builds the stack in build/. Used by deploy/main.sh and deploy/test.sh.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${AEROACT_BUILD_DIR:-$ROOT/build}"
+
+mapfile -t packages < <(grep -v '^\s*#' "$ROOT/deploy/debian-packages.txt" | sed '/^\s*$/d')
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing Debian packages: ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+jobs="$(nproc)"
+mkdir -p "$BUILD_DIR"
+if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
+  cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >"$BUILD_DIR/configure.log" 2>&1 || {
+    cat "$BUILD_DIR/configure.log"; exit 1; }
+fi
+echo "setup: building in $BUILD_DIR ($jobs jobs; full log in $BUILD_DIR/build.log)"
+# Progress and diagnostics on the terminal, everything in build.log; the build's status decides.
+{ cmake --build "$BUILD_DIR" -j "$jobs"; echo $? >"$BUILD_DIR/build.status"; } 2>&1 | tee "$BUILD_DIR/build.log" |
+  grep --line-buffered -E "^\[[0-9]+/[0-9]+\] (Linking|Generating)|error|warning|FAILED" || true
+status="$(cat "$BUILD_DIR/build.status")"
+if [ "$status" != "0" ]; then
+  echo "setup: build failed (exit $status); last lines of $BUILD_DIR/build.log:"
+  tail -40 "$BUILD_DIR/build.log"
+  exit 1
+fi
