@@ -40,7 +40,7 @@ uint32_t domain_for(uint32_t base, const Pairing& p) {
 class Loopback : public ::testing::TestWithParam<Pairing> {};
 
 TEST_P(Loopback, EveryMessageTypeRoundTrips) {
-  const uint32_t domain = domain_for(test::kLoopbackAllTypesFast, GetParam());
+  const uint32_t domain = domain_for(test::kLoopbackAllTypes, GetParam());
   Node prober(loopback_options("prober", GetParam().publisher, domain));
   Node echoer(loopback_options("echoer", GetParam().subscriber, domain));
   std::atomic<bool> stop{false};
@@ -97,6 +97,42 @@ TEST_P(Loopback, LatchedSampleReachesALateSubscriber) {
   ASSERT_TRUE(m.has_value());
   EXPECT_EQ(m->mode(), 3) << "only the newest sample is kept for late joiners";
   EXPECT_FALSE(sub->wait_for(std::chrono::milliseconds(300)).has_value());
+}
+
+TEST_P(Loopback, LargeFragmentedSamplesArriveIntact) {
+  const uint32_t domain = domain_for(test::kLargeSamples, GetParam());
+  Node a(loopback_options("a", GetParam().publisher, domain));
+  Node b(loopback_options("b", GetParam().subscriber, domain));
+  using sensor_msgs::msg::Image;
+  const Qos qos{transport::Reliability::Reliable, transport::Durability::TransientLocal, 16};
+  auto pub = a.create_publisher<Image>("camera/image_raw", qos);
+  auto sub = b.create_subscription<Image>("camera/image_raw", qos);
+  ASSERT_TRUE(eventually([&] { return pub->status().matched == 1 && sub->status().matched == 1; }));
+  constexpr int kFrames = 12;
+  for (int f = 0; f < kFrames; ++f) {
+    Image img;
+    img.height(480);
+    img.width(640);
+    img.encoding("rgb8");
+    img.step(640 * 3);
+    img.header().stamp().sec(f);
+    img.data().resize(640 * 480 * 3);
+    for (size_t i = 0; i < img.data().size(); ++i) img.data()[i] = static_cast<uint8_t>((i * 131 + f * 7) >> 3);
+    ASSERT_TRUE(pub->publish(img));
+  }
+  for (int f = 0; f < kFrames; ++f) {
+    auto img = sub->wait_for(std::chrono::seconds(10));
+    ASSERT_TRUE(img.has_value()) << "frame " << f << " missing";
+    EXPECT_EQ(img->header().stamp().sec(), f) << "frames arrive in order";
+    ASSERT_EQ(img->data().size(), 640u * 480u * 3u);
+    size_t bad = 0;
+    for (size_t i = 0; i < img->data().size(); ++i) {
+      if (img->data()[i] != static_cast<uint8_t>((i * 131 + img->header().stamp().sec() * 7) >> 3)) {
+        if (bad++ == 0) ADD_FAILURE() << "frame " << f << ": first wrong byte at " << i;
+      }
+    }
+    EXPECT_EQ(bad, 0u);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Pairings, Loopback, kPairings, pairing_name);

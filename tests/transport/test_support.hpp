@@ -9,19 +9,20 @@
 namespace aeroact::test {
 
 // Every test that touches DDS uses its own domain id, listed here so that no two collide when
-// ctest runs them in parallel. Range 100..199 is reserved for tests.
+// ctest runs them in parallel. Range 100..199 is reserved for tests. Parametrized tests over
+// backend pairings use four consecutive ids from base * 4 - 300 (base 101..108 -> 104..135),
+// so the plain ids below start at 140.
 enum Domain : uint32_t {
-  kLoopbackAllTypesFast = 101,
-  kLoopbackAllTypesCyclone = 102,
-  kCrossVendorInProcess = 103,
+  kLoopbackAllTypes = 101,
   kKeyedInstances = 104,
   kQosMismatch = 105,
   kMalformed = 106,
   kLatched = 107,
-  kProcessFastProbe = 110,
-  kProcessCycloneProbe = 111,
-  kPeerDies = 112,
-  kDiscoveryProfiles = 113,
+  kLargeSamples = 108,
+  kProcessFastProbe = 140,
+  kProcessCycloneProbe = 141,
+  kPeerDies = 142,
+  kDiscoveryProfiles = 143,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

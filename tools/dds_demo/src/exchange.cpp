@@ -177,12 +177,12 @@ std::vector<TypeResult> run_probe(transport::Node& node, const ProbeOptions& o) 
 std::string format_results(const std::vector<TypeResult>& results) {
   std::ostringstream s;
   s << std::left << std::setw(46) << "type" << std::right << std::setw(6) << "sent" << std::setw(8) << "echoed"
-    << std::setw(10) << "bytes" << std::setw(10) << "rtt ms"
+    << std::setw(8) << "wrong" << std::setw(10) << "bytes" << std::setw(10) << "rtt ms"
     << "  result\n";
   for (const auto& r : results) {
     s << std::left << std::setw(46) << r.type << std::right << std::setw(6) << r.sent << std::setw(8) << r.echoed
-      << std::setw(10) << r.max_bytes << std::setw(10) << std::fixed << std::setprecision(2) << r.max_round_trip_ms
-      << "  " << (r.ok() ? "ok" : "FAILED") << "\n";
+      << std::setw(8) << r.mismatched << std::setw(10) << r.max_bytes << std::setw(10) << std::fixed
+      << std::setprecision(2) << r.max_round_trip_ms << "  " << (r.ok() ? "ok" : "FAILED") << "\n";
   }
   return s.str();
 }
