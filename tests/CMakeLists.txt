@@ -18,3 +18,8 @@ gtest_discover_tests(transport_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180
 add_executable(config_tests config/config_test.cpp)
 target_link_libraries(config_tests PRIVATE aeroact_config aeroact_transport GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(trajectory_tests trajectory/quintic_frames_test.cpp trajectory/chunk_test.cpp
+  trajectory/flatness_validity_test.cpp)
+target_link_libraries(trajectory_tests PRIVATE aeroact_trajectory aeroact_config GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(trajectory_tests DISCOVERY_TIMEOUT 60)

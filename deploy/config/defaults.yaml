@@ -26,3 +26,25 @@ transport:
   max_participants_per_host: 32
   # Reliable writers announce (heartbeat) this often; Fast DDS's 3 s default stalls under loss.
   heartbeat_period_s: 0.1
+
+trajectory:
+  # The action space (paper appendix): p actions per chunk, one per t_data, each the endpoint of
+  # a quintic segment of segment_duration seconds in the yaw-aligned local frame.
+  num_actions: 24
+  t_data: 0.1
+  segment_duration: 2.0
+  # Reference yaw (the actions carry none): hold | velocity | endpoint (see chunk.hpp).
+  yaw_rule: velocity
+  yaw_rate_limit: 1.5        # rad/s
+  yaw_min_speed: 0.3         # m/s: below it, velocity mode holds the yaw
+  yaw_min_distance: 0.3      # m: within it, endpoint mode holds the yaw
+  gravity: 9.81
+  # A chunk outside these limits is refused with the action and field that broke them.
+  limits:
+    max_r: 10.0              # m, endpoint distance of one action
+    max_v_end: 5.0           # m/s
+    max_a_end: 8.0           # m/s^2
+    max_speed: 6.0           # m/s, peak along any segment (whole T)
+    max_accel: 12.0          # m/s^2
+    max_jerk: 80.0           # m/s^3
+    samples_per_segment: 64  # peak search resolution
