@@ -23,3 +23,10 @@ add_executable(trajectory_tests trajectory/quintic_frames_test.cpp trajectory/ch
   trajectory/flatness_validity_test.cpp)
 target_link_libraries(trajectory_tests PRIVATE aeroact_trajectory aeroact_config GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(trajectory_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(chunk_cli_tests trajectory/chunk_cli_test.cpp)
+target_link_libraries(chunk_cli_tests PRIVATE aeroact_chunk_tool aeroact_config aeroact_process GTest::gtest_main
+  aeroact_warnings)
+target_compile_definitions(chunk_cli_tests PRIVATE AEROACT_CHUNK_CLI="$<TARGET_FILE:aeroact-chunk>")
+add_dependencies(chunk_cli_tests aeroact-chunk)
+gtest_discover_tests(chunk_cli_tests DISCOVERY_TIMEOUT 60)

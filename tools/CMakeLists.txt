@@ -1,2 +1,3 @@
+add_subdirectory(chunk)
 add_subdirectory(dds_demo)
 add_subdirectory(bench)
