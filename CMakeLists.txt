@@ -34,5 +34,6 @@ include(CTest)
 enable_testing()
 
 add_subdirectory(services)
+add_subdirectory(onboard)
 add_subdirectory(tools)
 add_subdirectory(tests)

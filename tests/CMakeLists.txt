@@ -30,3 +30,9 @@ target_link_libraries(chunk_cli_tests PRIVATE aeroact_chunk_tool aeroact_config 
 target_compile_definitions(chunk_cli_tests PRIVATE AEROACT_CHUNK_CLI="$<TARGET_FILE:aeroact-chunk>")
 add_dependencies(chunk_cli_tests aeroact-chunk)
 gtest_discover_tests(chunk_cli_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(sim_tests sim/dynamics_test.cpp sim/flight_controller_test.cpp sim/sensors_test.cpp
+  sim/contact_metrics_test.cpp sim/renderer_test.cpp sim/scenario_batch_test.cpp)
+target_link_libraries(sim_tests PRIVATE aeroact_sim aeroact_sim_render aeroact_config GTest::gtest_main aeroact_warnings)
+target_compile_definitions(sim_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)

@@ -48,3 +48,106 @@ trajectory:
     max_accel: 12.0          # m/s^2
     max_jerk: 80.0           # m/s^3
     samples_per_segment: 64  # peak search resolution
+
+vehicle:
+  # The airframe, shared by the simulator and the tracker. Default: a 3.5-inch cinewhoop class
+  # quadrotor with an onboard computer and camera, like the paper's aircraft. A larger frame is
+  # in deploy/config/vehicles/quad5in.yaml (pass it with --config).
+  name: cinewhoop35
+  mass: 0.60                      # kg, all up
+  inertia: [1.3e-3, 1.3e-3, 2.2e-3]  # kg m^2, body x, y, z (FLU)
+  arm_length: 0.075               # m, centre to motor (X frame, motors at +-45 and +-135 deg)
+  max_motor_thrust: 6.0           # N per motor at full speed (thrust-to-weight ~4)
+  max_motor_speed: 3500.0         # rad/s at full thrust; thrust = k_f w^2
+  idle_fraction: 0.05             # armed idle speed, fraction of max_motor_speed
+  motor_time_constant: 0.030      # s, first-order lag of motor speed
+  torque_coefficient: 0.012       # m, yaw reaction torque / thrust of one propeller
+  drag: [0.20, 0.20, 0.30]        # N/(m/s), linear drag in the body frame
+  radius: 0.10                    # m, the collision sphere
+  ground_clearance: 0.03          # m, body origin above the floor when landed
+
+sim:
+  # Simulation step of the rigid-body integrator (RK4) and of the flight controller's loop.
+  physics_rate_hz: 1000
+  gravity: 9.81
+  # Seed of every random draw (initial state, noise, dropouts, scenario generation).
+  seed: 1
+  scenario: deploy/scenarios/search_yellow_mat.yaml
+  # Clock: realtime (sim time paced by the wall clock, stamps on the system clock) or lockstep
+  # (sim time published on /clock; the simulator waits each tick for the command stamped with
+  # that tick, so the stack runs as fast as it can compute, deterministically).
+  clock:
+    mode: realtime
+    tick_s: 0.01                  # lockstep tick and the period of the published clock
+    lockstep_timeout_s: 2.0       # wall seconds to wait for a command before ticking on (warned)
+  # Flight controller in rate mode (Betaflight/PX4 style): body-rate loop, mixer, failsafe.
+  fc:
+    # Rate loop: commanded angular acceleration (w_cmd - w) / tau per axis; with the motor lag
+    # tau_m the closed loop is tau tau_m s^2 + tau s + 1 (damping 0.5 sqrt(tau / tau_m)).
+    rate_time_constant: [0.06, 0.06, 0.10]  # s, roll/pitch/yaw
+    rate_integral_gain: [2.0, 2.0, 1.0]     # 1/s, integral action on the rate error
+    max_body_rate: [12.0, 12.0, 6.0]        # rad/s, commands are clamped to these
+    command_timeout_s: 0.25       # no command this long: failsafe
+    # Failsafe after the timeout: drop (motors stop, as Betaflight's stage-2 drop) or
+    # level_descend (level the attitude and descend at failsafe_thrust_ratio of hover thrust).
+    failsafe: level_descend
+    failsafe_thrust_ratio: 0.85
+    arm_max_tilt_deg: 25.0        # arming is refused when tilted more (small-angle check)
+    arm_max_thrust_ratio: 0.3     # ... or when the commanded thrust is above this share of max
+  mocap:
+    rate_hz: 120
+    latency_s: 0.010              # capture -> publish
+    position_noise_m: 0.0005      # standard deviation per axis
+    attitude_noise_rad: 0.003     # standard deviation of a small rotation per axis
+    dropout_rate_hz: 0.0          # mean rate of random dropouts starting
+    dropout_duration_s: 0.5
+    frame_id: world
+  imu:
+    rate_hz: 400
+    accel_noise: 0.05             # m/s^2 standard deviation per sample
+    gyro_noise: 0.005             # rad/s standard deviation per sample
+    accel_bias_walk: 0.001        # m/s^2 per sqrt(s), bias random walk
+    gyro_bias_walk: 0.0001        # rad/s per sqrt(s)
+    accel_bias_initial: 0.05      # m/s^2 standard deviation of the initial bias
+    gyro_bias_initial: 0.005      # rad/s
+  ground_truth_rate_hz: 100
+  camera:
+    # D435i-like colour camera, pinhole, no distortion.
+    width: 320
+    height: 240
+    fx: 231.0                     # px (69 deg horizontal field of view at 320 px)
+    fy: 231.0
+    cx: 160.0
+    cy: 120.0
+    rate_hz: 10
+    jpeg_quality: 85
+    near_m: 0.05
+    far_m: 60.0
+    position: [0.05, 0.0, 0.02]   # m, camera centre in the body frame
+    pitch_deg: 0.0                # up-tilt of the optical axis above body x
+    enabled: true
+  # What the simulator publishes, in the vehicle's namespace (transport.namespace).
+  topics:
+    mocap: mocap/pose             # geometry_msgs/PoseStamped
+    imu: imu/data                 # sensor_msgs/Imu
+    ground_truth: sim/ground_truth  # nav_msgs/Odometry (scoring and debugging only)
+    camera: camera/image/compressed # sensor_msgs/CompressedImage
+    camera_info: camera/camera_info # sensor_msgs/CameraInfo
+    status: sim/status            # aeroact_msgs/SimStatus
+    command: fc/command           # aeroact_msgs/ControlCommand (subscribed)
+    instruction: instruction      # aeroact_msgs/Instruction (the episode's, latched)
+  # Scoring (paper appendix, "Evaluation Metrics").
+  metrics:
+    centered_threshold: 0.25      # tau_c, normalized image-plane offset
+    search_success_radius: 2.0    # tau_s, m
+    view_success_ratio: 0.8       # tracking view success: in-view rate at least this
+    sample_rate_hz: 50            # metric samples per second of simulation
+
+control:
+  # Geometric SE(3) controller (the tracker's baseline and fallback; also flies the simulator's
+  # scripted pilot): PD on position/velocity, P on attitude error, flatness feedforward.
+  geometric:
+    position_gain: [6.0, 6.0, 8.0]   # 1/s^2
+    velocity_gain: [4.0, 4.0, 5.0]   # 1/s
+    attitude_gain: [8.0, 8.0, 4.0]   # rad/s per rad
+    max_tilt_deg: 45.0

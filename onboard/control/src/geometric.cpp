@@ -1,0 +1,64 @@
+#include "aeroact/control/geometric.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "aeroact/config/config.hpp"
+
+namespace aeroact::control {
+namespace {
+
+Vec3 read_vec3(const config::Config& cfg, const std::string& key) {
+  const auto v = cfg.get<std::vector<double>>(key);
+  if (v.size() != 3 || !(v[0] >= 0 && v[1] >= 0 && v[2] >= 0))
+    throw config::ConfigError("config key '" + key + "': expected 3 non-negative numbers");
+  return Vec3(v[0], v[1], v[2]);
+}
+
+Vec3 vee(const Mat3& S) {
+  return Vec3(S(2, 1), S(0, 2), S(1, 0));
+}
+
+}  // namespace
+
+GeometricGains GeometricGains::from_config(const config::Config& cfg) {
+  GeometricGains g;
+  g.position = read_vec3(cfg, "control.geometric.position_gain");
+  g.velocity = read_vec3(cfg, "control.geometric.velocity_gain");
+  g.attitude = read_vec3(cfg, "control.geometric.attitude_gain");
+  g.max_tilt_deg = cfg.get<double>("control.geometric.max_tilt_deg");
+  if (!(g.max_tilt_deg > 0 && g.max_tilt_deg < 90))
+    throw config::ConfigError("config key 'control.geometric.max_tilt_deg': must be in (0, 90)");
+  return g;
+}
+
+GeometricController::GeometricController(GeometricGains gains, double mass, double gravity)
+    : gains_(std::move(gains)), mass_(mass), gravity_(gravity) {}
+
+RateSetpoint GeometricController::compute(const trajectory::FlatOutput& ref, const MeasuredState& s) const {
+  Vec3 acc = ref.a + gains_.position.cwiseProduct(ref.p - s.p) + gains_.velocity.cwiseProduct(ref.v - s.v) +
+             Vec3(0, 0, gravity_);
+  // Keep the thrust direction within the tilt limit (and pointing up).
+  acc.z() = std::max(acc.z(), 0.2 * gravity_);
+  const double max_horizontal = acc.z() * std::tan(gains_.max_tilt_deg * M_PI / 180);
+  const double horizontal = std::hypot(acc.x(), acc.y());
+  if (horizontal > max_horizontal) {
+    acc.x() *= max_horizontal / horizontal;
+    acc.y() *= max_horizontal / horizontal;
+  }
+  // Desired attitude and feedforward rates from the flat outputs with the commanded acceleration.
+  trajectory::FlatOutput desired = ref;
+  desired.a = acc - Vec3(0, 0, gravity_);
+  const trajectory::FlatState flat = trajectory::flat_to_state(desired, gravity_);
+  RateSetpoint out;
+  out.R_desired = flat.R;
+  const Mat3 R = s.R;
+  const Vec3 e_R = 0.5 * vee(flat.R.transpose() * R - R.transpose() * flat.R);
+  out.attitude_error_rad = std::acos(std::clamp(0.5 * ((flat.R.transpose() * R).trace() - 1), -1.0, 1.0));
+  out.collective_thrust_n = mass_ * acc.dot(R.col(2));
+  out.collective_thrust_n = std::max(out.collective_thrust_n, 0.0);
+  out.body_rates = R.transpose() * flat.R * flat.body_rates - gains_.attitude.cwiseProduct(e_R);
+  return out;
+}
+
+}  // namespace aeroact::control

@@ -1,0 +1,40 @@
+#include "aeroact/time/time.hpp"
+
+#include <ctime>
+
+namespace aeroact::time {
+
+int64_t to_ns(const Stamp& stamp) {
+  return static_cast<int64_t>(stamp.sec()) * 1000000000LL + static_cast<int64_t>(stamp.nanosec());
+}
+
+Stamp from_ns(int64_t ns) {
+  if (ns < 0) ns = 0;
+  Stamp s;
+  s.sec(static_cast<int32_t>(ns / 1000000000LL));
+  s.nanosec(static_cast<uint32_t>(ns % 1000000000LL));
+  return s;
+}
+
+int64_t SystemClock::now_ns() const {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+void SimClock::set(int64_t ns) {
+  {
+    std::lock_guard lock(mutex_);
+    // Simulation time never runs backwards within a run; a reset starts a new SimClock.
+    if (ns > now_.load() || !started_.load()) now_.store(ns);
+    started_.store(true);
+  }
+  cv_.notify_all();
+}
+
+bool SimClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) {
+  std::unique_lock lock(mutex_);
+  return cv_.wait_for(lock, wall_timeout, [&] { return started_.load() && now_.load() >= ns; });
+}
+
+}  // namespace aeroact::time

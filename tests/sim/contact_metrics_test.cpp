@@ -1,0 +1,193 @@
+// Collisions and ground contact; the camera model and the paper's metrics on hand-built cases.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "aeroact/sim/metrics.hpp"
+#include "sim_support.hpp"
+
+namespace {
+
+using namespace aeroact::sim;
+
+SceneObject wall(const std::string& name, const Vec3& centre, const Vec3& size) {
+  SceneObject o;
+  o.name = name;
+  o.shape.centre = centre;
+  o.shape.size = size;
+  return o;
+}
+
+TEST(Contacts, ShapeDistancesAreExact) {
+  Shape box;
+  box.centre = Vec3(1, 0, 1);
+  box.size = Vec3(2, 2, 2);
+  EXPECT_NEAR(box.distance(Vec3(3, 0, 1)), 1.0, 1e-12);
+  EXPECT_NEAR(box.distance(Vec3(1, 0, 1)), -1.0, 1e-12);
+  EXPECT_NEAR(box.distance(Vec3(3, 2, 1)), std::sqrt(2.0), 1e-12);
+  box.yaw = M_PI / 4;
+  EXPECT_NEAR(box.distance(Vec3(1 + 2 * std::cos(M_PI / 4), 2 * std::sin(M_PI / 4), 1)), 1.0, 1e-12);
+  Shape cyl;
+  cyl.kind = Shape::Kind::Cylinder;
+  cyl.centre = Vec3(0, 0, 1);
+  cyl.size = Vec3(1, 1, 2);
+  EXPECT_NEAR(cyl.distance(Vec3(2, 0, 1)), 1.5, 1e-12);
+  EXPECT_NEAR(cyl.distance(Vec3(0, 0, 3)), 1.0, 1e-12);
+  EXPECT_NEAR(cyl.distance(Vec3(0, 0, 1)), -0.5, 1e-12);
+}
+
+TEST(Contacts, FastFlightIntoAThinWallIsCaughtNotTunnelled) {
+  auto settings = simtest::default_settings();
+  auto episode = simtest::empty_episode(Vec3(0, 0, 2));
+  episode.scene.objects.push_back(wall("thin wall", Vec3(3, 0, 2), Vec3(0.02, 4, 4)));
+  Simulator sim(settings, episode);
+  sim.mutable_truth().v = Vec3(40, 0, 0);  // 4 cm per step, twice the wall's thickness
+  for (int k = 0; k < 200 && !sim.events().collided; ++k) {
+    sim.command(settings.vehicle.mass * 9.81, Vec3::Zero(), true);
+    sim.step();
+  }
+  ASSERT_TRUE(sim.events().collided);
+  EXPECT_EQ(sim.events().collision_with, "thin wall");
+  EXPECT_TRUE(sim.events().terminated);
+  EXPECT_LT(sim.truth().p.x(), 3.0);
+  EXPECT_NEAR(sim.events().collision_t, (3.0 - 0.01 - settings.vehicle.radius) / 40.0, 2e-3);
+}
+
+TEST(Contacts, NonSolidObjectsAreFlownThrough) {
+  auto settings = simtest::default_settings();
+  auto episode = simtest::empty_episode(Vec3(0, 0, 2));
+  auto mat = wall("mat", Vec3(1, 0, 2), Vec3(1, 1, 1));
+  mat.solid = false;
+  episode.scene.objects.push_back(mat);
+  Simulator sim(settings, episode);
+  sim.mutable_truth().v = Vec3(5, 0, 0);
+  for (int k = 0; k < 600; ++k) {
+    if (k % 10 == 0) sim.command(settings.vehicle.mass * settings.gravity, Vec3::Zero(), true);
+    sim.step();
+  }
+  EXPECT_FALSE(sim.events().collided);
+}
+
+TEST(Contacts, GentleLandingRestsHardImpactIsACrash) {
+  const auto settings = simtest::default_settings();
+  {
+    Simulator sim(settings, simtest::empty_episode(Vec3(0, 0, 0.3)));
+    sim.mutable_truth().v = Vec3(0, 0, -0.5);
+    for (int k = 0; k < 100; ++k) {
+      sim.command(settings.vehicle.mass * settings.gravity * 0.95, Vec3::Zero(), true);
+      sim.advance_to(sim.time() + 0.01);
+    }
+    EXPECT_TRUE(sim.events().on_ground);
+    EXPECT_FALSE(sim.events().collided);
+    EXPECT_NEAR(sim.truth().p.z(), settings.vehicle.ground_clearance, 1e-9);
+  }
+  {
+    Simulator sim(settings, simtest::empty_episode(Vec3(0, 0, 3)));
+    sim.command(0, Vec3::Zero(), false);  // disarmed in the air: it falls
+    sim.advance_to(2.0);
+    EXPECT_TRUE(sim.events().collided);
+    EXPECT_EQ(sim.events().collision_with, "ground");
+    EXPECT_TRUE(sim.events().terminated);
+  }
+}
+
+TEST(Camera, ProjectsWhereThePinholeModelSays) {
+  CameraModel cam;
+  cam.position_body = Vec3::Zero();
+  // A point 4 m ahead, 1 m left and 0.5 m up of a level vehicle facing +x.
+  const auto p = cam.project(Vec3(4, 1, 0.5), Vec3::Zero(), Quat::Identity());
+  EXPECT_NEAR(p.depth, 4, 1e-12);
+  EXPECT_NEAR(p.u, cam.cx - cam.fx * 1 / 4, 1e-9);
+  EXPECT_NEAR(p.v, cam.cy - cam.fy * 0.5 / 4, 1e-9);
+  EXPECT_TRUE(p.in_frustum);
+  EXPECT_NEAR(p.offset, std::hypot((p.u - cam.cx) / 160, (p.v - cam.cy) / 120), 1e-12);
+  EXPECT_FALSE(cam.project(Vec3(-4, 0, 0), Vec3::Zero(), Quat::Identity()).in_frustum);  // behind
+  EXPECT_FALSE(cam.project(Vec3(1, 5, 0), Vec3::Zero(), Quat::Identity()).in_frustum);   // beside
+  // Yawed 90 degrees left, the camera looks along +y.
+  const Quat yaw(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()));
+  const auto q = cam.project(Vec3(0, 3, 0), Vec3::Zero(), yaw);
+  EXPECT_NEAR(q.u, cam.cx, 1e-9);
+  EXPECT_NEAR(q.v, cam.cy, 1e-9);
+  EXPECT_TRUE(centered(q, 0.25));
+  // Tilted up by 20 degrees, a point straight ahead appears below the centre.
+  cam.pitch_deg = 20;
+  const auto r = cam.project(Vec3(5, 0, 0), Vec3::Zero(), Quat::Identity());
+  EXPECT_NEAR(r.v, cam.cy + cam.fy * std::tan(20 * M_PI / 180), 1e-9);
+}
+
+TEST(Metrics, ReplanPeriodFollowsThePaper) {
+  EXPECT_EQ(replan_period_steps(1, 0.01), 100);
+  EXPECT_EQ(replan_period_steps(2, 0.01), 50);
+  EXPECT_EQ(replan_period_steps(5, 0.02), 10);
+  EXPECT_EQ(replan_period_steps(3, 0.01), 33);
+  EXPECT_EQ(replan_period_steps(200, 0.01), 1);  // max(1, .)
+}
+
+MetricSample sample(double d, bool in_view, bool centered, bool collision = false) {
+  MetricSample s;
+  s.distance = d;
+  s.in_view = in_view;
+  s.centered = centered;
+  s.collision = collision;
+  return s;
+}
+
+TEST(Metrics, TrackingEpisodeRates) {
+  MetricParams params;
+  std::vector<MetricSample> s;
+  for (int i = 0; i < 10; ++i) s.push_back(sample(3.0 - 0.1 * i, i < 9, i % 2 == 0));
+  const auto r = score_episode(s, Task::Track, params);
+  EXPECT_EQ(r.steps, 10);
+  EXPECT_NEAR(r.in_view_rate, 0.9, 1e-12);
+  EXPECT_NEAR(r.centered_rate, 0.5, 1e-12);
+  EXPECT_TRUE(r.view_success);  // 0.9 >= 0.8
+  EXPECT_NEAR(r.final_distance, 2.1, 1e-12);
+  EXPECT_FALSE(r.collided);
+  s[3].terminated = true;
+  s[1].in_view = false;
+  s[2].in_view = false;
+  const auto r2 = score_episode(s, Task::Track, params);
+  EXPECT_TRUE(r2.collided);
+  EXPECT_NEAR(r2.in_view_rate, 0.7, 1e-12);
+  EXPECT_FALSE(r2.view_success);
+}
+
+TEST(Metrics, SearchSuccessNeedsReachAndNoCollision) {
+  MetricParams params;
+  std::vector<MetricSample> s = {sample(6, false, false), sample(2.5, true, false), sample(1.9, true, true),
+                                 sample(2.4, true, false)};
+  auto r = score_episode(s, Task::Search, params);
+  EXPECT_TRUE(r.reached);  // 1.9 <= tau_s = 2.0 at some t, though it ends at 2.4
+  EXPECT_TRUE(r.success);
+  EXPECT_NEAR(r.final_distance, 2.4, 1e-12);
+  EXPECT_NEAR(r.min_distance, 1.9, 1e-12);
+  s[3].collision = true;
+  r = score_episode(s, Task::Search, params);
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.collided);
+  s = {sample(6, false, false), sample(2.05, true, false)};
+  EXPECT_FALSE(score_episode(s, Task::Search, params).reached);
+  s[0].env_success = true;  // the environment's own success test counts too
+  EXPECT_TRUE(score_episode(s, Task::Search, params).success);
+}
+
+TEST(Metrics, TablesAverageOverEpisodesPerFrequency) {
+  std::vector<EpisodeResult> results(4);
+  for (int i = 0; i < 4; ++i) {
+    results[i].task = Task::Search;
+    results[i].frequency_hz = i < 2 ? 1 : 5;
+    results[i].success = i != 1;
+    results[i].collided = i == 1;
+    results[i].final_distance = 1.0 + i;
+  }
+  const auto rows = aggregate(results);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].frequency_hz, 1);
+  EXPECT_NEAR(rows[0].success, 50, 1e-12);
+  EXPECT_NEAR(rows[0].collision, 50, 1e-12);
+  EXPECT_NEAR(rows[0].final_distance, 1.5, 1e-12);
+  EXPECT_NEAR(rows[1].success, 100, 1e-12);
+  EXPECT_NEAR(rows[1].final_distance, 3.5, 1e-12);
+}
+
+}  // namespace

@@ -1,0 +1,218 @@
+#include "aeroact/sim/node.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/log/log.hpp"
+#include "aeroact/sim/wire.hpp"
+#include "aeroact/time/time.hpp"
+
+namespace aeroact::sim {
+namespace {
+
+constexpr const char* kLog = "sim";
+
+}  // namespace
+
+SimNodeSettings SimNodeSettings::from_config(const config::Config& cfg) {
+  SimNodeSettings s;
+  const auto mode = cfg.get<std::string>("sim.clock.mode");
+  if (mode == "realtime")
+    s.mode = ClockMode::Realtime;
+  else if (mode == "lockstep")
+    s.mode = ClockMode::Lockstep;
+  else
+    throw config::ConfigError("config key 'sim.clock.mode': '" + mode + "' is not realtime | lockstep");
+  s.tick_s = cfg.get<double>("sim.clock.tick_s");
+  if (!(s.tick_s >= 0.001 && s.tick_s <= 0.1))
+    throw config::ConfigError("config key 'sim.clock.tick_s': must be 0.001..0.1 s");
+  s.lockstep_timeout_s = cfg.get<double>("sim.clock.lockstep_timeout_s");
+  auto& t = s.topics;
+  t.mocap = cfg.get<std::string>("sim.topics.mocap");
+  t.imu = cfg.get<std::string>("sim.topics.imu");
+  t.ground_truth = cfg.get<std::string>("sim.topics.ground_truth");
+  t.camera = cfg.get<std::string>("sim.topics.camera");
+  t.camera_info = cfg.get<std::string>("sim.topics.camera_info");
+  t.status = cfg.get<std::string>("sim.topics.status");
+  t.command = cfg.get<std::string>("sim.topics.command");
+  t.instruction = cfg.get<std::string>("sim.topics.instruction");
+  return s;
+}
+
+std::string command_problem(const aeroact_msgs::msg::ControlCommand& msg, uint32_t vehicle_id) {
+  if (msg.vehicle_id() != vehicle_id)
+    return "vehicle_id " + std::to_string(msg.vehicle_id()) + " is not this vehicle (" + std::to_string(vehicle_id) +
+           ")";
+  const auto& w = msg.body_rates();
+  if (!std::isfinite(msg.collective_thrust_n()) || !std::isfinite(w.x()) || !std::isfinite(w.y()) ||
+      !std::isfinite(w.z()))
+    return "non-finite thrust or body rates";
+  if (msg.collective_thrust_n() < 0) return "negative collective thrust " + std::to_string(msg.collective_thrust_n());
+  return "";
+}
+
+SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim, Renderer* renderer)
+    : settings_(std::move(settings)), node_(node), sim_(sim), renderer_(renderer) {
+  using transport::Qos;
+  const auto& t = settings_.topics;
+  mocap_pub_ = node_.create_publisher<geometry_msgs::msg::PoseStamped>(t.mocap, Qos::sensor());
+  imu_pub_ = node_.create_publisher<sensor_msgs::msg::Imu>(t.imu, Qos::sensor(20));
+  truth_pub_ = node_.create_publisher<nav_msgs::msg::Odometry>(t.ground_truth, Qos::control());
+  status_pub_ = node_.create_publisher<aeroact_msgs::msg::SimStatus>(t.status, Qos::control());
+  info_pub_ = node_.create_publisher<sensor_msgs::msg::CameraInfo>(t.camera_info, Qos::latched());
+  instruction_pub_ = node_.create_publisher<aeroact_msgs::msg::Instruction>(t.instruction, Qos::latched());
+  if (renderer_) camera_pub_ = node_.create_publisher<sensor_msgs::msg::CompressedImage>(t.camera, Qos::sensor(2));
+  if (settings_.mode == ClockMode::Lockstep)
+    clock_pub_ = node_.create_publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::sensor(1));
+  command_sub_ = node_.create_subscription<aeroact_msgs::msg::ControlCommand>(
+      t.command, Qos::control(),
+      [this](const aeroact_msgs::msg::ControlCommand& msg, const transport::SampleInfo&) { on_command(msg); });
+}
+
+SimNode::~SimNode() {
+  command_sub_.reset();
+}
+
+void SimNode::on_command(const aeroact_msgs::msg::ControlCommand& msg) {
+  const std::string problem = command_problem(msg, settings_.vehicle_id);
+  std::lock_guard lock(mutex_);
+  if (!problem.empty()) {
+    ++stats_.commands_refused;
+    log::warn(kLog, "refused ControlCommand seq ", msg.sequence_number(), ": ", problem);
+    return;
+  }
+  const int64_t stamp = time::to_ns(msg.header().stamp());
+  if (stamp < newest_command_stamp_) {
+    ++stats_.commands_refused;
+    log::warn(kLog, "refused ControlCommand seq ", msg.sequence_number(), ": stamp older than the last command");
+    return;
+  }
+  newest_command_stamp_ = stamp;
+  pending_ = msg;
+  cv_.notify_all();
+}
+
+int64_t SimNode::stamp_of(double sim_t) const {
+  return (settings_.mode == ClockMode::Lockstep ? 0 : epoch_ns_) + time::from_seconds(sim_t);
+}
+
+bool SimNode::command_matched() const {
+  return command_sub_->status().matched > 0;
+}
+
+void SimNode::publish_outputs(int64_t stamp_ns) {
+  const double t = sim_.time();
+  for (const auto& s : sim_.mocap().release(t))
+    mocap_pub_->publish(mocap_message(s, stamp_of(s.capture_t), sim_.settings().mocap.frame_id));
+  for (const auto& s : sim_.imu().release()) imu_pub_->publish(imu_message(s, stamp_of(s.t), sim_.settings().imu));
+  if (t + 1e-9 >= next_truth_t_) {
+    next_truth_t_ += 1.0 / sim_.settings().ground_truth_rate_hz;
+    status_pub_->publish(status_message(sim_, stamp_ns, settings_.vehicle_id, settings_.episode));
+    truth_pub_->publish(ground_truth_message(sim_, stamp_ns));
+  }
+  if (renderer_ && t + 1e-9 >= next_frame_t_) {
+    next_frame_t_ += 1.0 / sim_.settings().camera.rate_hz;
+    const auto image = renderer_->render(sim_.scene(), sim_.truth().p, sim_.truth().q);
+    sensor_msgs::msg::CompressedImage msg;
+    msg.header().stamp(time::from_ns(stamp_ns));
+    msg.header().frame_id("camera_optical");
+    msg.format("rgb8; jpeg compressed bgr8");
+    msg.data(encode_jpeg(image, sim_.settings().camera.jpeg_quality));
+    camera_pub_->publish(msg);
+    ++stats_.frames;
+  }
+}
+
+SimRunStats SimNode::run(const std::atomic<bool>& stop) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  epoch_ns_ = time::SystemClock().now_ns();
+  const bool lockstep = settings_.mode == ClockMode::Lockstep;
+  info_pub_->publish(camera_info_message(sim_.settings().camera, stamp_of(0)));
+  aeroact_msgs::msg::Instruction instruction;
+  instruction.header().stamp(time::from_ns(stamp_of(0)));
+  instruction.vehicle_id(settings_.vehicle_id);
+  instruction.task_kind(sim_.episode().task == Task::Search ? aeroact_msgs::msg::Instruction_Constants::TASK_SEARCH
+                                                            : aeroact_msgs::msg::Instruction_Constants::TASK_TRACK);
+  instruction.text(sim_.episode().instruction);
+  instruction_pub_->publish(instruction);
+
+  if (lockstep) {
+    // Wait for a controller: lockstep without one would only measure the timeout.
+    const auto deadline = wall_start + std::chrono::duration<double>(settings_.start_timeout_s);
+    while (!command_matched() && !stop && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (!command_matched()) log::warn(kLog, "lockstep: no controller on '", settings_.topics.command, "'; ticking on");
+  }
+  log::info(kLog, "running episode '", sim_.episode().scenario, "' seed ", sim_.episode().seed, " (",
+            lockstep ? "lockstep" : "realtime", ", ", sim_.episode().duration_s, " s)");
+
+  long k = 0;
+  bool warned_unmatched = false;
+  while (!stop && !sim_.finished()) {
+    const int64_t tick_stamp = stamp_of(sim_.time());
+    if (lockstep) {
+      rosgraph_msgs::msg::Clock clock;
+      clock.clock(time::from_ns(tick_stamp));
+      clock_pub_->publish(clock);
+    }
+    publish_outputs(tick_stamp);
+    // Lockstep: the command for this tick, stamped with it, before simulating on.
+    if (lockstep && command_matched()) {
+      std::unique_lock lock(mutex_);
+      const bool got = cv_.wait_for(lock, std::chrono::duration<double>(settings_.lockstep_timeout_s),
+                                    [&] { return newest_command_stamp_ >= tick_stamp || stop; });
+      if (!got) {
+        ++stats_.lockstep_timeouts;
+        log::warn(kLog, "lockstep: no command for t=", sim_.time(), " within ", settings_.lockstep_timeout_s, " s");
+      }
+      warned_unmatched = false;
+    } else if (lockstep && !warned_unmatched) {
+      log::warn(kLog, "lockstep: controller gone at t=", sim_.time(), "; the flight controller's failsafe decides");
+      warned_unmatched = true;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      if (pending_) {
+        sim_.command(pending_->collective_thrust_n(),
+                     Vec3(pending_->body_rates().x(), pending_->body_rates().y(), pending_->body_rates().z()),
+                     pending_->arm());
+        ++stats_.commands;
+        pending_.reset();
+      }
+    }
+    ++k;
+    const double next_t = k * settings_.tick_s;
+    if (lockstep) {
+      sim_.advance_to(next_t);
+    } else {
+      // Real time: physics step by step, sensors released as they become due, commands applied
+      // as they arrive.
+      while (sim_.time() + sim_.dt() / 2 < next_t && !stop) {
+        sim_.step();
+        for (const auto& s : sim_.mocap().release(sim_.time()))
+          mocap_pub_->publish(mocap_message(s, stamp_of(s.capture_t), sim_.settings().mocap.frame_id));
+        for (const auto& s : sim_.imu().release())
+          imu_pub_->publish(imu_message(s, stamp_of(s.t), sim_.settings().imu));
+        std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(sim_.time()));
+        std::lock_guard lock(mutex_);
+        if (pending_) {
+          sim_.command(pending_->collective_thrust_n(),
+                       Vec3(pending_->body_rates().x(), pending_->body_rates().y(), pending_->body_rates().z()),
+                       pending_->arm());
+          ++stats_.commands;
+          pending_.reset();
+        }
+      }
+    }
+    ++stats_.ticks;
+  }
+  // The final state, so scorers and operators see how it ended.
+  status_pub_->publish(status_message(sim_, stamp_of(sim_.time()), settings_.vehicle_id, settings_.episode));
+  stats_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  std::lock_guard lock(mutex_);
+  return stats_;
+}
+
+}  // namespace aeroact::sim

@@ -1,0 +1,71 @@
+// aeroact-sim-pilot: the simulator's scripted privileged pilot as its own process over DDS.
+#include <csignal>
+#include <iostream>
+
+#include "aeroact/sim/pilot_node.hpp"
+#include "cli.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) {
+  g_stop = true;
+}
+
+const char* kUsage = R"(usage: aeroact-sim-pilot [options]
+
+Flies the simulated vehicle on ground truth (sim/ground_truth + sim/status) toward the episode's
+target, publishing ControlCommand on fc/command stamped with each tick it answers: a stand-in for
+the flight stack, for checking the simulator and its lockstep clock. Reads the task from the
+episode's instruction.
+
+options:
+  --replan-hz F          replanning frequency (the policy's f_server; default 2)
+  --idle-exit S          exit when no ground truth came for S seconds (default 3)
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace aeroact;
+  sim::cli::Common common{"aeroact-sim-pilot"};
+  double replan_hz = 2, idle_exit = 3;
+  const std::string usage = std::string(kUsage) + sim::cli::kCommonHelp +
+                            "  -h, --help             this text\n\nexit codes: 0 done, 2 usage, 3 configuration/DDS "
+                            "error\n";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << usage;
+      return 0;
+    } else if (sim::cli::common_flag(common, i, argc, argv, usage.c_str())) {
+    } else if (a == "--replan-hz" && i + 1 < argc) {
+      replan_hz = sim::cli::to_number(common.program, a, argv[++i], usage.c_str());
+      if (!(replan_hz > 0)) sim::cli::usage_error(common.program, "--replan-hz must be positive", usage.c_str());
+    } else if (a == "--idle-exit" && i + 1 < argc) {
+      idle_exit = sim::cli::to_number(common.program, a, argv[++i], usage.c_str());
+    } else {
+      sim::cli::usage_error(common.program, "unknown or incomplete argument '" + a + "'", usage.c_str());
+    }
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    const auto cfg = sim::cli::load_config(common);
+    const auto settings = sim::SimSettings::from_config(cfg);
+    const auto node_settings = sim::SimNodeSettings::from_config(cfg);
+    sim::PilotSettings pilot;
+    pilot.replan_hz = replan_hz;
+    pilot.gains = control::GeometricGains::from_config(cfg);
+    auto options = transport::NodeOptions::from_config(cfg, "aeroact_sim_pilot", transport::process_environment());
+    transport::Node node(options);
+    sim::PilotNode pilot_node(node_settings, pilot, settings.vehicle.mass, settings.gravity, node);
+    std::cout << "aeroact-sim-pilot ready" << std::endl;
+    const long sent = pilot_node.run(g_stop, idle_exit);
+    std::cout << "aeroact-sim-pilot: " << sent << " commands sent" << std::endl;
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "aeroact-sim-pilot: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,134 @@
+// aeroact-sim: the SITL simulator process (one vehicle, one episode) over DDS.
+#include <csignal>
+#include <fstream>
+#include <iostream>
+
+#include "aeroact/log/log.hpp"
+#include "aeroact/sim/node.hpp"
+#include "cli.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) {
+  g_stop = true;
+}
+
+const char* kUsage = R"(usage: aeroact-sim [options]
+
+Simulates one quadrotor through one episode of a scenario and publishes, in the vehicle's
+namespace: mocap/pose (PoseStamped), imu/data (Imu), camera/image/compressed (JPEG),
+camera/camera_info, sim/ground_truth (Odometry), sim/status (SimStatus), instruction; in lockstep
+also /clock. It flies the ControlCommands it receives on fc/command. At the end it prints the
+episode's metrics (paper appendix) and writes them if asked.
+
+options:
+  --scenario FILE        scenario YAML (default: config sim.scenario)
+  --seed N               episode seed (default: config sim.seed)
+  --mode MODE            realtime | lockstep (default: config sim.clock.mode)
+  --duration S           cut the episode to S seconds
+  --no-camera            do not render or publish images
+  --results FILE         write the episode's metrics as JSON
+  --snapshot FILE        render the episode's first camera frame to FILE (JPEG) and exit
+  --save-target-path F   write the episode's target path (CSV, tracking) and exit
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace aeroact;
+  sim::cli::Common common{"aeroact-sim"};
+  std::string scenario_file, mode, results_file, snapshot_file, path_file;
+  long seed = -1;
+  double duration = -1;
+  bool camera = true;
+  const std::string usage = std::string(kUsage) + sim::cli::kCommonHelp +
+                            "  -h, --help             this text\n\nexit codes: 0 episode flown to its end, 1 "
+                            "interrupted, 2 usage, 3 configuration/scenario/DDS error\n";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) sim::cli::usage_error(common.program, a + " needs a value", usage.c_str());
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::cout << usage;
+      return 0;
+    } else if (sim::cli::common_flag(common, i, argc, argv, usage.c_str())) {
+    } else if (a == "--scenario") {
+      scenario_file = value();
+    } else if (a == "--seed") {
+      seed = static_cast<long>(sim::cli::to_number(common.program, a, value(), usage.c_str()));
+    } else if (a == "--mode") {
+      mode = value();
+    } else if (a == "--duration") {
+      duration = sim::cli::to_number(common.program, a, value(), usage.c_str());
+    } else if (a == "--no-camera") {
+      camera = false;
+    } else if (a == "--results") {
+      results_file = value();
+    } else if (a == "--snapshot") {
+      snapshot_file = value();
+    } else if (a == "--save-target-path") {
+      path_file = value();
+    } else {
+      sim::cli::usage_error(common.program, "unknown argument '" + a + "'", usage.c_str());
+    }
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    auto cfg = sim::cli::load_config(common);
+    if (!mode.empty()) cfg.set("sim.clock.mode=" + mode);
+    if (seed >= 0) cfg.set("sim.seed=" + std::to_string(seed));
+    if (!camera) cfg.set("sim.camera.enabled=false");
+    const auto settings = sim::SimSettings::from_config(cfg);
+    auto node_settings = sim::SimNodeSettings::from_config(cfg);
+    const auto scenario = sim::Scenario::load(
+        sim::cli::find_data_file(scenario_file.empty() ? cfg.get<std::string>("sim.scenario") : scenario_file));
+    auto episode = scenario.make_episode(settings.seed);
+    if (duration > 0) episode.duration_s = std::min(episode.duration_s, duration);
+    node_settings.episode = static_cast<uint32_t>(settings.seed);
+    if (!path_file.empty()) {
+      std::ofstream(path_file) << episode.target_path.to_csv();
+      std::cout << "target path (" << episode.target_path.t.size() << " samples) written to " << path_file << "\n";
+      return 0;
+    }
+    sim::Simulator simulator(settings, episode);
+    std::unique_ptr<sim::Renderer> renderer;
+    if (settings.camera.enabled || !snapshot_file.empty()) renderer = std::make_unique<sim::Renderer>(settings.camera);
+    if (!snapshot_file.empty()) {
+      const auto image = renderer->render(simulator.scene(), simulator.truth().p, simulator.truth().q);
+      const auto jpeg = sim::encode_jpeg(image, settings.camera.jpeg_quality);
+      std::ofstream(snapshot_file, std::ios::binary).write(reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
+      std::cout << "first frame (" << image.width << "x" << image.height << ") written to " << snapshot_file << "\n";
+      return 0;
+    }
+    auto options = transport::NodeOptions::from_config(cfg, "aeroact_sim", transport::process_environment());
+    transport::Node node(options);
+    sim::SimNode sim_node(node_settings, node, simulator, renderer.get());
+    std::cout << "aeroact-sim ready: scenario '" << scenario.name << "' seed " << settings.seed << ", instruction \""
+              << episode.instruction << "\"" << std::endl;
+    const auto stats = sim_node.run(g_stop);
+    const auto result = simulator.result();
+    std::cout << "episode done: t=" << simulator.time() << " s, wall " << stats.wall_s << " s (real-time factor "
+              << simulator.time() / std::max(stats.wall_s, 1e-9) << "), " << stats.commands << " commands, "
+              << stats.commands_refused << " refused, " << stats.frames << " frames, " << stats.lockstep_timeouts
+              << " lockstep timeouts\n";
+    if (simulator.events().collided)
+      std::cout << "collision with '" << simulator.events().collision_with
+                << "' at t=" << simulator.events().collision_t << " s\n";
+    std::cout << "metrics: task " << sim::to_string(result.task) << ", final distance " << result.final_distance
+              << " m, min distance " << result.min_distance << " m, in-view " << 100 * result.in_view_rate
+              << " %, centered " << 100 * result.centered_rate << " %, collided " << (result.collided ? "yes" : "no")
+              << ", success " << (result.success ? "yes" : "no") << std::endl;
+    if (!results_file.empty()) {
+      std::ofstream out(results_file);
+      sim::write_json(out, {result}, sim::aggregate({result}));
+    }
+    return g_stop ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::cerr << "aeroact-sim: " << e.what() << "\n";
+    return 3;
+  }
+}
