@@ -1,7 +1,47 @@
 #!/usr/bin/env bash
-# The main job. Until the SITL flight lands, this is the transport demo: two processes on
-# different DDS implementations exchange every message type, both ways, and print what they saw.
+# The main job, on one machine over loopback DDS:
+#   1. transport demo - every message type crosses Fast DDS <-> Cyclone DDS both ways;
+#   2. SITL flights   - the simulator (Fast DDS) and the scripted pilot (Cyclone DDS) as separate
+#                       processes in lockstep: a search episode ("fly to the yellow foam mat")
+#                       and a tracking episode, each printing the paper's metrics;
+#   3. batch tables   - 20 seeded episodes per task at 1/2/5 Hz, the paper's table layout.
+# The flight stack's own processes (estimator, tracker, inference) replace the scripted pilot as
+# they land. Exit code 0 only if every stage succeeded.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="${AEROACT_BUILD_DIR:-$ROOT/build}"
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
+  sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'
+  echo "Environment: ROS_DOMAIN_ID (default 0), AEROACT_BUILD_DIR (default build/)."
+  echo "Outputs: build/main-job/ (logs, per-episode JSON, batch CSV/JSON/Markdown)."
+  exit 0
+fi
 "$ROOT/deploy/setup.sh"
-exec "${AEROACT_BUILD_DIR:-$ROOT/build}/tools/dds_demo/aeroact-dds-demo" "$@"
+OUT="$BUILD/main-job"
+mkdir -p "$OUT"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
+
+echo "== 1/3 transport demo: every message type, Fast DDS <-> Cyclone DDS"
+"$BUILD/tools/dds_demo/aeroact-dds-demo"
+
+pilot_pid=""
+cleanup() { [[ -n "$pilot_pid" ]] && kill "$pilot_pid" 2>/dev/null || true; }
+trap cleanup EXIT
+fly() {  # scenario, seed, replan Hz
+  local name; name="$(basename "$1" .yaml)"
+  "$BUILD/tools/sim/aeroact-sim-pilot" --network loopback --implementation cyclonedds --replan-hz "$3" \
+    > "$OUT/$name.pilot.log" 2>&1 &
+  pilot_pid=$!
+  "$BUILD/tools/sim/aeroact-sim" --network loopback --implementation fastdds --mode lockstep \
+    --scenario "$1" --seed "$2" --results "$OUT/$name.json" 2> "$OUT/$name.sim.log" | sed 's/^/   /'
+  wait "$pilot_pid" || true
+  pilot_pid=""
+}
+echo "== 2/3 SITL flights: aeroact-sim + aeroact-sim-pilot as processes, lockstep"
+fly "$ROOT/deploy/scenarios/search_yellow_mat.yaml" 1 2
+fly "$ROOT/deploy/scenarios/track_corridor.yaml" 1 5
+
+echo "== 3/3 batch evaluation: 20 episodes per task and frequency"
+"$BUILD/tools/sim/aeroact-sim-eval" --episodes 20 --csv "$OUT/batch.csv" --json "$OUT/batch.json" \
+  --markdown "$OUT/batch.md" 2> "$OUT/batch.log"
+echo "results in $OUT"

@@ -36,3 +36,11 @@ add_executable(sim_tests sim/dynamics_test.cpp sim/flight_controller_test.cpp si
 target_link_libraries(sim_tests PRIVATE aeroact_sim aeroact_sim_render aeroact_config GTest::gtest_main aeroact_warnings)
 target_compile_definitions(sim_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(sim_process_tests sim/sim_process_test.cpp)
+target_link_libraries(sim_process_tests PRIVATE aeroact_sim_node aeroact_process aeroact_config GTest::gtest_main
+  aeroact_warnings)
+target_compile_definitions(sim_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AEROACT_SIM_BIN="$<TARGET_FILE:aeroact-sim>" AEROACT_PILOT_BIN="$<TARGET_FILE:aeroact-sim-pilot>")
+add_dependencies(sim_process_tests aeroact-sim aeroact-sim-pilot)
+gtest_discover_tests(sim_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

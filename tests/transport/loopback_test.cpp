@@ -139,3 +139,34 @@ INSTANTIATE_TEST_SUITE_P(Pairings, Loopback, kPairings, pairing_name);
 
 }  // namespace
 }  // namespace aeroact
+
+namespace aeroact {
+
+// Regression: status() polled from one thread while the vendor delivers to a callback on
+// another must not deadlock (the vendor holds its reader lock around on_data()).
+TEST(Subscription, StatusWhileCallbacksAreDeliveredDoesNotDeadlock) {
+  for (auto impl : {transport::Implementation::FastDds, transport::Implementation::CycloneDds}) {
+    transport::Node node(test::loopback_options("status-poll", impl, test::kStatusWhileDelivering));
+    std::atomic<int> received{0};
+    auto sub = node.create_subscription<geometry_msgs::msg::Point>(
+        "points", transport::Qos::control(100),
+        [&](const geometry_msgs::msg::Point&, const transport::SampleInfo&) { ++received; });
+    auto pub = node.create_publisher<geometry_msgs::msg::Point>("points", transport::Qos::control(100));
+    ASSERT_TRUE(test::eventually([&] { return pub->status().matched > 0 && sub->status().matched > 0; }));
+    std::atomic<bool> done{false};
+    std::thread poller([&] {
+      while (!done) (void)sub->status();
+    });
+    geometry_msgs::msg::Point p;
+    for (int i = 0; i < 2000; ++i) {
+      p.x(i);
+      pub->publish(p);
+    }
+    const bool all = test::eventually([&] { return received.load() == 2000; }, std::chrono::milliseconds(20000));
+    done = true;
+    poller.join();
+    EXPECT_TRUE(all) << test::name_of(impl) << ": " << received.load() << " of 2000 delivered";
+  }
+}
+
+}  // namespace aeroact

@@ -23,6 +23,10 @@ enum Domain : uint32_t {
   kProcessCycloneProbe = 141,
   kPeerDies = 142,
   kDiscoveryProfiles = 143,
+  kStatusWhileDelivering = 144,
+  kSimLockstep = 150,
+  kSimRealtime = 151,
+  kSimBadCommands = 152,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -135,7 +135,7 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 void write_json(std::ostream& out, const std::vector<EpisodeResult>& results, const std::vector<TableRow>& rows) {
-  out << std::setprecision(6) << "{\n  \"episodes\": [\n";
+  out << std::setprecision(10) << "{\n  \"episodes\": [\n";
   for (size_t i = 0; i < results.size(); ++i) {
     const auto& e = results[i];
     out << "    {\"scenario\": " << quoted(e.scenario) << ", \"task\": \"" << to_string(e.task)

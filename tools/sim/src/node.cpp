@@ -140,10 +140,20 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
 
   if (lockstep) {
     // Wait for a controller: lockstep without one would only measure the timeout.
+    // The controller must also hear tick 0: wait until what it flies on is matched too
+    // (reliable volatile samples published before matching are not delivered), then let
+    // discovery settle.
     const auto deadline = wall_start + std::chrono::duration<double>(settings_.start_timeout_s);
-    while (!command_matched() && !stop && std::chrono::steady_clock::now() < deadline)
+    auto listened = [&] {
+      return (status_pub_->status().matched > 0 && truth_pub_->status().matched > 0) ||
+             mocap_pub_->status().matched > 0;
+    };
+    while (!(command_matched() && listened()) && !stop && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    if (!command_matched()) log::warn(kLog, "lockstep: no controller on '", settings_.topics.command, "'; ticking on");
+    if (!command_matched())
+      log::warn(kLog, "lockstep: no controller on '", settings_.topics.command, "'; ticking on");
+    else
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
   log::info(kLog, "running episode '", sim_.episode().scenario, "' seed ", sim_.episode().seed, " (",
             lockstep ? "lockstep" : "realtime", ", ", sim_.episode().duration_s, " s)");
@@ -160,9 +170,25 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
     publish_outputs(tick_stamp);
     // Lockstep: the command for this tick, stamped with it, before simulating on.
     if (lockstep && command_matched()) {
+      // While waiting, the tick's clock, status and ground truth are re-sent every 100 ms: a
+      // sample can be lost to a reader that matched a moment too late, and receivers key on the
+      // stamp, so a repeat is harmless. (Sensor streams are not repeated.)
+      const auto deadline =
+          std::chrono::steady_clock::now() + std::chrono::duration<double>(settings_.lockstep_timeout_s);
       std::unique_lock lock(mutex_);
-      const bool got = cv_.wait_for(lock, std::chrono::duration<double>(settings_.lockstep_timeout_s),
-                                    [&] { return newest_command_stamp_ >= tick_stamp || stop; });
+      bool got = false;
+      while (!(got = newest_command_stamp_ >= tick_stamp || stop) && std::chrono::steady_clock::now() < deadline) {
+        if (cv_.wait_for(lock, std::chrono::milliseconds(100),
+                         [&] { return newest_command_stamp_ >= tick_stamp || stop; }))
+          continue;
+        lock.unlock();
+        rosgraph_msgs::msg::Clock clock;
+        clock.clock(time::from_ns(tick_stamp));
+        clock_pub_->publish(clock);
+        status_pub_->publish(status_message(sim_, tick_stamp, settings_.vehicle_id, settings_.episode));
+        truth_pub_->publish(ground_truth_message(sim_, tick_stamp));
+        lock.lock();
+      }
       if (!got) {
         ++stats_.lockstep_timeouts;
         log::warn(kLog, "lockstep: no command for t=", sim_.time(), " within ", settings_.lockstep_timeout_s, " s");

@@ -36,13 +36,17 @@ PilotNode::~PilotNode() {
 
 void PilotNode::on_truth(const nav_msgs::msg::Odometry& msg) {
   std::lock_guard lock(mutex_);
-  truth_[time::to_ns(msg.header().stamp())] = msg;
+  const int64_t stamp = time::to_ns(msg.header().stamp());
+  if (stamp <= last_answered_) return;  // a repeat of a tick already answered
+  truth_[stamp] = msg;
   try_fly();
 }
 
 void PilotNode::on_status(const aeroact_msgs::msg::SimStatus& msg) {
   std::lock_guard lock(mutex_);
-  status_[time::to_ns(msg.header().stamp())] = msg;
+  const int64_t stamp = time::to_ns(msg.header().stamp());
+  if (stamp <= last_answered_) return;
+  status_[stamp] = msg;
   try_fly();
 }
 
@@ -57,6 +61,7 @@ void PilotNode::try_fly() {
     if (st == status_.end()) break;
     const RateCommand cmd = pilot_->control(pilot_observation(it->second, st->second));
     command_pub_->publish(command_message(cmd, it->first, settings_.vehicle_id, ++sequence_));
+    last_answered_ = it->first;
     status_.erase(status_.begin(), std::next(st));
     truth_.erase(it);
   }

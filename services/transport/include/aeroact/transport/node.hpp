@@ -130,8 +130,15 @@ class Subscription {
 
   EndpointStatus status() const {
     auto s = monitor_->status();
-    std::lock_guard lock(take_mutex_);
-    s.matched = reader_ ? reader_->matched() : 0;
+    // Not under take_mutex_: the vendor may hold its reader lock while it calls on_data()
+    // (which takes take_mutex_), and matched() takes that same vendor lock. The reader is set
+    // once, by attach(), before any other thread can see this subscription.
+    const RawReader* reader = nullptr;
+    {
+      std::lock_guard lock(take_mutex_);
+      reader = reader_.get();
+    }
+    s.matched = reader ? reader->matched() : 0;
     return s;
   }
   const std::string& topic() const { return monitor_->topic(); }

@@ -40,6 +40,7 @@ class PilotNode {
   std::map<int64_t, aeroact_msgs::msg::SimStatus> status_;
   std::optional<Task> task_;
   uint64_t sequence_ = 0;
+  int64_t last_answered_ = -1;
   std::atomic<int64_t> last_data_wall_ns_{0};
 };
 
