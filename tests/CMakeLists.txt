@@ -44,3 +44,17 @@ target_compile_definitions(sim_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE
   AEROACT_SIM_BIN="$<TARGET_FILE:aeroact-sim>" AEROACT_PILOT_BIN="$<TARGET_FILE:aeroact-sim-pilot>")
 add_dependencies(sim_process_tests aeroact-sim aeroact-sim-pilot)
 gtest_discover_tests(sim_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+
+add_executable(estimation_tests estimation/estimator_test.cpp)
+target_link_libraries(estimation_tests PRIVATE aeroact_estimation aeroact_sim aeroact_config GTest::gtest_main
+  aeroact_warnings)
+target_compile_definitions(estimation_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(estimation_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(estimation_process_tests estimation/estimator_process_test.cpp)
+target_link_libraries(estimation_process_tests PRIVATE aeroact_transport aeroact_messages aeroact_time aeroact_process
+  GTest::gtest_main aeroact_warnings)
+target_compile_definitions(estimation_process_tests PRIVATE AEROACT_SIM_BIN="$<TARGET_FILE:aeroact-sim>"
+  AEROACT_ESTIMATOR_BIN="$<TARGET_FILE:aeroact-estimator>")
+add_dependencies(estimation_process_tests aeroact-sim aeroact-estimator)
+gtest_discover_tests(estimation_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

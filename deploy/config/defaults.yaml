@@ -110,6 +110,7 @@ sim:
     gyro_bias_walk: 0.0001        # rad/s per sqrt(s)
     accel_bias_initial: 0.05      # m/s^2 standard deviation of the initial bias
     gyro_bias_initial: 0.005      # rad/s
+    accel_range: 156.9            # m/s^2 (16 g): readings saturate here
   ground_truth_rate_hz: 100
   camera:
     # D435i-like colour camera, pinhole, no distortion.
@@ -135,7 +136,7 @@ sim:
     camera_info: camera/camera_info # sensor_msgs/CameraInfo
     status: sim/status            # aeroact_msgs/SimStatus
     command: fc/command           # aeroact_msgs/ControlCommand (subscribed)
-    instruction: instruction      # aeroact_msgs/Instruction (the episode's, latched)
+    instruction: sim/instruction  # aeroact_msgs/Instruction: what the episode asks (latched)
   # Scoring (paper appendix, "Evaluation Metrics").
   metrics:
     centered_threshold: 0.25      # tau_c, normalized image-plane offset
@@ -151,3 +152,39 @@ control:
     velocity_gain: [4.0, 4.0, 5.0]   # 1/s
     attitude_gain: [8.0, 8.0, 4.0]   # rad/s per rad
     max_tilt_deg: 45.0
+
+estimator:
+  # imu_mocap: error-state Kalman filter on SO(3), IMU propagation, mocap correction at the
+  # capture time (latency compensated); mocap_only: constant-acceleration filter on the poses.
+  mode: imu_mocap
+  output_rate_hz: 200            # Odometry / state / status publishing (>= 100)
+  # Subtracted from PoseStamped stamps to get the capture time. 0 when the driver stamps with the
+  # capture time (our simulator, vrpn_mocap with use_vrpn_timestamps); the system's measured
+  # latency when it stamps on arrival (vrpn_mocap's default).
+  mocap_latency_s: 0.0
+  latency_compensation: true     # apply each pose at its capture time (rewind and re-propagate)
+  history_s: 0.5                 # how late a pose may arrive and still be used
+  accel_noise: 0.1               # m/s^2 per IMU sample
+  gyro_noise: 0.01               # rad/s per IMU sample
+  accel_bias_walk: 0.002         # m/s^2/sqrt(s)
+  gyro_bias_walk: 0.0002         # rad/s/sqrt(s)
+  accel_bias_initial: 0.1
+  gyro_bias_initial: 0.01
+  mocap_position_std: 0.002      # m
+  mocap_attitude_std: 0.01       # rad
+  gate_chi2: 22.46               # Mahalanobis gate on the 6-dof pose residual (99.9 %)
+  reset_after_rejections: 30     # consecutive rejected poses before re-initialising on mocap
+  mocap_only:
+    jerk_noise: 30.0             # m/s^3
+    gate_sigma: 6.0
+  health:
+    degraded_mocap_age_s: 0.1
+    lost_mocap_age_s: 0.5
+    degraded_position_std_m: 0.05
+    lost_position_std_m: 0.5
+  topics:
+    mocap: mocap/pose            # geometry_msgs/PoseStamped (subscribed)
+    imu: imu/data                # sensor_msgs/Imu (subscribed)
+    odometry: estimator/odometry # nav_msgs/Odometry (pose in world, twist in base_link)
+    state: estimator/state       # aeroact_msgs/StateSnapshot (with acceleration and proprioception)
+    status: estimator/status     # aeroact_msgs/EstimatorStatus

@@ -94,7 +94,8 @@ TEST(Imu, NoiseAndBiasStatisticsMatchConfig) {
   }
   EXPECT_NEAR(std::sqrt(var_f / (3.0 * all.size())), p.accel_noise, 0.03 * p.accel_noise);
   EXPECT_NEAR(std::sqrt(var_w / (3.0 * all.size())), p.gyro_noise, 0.03 * p.gyro_noise);
-  for (size_t i = 1; i < all.size(); ++i) EXPECT_NEAR(all[i].t - all[i - 1].t, 1.0 / p.rate_hz, 1e-9);
+  // Samples are taken at physics steps (1 ms here): spacing within one step of 1 / rate.
+  for (size_t i = 1; i < all.size(); ++i) EXPECT_NEAR(all[i].t - all[i - 1].t, 1.0 / p.rate_hz, 1e-3 + 1e-9);
 }
 
 TEST(Imu, BiasRandomWalkGrowsAsSqrtTime) {
@@ -126,6 +127,24 @@ TEST(Imu, HoveringVehicleReadsGravityOnBodyZ) {
   for (const auto& s : sim.imu().release()) sum += s.specific_force, ++n;
   ASSERT_GT(n, 150);
   EXPECT_NEAR((sum / n).z(), settings.gravity, 0.2);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Imu, RestingOnTheFloorReadsGravityToo) {
+  using namespace aeroact::sim;
+  const auto settings = simtest::default_settings();
+  Simulator sim(settings, simtest::empty_episode(Vec3(0, 0, 0), /*airborne=*/false));
+  sim.command(0, Vec3::Zero(), true);  // armed at idle: thrust below weight, the floor holds it
+  sim.advance_to(0.2);
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (const auto& s : sim.imu().release()) sum += s.specific_force, ++n;
+  ASSERT_GT(n, 50);
+  EXPECT_NEAR((sum / n).z(), settings.gravity, 0.1);
+  EXPECT_NEAR(sim.acceleration().norm(), 0, 1e-12);
 }
 
 }  // namespace

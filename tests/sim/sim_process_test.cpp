@@ -134,7 +134,7 @@ TEST(SimProcess, RealtimeStreamsHaveTheirRatesStampsAndFormats) {
   process::ChildProcess sim(args, {}, (dir / "sim.log").string());
   // Late joiners still get the latched camera info and instruction.
   auto info = observer.create_subscription<sensor_msgs::msg::CameraInfo>("camera/camera_info", Qos::latched());
-  auto instruction = observer.create_subscription<aeroact_msgs::msg::Instruction>("instruction", Qos::latched());
+  auto instruction = observer.create_subscription<aeroact_msgs::msg::Instruction>("sim/instruction", Qos::latched());
   const auto code = sim.wait(std::chrono::seconds(30));
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << read_file(dir / "sim.log");

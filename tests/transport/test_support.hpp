@@ -27,6 +27,7 @@ enum Domain : uint32_t {
   kSimLockstep = 150,
   kSimRealtime = 151,
   kSimBadCommands = 152,
+  kEstimatorProcess = 153,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -41,6 +41,7 @@ ImuParams ImuParams::from_config(const config::Config& cfg) {
   p.gyro_bias_walk = non_negative(cfg, "sim.imu.gyro_bias_walk");
   p.accel_bias_initial = non_negative(cfg, "sim.imu.accel_bias_initial");
   p.gyro_bias_initial = non_negative(cfg, "sim.imu.gyro_bias_initial");
+  p.accel_range = non_negative(cfg, "sim.imu.accel_range");
   return p;
 }
 
@@ -62,13 +63,15 @@ void MocapModel::update(double t, const RigidState& truth) {
       std::bernoulli_distribution start(std::min(1.0, params_.dropout_rate_hz / params_.rate_hz));
       if (start(rng_)) random_dropout_until_ = capture + params_.dropout_duration_s;
     }
-    if (in_dropout(capture)) {
+    if (in_dropout(t)) {
       ++dropped_;
       continue;
     }
+    // Stamped with the time of the state it measures (the physics step), not the nominal
+    // schedule slot, so the stamp is exact.
     MocapSample s;
-    s.capture_t = capture;
-    s.release_t = capture + params_.latency_s;
+    s.capture_t = t;
+    s.release_t = t + params_.latency_s;
     const double sp = params_.position_noise_m, sa = params_.attitude_noise_rad;
     s.position = truth.p + Vec3(sp * normal_(rng_), sp * normal_(rng_), sp * normal_(rng_));
     const Vec3 dtheta(sa * normal_(rng_), sa * normal_(rng_), sa * normal_(rng_));
@@ -104,8 +107,11 @@ void ImuModel::update(double t, const Vec3& specific_force_body, const Vec3& bod
     accel_bias_ += noise(params_.accel_bias_walk * std::sqrt(dt));
     gyro_bias_ += noise(params_.gyro_bias_walk * std::sqrt(dt));
     ImuSample s;
-    s.t = next_sample_;
-    s.specific_force = specific_force_body + accel_bias_ + noise(params_.accel_noise);
+    s.t = t;  // the physics step the sample measures
+    // Accelerometers saturate at their range (e.g. a touchdown spike).
+    s.specific_force = (specific_force_body + accel_bias_ + noise(params_.accel_noise))
+                           .cwiseMax(-params_.accel_range)
+                           .cwiseMin(params_.accel_range);
     s.angular_velocity = body_rates + gyro_bias_ + noise(params_.gyro_noise);
     pending_.push_back(s);
     next_sample_ += dt;

@@ -22,6 +22,8 @@ SimSettings SimSettings::from_config(const config::Config& cfg) {
   s.imu = ImuParams::from_config(cfg);
   s.camera = CameraModel::from_config(cfg);
   s.metrics = MetricParams::from_config(cfg);
+  if (s.imu.rate_hz > s.physics_rate_hz || s.mocap.rate_hz > s.physics_rate_hz)
+    throw config::ConfigError("config keys 'sim.imu.rate_hz' / 'sim.mocap.rate_hz': at most sim.physics_rate_hz");
   return s;
 }
 
@@ -72,6 +74,7 @@ void Simulator::step() {
     return;
   }
   const Vec3 previous = vehicle_.state().p;
+  velocity_before_step_ = vehicle_.state().v;
   const Vec4 motors = fc_.update(t_, vehicle_.state(), dt_);
   vehicle_.step(motors, dt_, disturbance_force_, disturbance_torque_);
   t_ += dt_;
@@ -79,7 +82,12 @@ void Simulator::step() {
   if (target_index_ < scene_.objects.size()) scene_.objects[target_index_].shape.centre = episode_.target_position(t_);
   handle_contacts(previous);
   mocap_.update(t_, vehicle_.state());
-  imu_.update(t_, vehicle_.specific_force_body(), vehicle_.state().w);
+  // Resting on the floor, the contact force cancels gravity: the accelerometer reads +g up.
+  const Vec3 specific_force =
+      events_.on_ground ? Vec3(truth().q.conjugate() * (Vec3(0, 0, settings_.gravity) - touchdown_velocity_ / dt_))
+                        : vehicle_.specific_force_body();
+  touchdown_velocity_.setZero();
+  imu_.update(t_, specific_force, vehicle_.state().w);
   if (step_count_ % metric_every_ == 0) sample_metrics();
 }
 
@@ -111,13 +119,16 @@ void Simulator::handle_contacts(const Vec3& previous_position) {
       events_.terminated = true;
     }
     s.p.z() = vp.ground_clearance;
+    // The floor stops what velocity the vehicle had within this step: the IMU sees that (what
+    // gravity added during the step is balanced by the contact force, hence the +g reading).
+    touchdown_velocity_ = velocity_before_step_;
     s.v.setZero();
     s.w.setZero();
     const double yaw = std::atan2(s.q.toRotationMatrix()(1, 0), s.q.toRotationMatrix()(0, 0));
     s.q = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
     events_.on_ground = true;
   } else {
-    events_.on_ground = s.p.z() < vp.ground_clearance + 1e-3;
+    events_.on_ground = false;
   }
 }
 

@@ -54,6 +54,7 @@ class MocapModel {
 struct ImuParams {
   double rate_hz = 400, accel_noise = 0.05, gyro_noise = 0.005, accel_bias_walk = 0.001, gyro_bias_walk = 1e-4;
   double accel_bias_initial = 0.05, gyro_bias_initial = 0.005;
+  double accel_range = 156.9;                               // m/s^2 (16 g)
   static ImuParams from_config(const config::Config& cfg);  // `sim.imu`
 };
 

@@ -60,7 +60,7 @@ class Simulator {
   double time() const { return t_; }
   double dt() const { return dt_; }
   const RigidState& truth() const { return vehicle_.state(); }
-  Vec3 acceleration() const { return vehicle_.acceleration(); }
+  Vec3 acceleration() const { return events_.on_ground ? Vec3::Zero() : vehicle_.acceleration(); }
   const Quadrotor& vehicle() const { return vehicle_; }
   const FlightController& fc() const { return fc_; }
   const Episode& episode() const { return episode_; }
@@ -94,6 +94,7 @@ class Simulator {
   int metric_every_ = 1;
   SimEvents events_;
   Vec3 disturbance_force_ = Vec3::Zero(), disturbance_torque_ = Vec3::Zero();
+  Vec3 touchdown_velocity_ = Vec3::Zero(), velocity_before_step_ = Vec3::Zero();
   std::vector<MetricSample> samples_;
 };
 

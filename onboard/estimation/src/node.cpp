@@ -1,0 +1,180 @@
+#include "aeroact/estimation/node.hpp"
+
+#include <cmath>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/log/log.hpp"
+#include "aeroact/time/time.hpp"
+#include "aeroact/trajectory/frames.hpp"
+
+namespace aeroact::estimation {
+namespace {
+
+constexpr const char* kLog = "estimator";
+
+double seconds(const builtin_interfaces::msg::Time& t) {
+  return time::to_seconds(time::to_ns(t));
+}
+
+geometry_msgs::msg::Vector3 vector(const Vec3& v) {
+  geometry_msgs::msg::Vector3 m;
+  m.x(v.x()), m.y(v.y()), m.z(v.z());
+  return m;
+}
+
+uint8_t health_code(Health h) {
+  namespace C = aeroact_msgs::msg::EstimatorStatus_Constants;
+  switch (h) {
+    case Health::Uninitialized:
+      return C::HEALTH_UNINITIALIZED;
+    case Health::Ok:
+      return C::HEALTH_OK;
+    case Health::Degraded:
+      return C::HEALTH_DEGRADED;
+    case Health::Lost:
+      return C::HEALTH_LOST;
+  }
+  return C::HEALTH_LOST;
+}
+
+}  // namespace
+
+EstimatorTopics EstimatorTopics::from_config(const config::Config& cfg) {
+  EstimatorTopics t;
+  t.mocap = cfg.get<std::string>("estimator.topics.mocap");
+  t.imu = cfg.get<std::string>("estimator.topics.imu");
+  t.odometry = cfg.get<std::string>("estimator.topics.odometry");
+  t.state = cfg.get<std::string>("estimator.topics.state");
+  t.status = cfg.get<std::string>("estimator.topics.status");
+  return t;
+}
+
+EstimatorNode::EstimatorNode(EstimatorSettings settings, EstimatorTopics topics, uint32_t vehicle_id,
+                             transport::Node& node)
+    : estimator_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(vehicle_id) {
+  using transport::Qos;
+  odom_pub_ = node.create_publisher<nav_msgs::msg::Odometry>(topics_.odometry, Qos::control());
+  state_pub_ = node.create_publisher<aeroact_msgs::msg::StateSnapshot>(topics_.state, Qos::control());
+  status_pub_ = node.create_publisher<aeroact_msgs::msg::EstimatorStatus>(topics_.status, Qos::control());
+  imu_sub_ = node.create_subscription<sensor_msgs::msg::Imu>(
+      topics_.imu, Qos::sensor(50),
+      [this](const sensor_msgs::msg::Imu& m, const transport::SampleInfo&) { on_imu(m); });
+  // Mocap drivers publish best effort (vrpn_mocap's default); a best-effort reader matches both.
+  pose_sub_ = node.create_subscription<geometry_msgs::msg::PoseStamped>(
+      topics_.mocap, Qos::sensor(10),
+      [this](const geometry_msgs::msg::PoseStamped& m, const transport::SampleInfo&) { on_pose(m); });
+  watchdog_ = std::thread([this] { watchdog(); });
+}
+
+EstimatorNode::~EstimatorNode() {
+  stop_ = true;
+  if (watchdog_.joinable()) watchdog_.join();
+  imu_sub_.reset();
+  pose_sub_.reset();
+}
+
+void EstimatorNode::on_imu(const sensor_msgs::msg::Imu& msg) {
+  std::lock_guard lock(mutex_);
+  const double t = seconds(msg.header().stamp());
+  const auto& f = msg.linear_acceleration();
+  const auto& w = msg.angular_velocity();
+  estimator_.add_imu({t, Vec3(f.x(), f.y(), f.z()), Vec3(w.x(), w.y(), w.z())});
+  last_sensor_t_ = std::max(last_sensor_t_, t);
+  last_sensor_wall_ = std::chrono::steady_clock::now();
+  if (estimator_.settings().mode == EstimatorSettings::Mode::ImuMocap && estimator_.initialized() &&
+      t + 1e-9 >= next_output_t_) {
+    next_output_t_ = std::max(next_output_t_ + 1.0 / estimator_.settings().output_rate_hz, t - 1e-3);
+    publish(t, false);
+  }
+}
+
+void EstimatorNode::on_pose(const geometry_msgs::msg::PoseStamped& msg) {
+  std::lock_guard lock(mutex_);
+  const double t = seconds(msg.header().stamp());
+  const auto& p = msg.pose().position();
+  const auto& q = msg.pose().orientation();
+  const auto verdict = estimator_.add_pose({t, Vec3(p.x(), p.y(), p.z()), Quat(q.w(), q.x(), q.y(), q.z())});
+  if (verdict != PoseVerdict::Accepted) {
+    last_verdict_ = to_string(verdict);
+    log::debug(kLog, "pose at t=", t, ": ", last_verdict_);
+    if (verdict == PoseVerdict::Reset)
+      log::warn(kLog, "re-initialised on mocap at t=", t, " after repeated rejections");
+  }
+  last_sensor_t_ = std::max(last_sensor_t_, t);
+  last_sensor_wall_ = std::chrono::steady_clock::now();
+  // Without an IMU the poses drive the output (at the mocap rate).
+  if (estimator_.settings().mode == EstimatorSettings::Mode::MocapOnly && estimator_.initialized()) publish(t, false);
+}
+
+void EstimatorNode::publish(double t, bool status_only) {
+  const Estimate e = estimator_.estimate(t);
+  std::string detail;
+  const Health health = estimator_.health(e, t, &detail);
+  const auto stamp = time::from_ns(time::from_seconds(e.t));
+  if (!status_only && e.initialized && health != Health::Uninitialized) {
+    nav_msgs::msg::Odometry odom;
+    odom.header().stamp(stamp);
+    odom.header().frame_id("world");
+    odom.child_frame_id("base_link");
+    auto& pose = odom.pose().pose();
+    pose.position().x(e.p.x()), pose.position().y(e.p.y()), pose.position().z(e.p.z());
+    pose.orientation().x(e.q.x()), pose.orientation().y(e.q.y()), pose.orientation().z(e.q.z()),
+        pose.orientation().w(e.q.w());
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        odom.pose().covariance()[i * 6 + j] = e.position_cov(i, j);
+        odom.pose().covariance()[(i + 3) * 6 + j + 3] = e.attitude_cov(i, j);
+        odom.twist().covariance()[i * 6 + j] = e.velocity_cov(i, j);
+      }
+    odom.twist().twist().linear(vector(e.q.conjugate() * e.v));
+    odom.twist().twist().angular(vector(e.w));
+    odom_pub_->publish(odom);
+
+    aeroact_msgs::msg::StateSnapshot state;
+    state.stamp(stamp);
+    state.position().x(e.p.x()), state.position().y(e.p.y()), state.position().z(e.p.z());
+    state.orientation().x(e.q.x()), state.orientation().y(e.q.y()), state.orientation().z(e.q.z()),
+        state.orientation().w(e.q.w());
+    state.velocity(vector(e.v));
+    state.acceleration(vector(e.a));
+    trajectory::VehicleState vs;
+    vs.position = e.p, vs.velocity = e.v, vs.acceleration = e.a, vs.orientation = e.q;
+    const auto s = trajectory::proprioception(vs);
+    for (int i = 0; i < 9; ++i) state.proprioception()[i] = s[i];
+    state_pub_->publish(state);
+  }
+  aeroact_msgs::msg::EstimatorStatus status;
+  status.header().stamp(time::from_ns(time::from_seconds(t)));
+  status.vehicle_id(vehicle_id_);
+  status.health(health_code(health));
+  status.mode(estimator_.settings().mode == EstimatorSettings::Mode::ImuMocap
+                  ? aeroact_msgs::msg::EstimatorStatus_Constants::MODE_IMU_MOCAP
+                  : aeroact_msgs::msg::EstimatorStatus_Constants::MODE_MOCAP_ONLY);
+  status.detail(last_verdict_.empty() ? detail : detail + "; last refused pose: " + last_verdict_);
+  status.mocap_age_s(e.initialized ? t - e.last_mocap_t : -1);
+  status.position_std_m(std::sqrt(e.position_cov.diagonal().maxCoeff()));
+  status.attitude_std_rad(std::sqrt(e.attitude_cov.diagonal().maxCoeff()));
+  const auto& c = estimator_.counters();
+  status.mocap_accepted(c.accepted);
+  status.mocap_rejected(c.rejected + c.too_old + c.invalid);
+  status.imu_samples(c.imu);
+  status.accel_bias(vector(e.accel_bias));
+  status.gyro_bias(vector(e.gyro_bias));
+  status_pub_->publish(status);
+  ++published_;
+}
+
+void EstimatorNode::watchdog() {
+  // When the sensors go quiet nothing drives publish(): report the growing age ourselves, on the
+  // sensor time base extrapolated with the local clock, at 10 Hz.
+  while (!stop_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::lock_guard lock(mutex_);
+    if (last_sensor_t_ < 0) continue;
+    const double quiet = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_sensor_wall_).count();
+    if (quiet < 0.1) continue;
+    publish(last_sensor_t_ + quiet, /*status_only=*/true);
+  }
+}
+
+}  // namespace aeroact::estimation
