@@ -1,2 +1,3 @@
 add_subdirectory(control)
 add_subdirectory(estimation)
+add_subdirectory(safety)

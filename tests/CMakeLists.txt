@@ -58,3 +58,7 @@ target_compile_definitions(estimation_process_tests PRIVATE AEROACT_SIM_BIN="$<T
   AEROACT_ESTIMATOR_BIN="$<TARGET_FILE:aeroact-estimator>")
 add_dependencies(estimation_process_tests aeroact-sim aeroact-estimator)
 gtest_discover_tests(estimation_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+add_executable(safety_tests safety/safety_test.cpp)
+target_link_libraries(safety_tests PRIVATE aeroact_safety aeroact_sim aeroact_config GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(safety_tests DISCOVERY_TIMEOUT 60)

@@ -188,3 +188,48 @@ estimator:
     odometry: estimator/odometry # nav_msgs/Odometry (pose in world, twist in base_link)
     state: estimator/state       # aeroact_msgs/StateSnapshot (with acceleration and proprioception)
     status: estimator/status     # aeroact_msgs/EstimatorStatus
+
+safety:
+  # The safety monitor owns the flight mode (disarmed -> armed -> takeoff -> hover -> policy ->
+  # hold -> land -> disarmed, and killed) and the flight controller's input: it forwards the
+  # tracker's commands only in `policy`; in takeoff/hover/hold/land its own guard controller
+  # (geometric, on its own mocap-only view of the state) flies.
+  rate_hz: 100                   # monitor and guard loop (realtime); lockstep: every /clock tick
+  use_sim_time: false            # true: run on /clock (lockstep SITL)
+  initial_mode: disarmed         # disarmed | hover (hover: SITL episodes that start airborne)
+  takeoff_altitude: 1.2          # m above the take-off point
+  climb_rate: 0.5                # m/s, take-off
+  land_descent_rate: 0.4         # m/s
+  hold_brake_time_s: 1.5         # hold: brake to a stop over this long
+  landed_height: 0.15            # m: below this (and slow) for landed_time_s counts as landed
+  landed_time_s: 0.5
+  arm_max_height: 0.3            # m: arming only on the ground
+  arm_max_tilt_deg: 20.0
+  max_thrust_ratio: 0.9          # tracker commands above this share of max thrust are invalid
+  max_body_rate: 10.0            # rad/s, tracker commands above this are invalid
+  # The monitor's own mocap view gates jumps like the estimator, but gives in sooner: a real
+  # flip must not hide behind the gate for long.
+  mocap_reset_after_rejections: 5
+  # Failsafe triggers. Actions, from mildest: hold (brake and hold position), land (descend at
+  # land_descent_rate), fc_failsafe (stop commanding: the flight controller's own failsafe levels
+  # and descends, as on a radio loss), kill (motors off). A trigger never replaces a more severe
+  # action already taken. Each firing is published in SafetyStatus and logged with its reason.
+  triggers:
+    geofence:       {enabled: true, min: [-15.0, -15.0, -1.0], max: [15.0, 15.0, 4.0], action: land}
+    attitude:       {enabled: true, max_tilt_deg: 70.0, action: kill}
+    body_rate:      {enabled: true, max_rate: 20.0, action: kill}
+    estimator:      {enabled: true, timeout_s: 0.5, action: land}      # estimator lost or silent
+    mocap:          {enabled: true, timeout_s: 0.3, action: fc_failsafe}  # own mocap view stale
+    reference:      {enabled: true, max_age_s: 1.5, timeout_s: 0.5, action: hold}  # policy only
+    offboard:       {enabled: true, timeout_s: 1.0, action: hold}      # policy only (PX4 COM_OF_LOSS_T)
+    tracker_command: {enabled: true, timeout_s: 0.1, action: hold}     # policy only: late or invalid
+  topics:
+    operator_command: operator/command   # aeroact_msgs/OperatorCommand (subscribed)
+    operator_ack: operator/ack           # aeroact_msgs/OperatorAck
+    flight_mode: flight_mode             # aeroact_msgs/FlightMode (latched)
+    status: safety/status                # aeroact_msgs/SafetyStatus
+    instruction: instruction             # aeroact_msgs/Instruction (latched) for the policy
+    tracker_command: tracker/command     # aeroact_msgs/ControlCommand (subscribed)
+    tracker_status: tracker/status       # aeroact_msgs/TrackerStatus (subscribed)
+    offboard_heartbeat: offboard/heartbeat  # aeroact_msgs/Heartbeat from the inference service
+    fc_command: fc/command               # aeroact_msgs/ControlCommand to the flight controller

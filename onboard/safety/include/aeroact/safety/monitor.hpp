@@ -1,0 +1,148 @@
+#pragma once
+// The safety monitor's logic, free of transport and clocks (the process feeds it time-stamped
+// inputs and calls step() at its rate). It owns the flight mode and decides what the flight
+// controller gets each step: the tracker's command (policy mode, if valid and fresh), its own
+// guard controller's (takeoff, hover, hold, land), motors off (disarmed, killed), or nothing
+// (the fc_failsafe action: the flight controller's own failsafe takes over).
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "aeroact/control/geometric.hpp"
+#include "aeroact/estimation/mocap_filter.hpp"
+#include "aeroact/trajectory/quintic.hpp"
+
+namespace aeroact::config {
+class Config;
+}
+
+namespace aeroact::safety {
+
+using Vec3 = Eigen::Vector3d;
+
+enum class Mode { Disarmed, Armed, Takeoff, Hover, Policy, Hold, Land, Killed };
+const char* to_string(Mode m);
+uint8_t to_wire(Mode m);  // FlightMode_Constants
+
+enum class Action { None, Hold, Land, FcFailsafe, Kill };  // in order of severity
+const char* to_string(Action a);
+bool parse_action(const std::string& text, Action& out);
+
+enum class Trigger { Geofence, Attitude, BodyRate, Estimator, Mocap, Reference, Offboard, TrackerCommand, Count };
+const char* to_string(Trigger t);
+
+enum class OperatorRequest { Arm, Disarm, Takeoff, StartMission, Hold, Land, Kill, Reset };
+const char* to_string(OperatorRequest r);
+
+struct TriggerSettings {
+  bool enabled = true;
+  double timeout_s = 0.5;  // silence / age limit where it applies
+  double limit = 0;        // tilt (deg), rate (rad/s) or reference age (s)
+  Action action = Action::Hold;
+};
+
+struct SafetySettings {
+  double rate_hz = 100;
+  Mode initial_mode = Mode::Disarmed;
+  double takeoff_altitude = 1.2, climb_rate = 0.5, land_descent_rate = 0.4, hold_brake_time_s = 1.5;
+  double landed_height = 0.15, landed_time_s = 0.5;
+  double arm_max_height = 0.3, arm_max_tilt_deg = 20;
+  double max_thrust_ratio = 0.9, max_body_rate = 10;
+  Vec3 geofence_min = Vec3(-15, -15, -1), geofence_max = Vec3(15, 15, 4);
+  std::array<TriggerSettings, static_cast<size_t>(Trigger::Count)> triggers;
+  // The vehicle, for the guard controller and command bounds.
+  double mass = 0.6, gravity = 9.81, max_total_thrust = 24;
+  control::GeometricGains gains;
+  estimation::MocapFilterParams mocap_filter;
+  static SafetySettings from_config(const config::Config& cfg);  // `safety`, `vehicle`, `control`
+  TriggerSettings& trigger(Trigger t) { return triggers[static_cast<size_t>(t)]; }
+  const TriggerSettings& trigger(Trigger t) const { return triggers[static_cast<size_t>(t)]; }
+};
+
+struct FcCommand {
+  double collective_thrust_n = 0;
+  Vec3 body_rates = Vec3::Zero();
+  bool arm = false;
+  bool from_tracker = false;
+};
+
+struct StepResult {
+  std::optional<FcCommand> command;  // nullopt: send nothing (fc_failsafe)
+  bool mode_changed = false;
+};
+
+struct OperatorResult {
+  bool accepted = false;
+  std::string reason;
+};
+
+struct TrackerCommandInput {
+  double collective_thrust_n = 0;
+  Vec3 body_rates = Vec3::Zero();
+};
+
+class SafetyMonitor {
+ public:
+  explicit SafetyMonitor(SafetySettings settings);
+
+  // Inputs, each with the time it was received (monitor time base).
+  void on_mocap(const estimation::PoseMeasurement& pose);
+  void on_estimator_status(double t, bool lost);
+  void on_tracker_command(double t, const TrackerCommandInput& cmd);
+  void on_tracker_status(double t, double reference_age_s);
+  void on_offboard_heartbeat(double t);
+  OperatorResult on_operator(double t, OperatorRequest request, const std::string& instruction = "");
+
+  StepResult step(double t);
+
+  Mode mode() const { return mode_; }
+  Mode previous_mode() const { return previous_mode_; }
+  const std::string& reason() const { return reason_; }  // of the last transition
+  Action last_action() const { return last_action_; }
+  uint32_t active_triggers() const { return active_; }  // bit i: Trigger(i)
+  double mocap_age(double t) const { return t - last_mocap_t_; }
+  double heartbeat_age(double t) const { return t - last_heartbeat_t_; }
+  double reference_age() const { return reference_age_; }
+  bool estimator_healthy(double t) const;
+  const std::string& instruction() const { return instruction_; }
+  const estimation::MocapFilter& view() const { return view_; }
+  uint64_t invalid_tracker_commands() const { return invalid_commands_; }
+
+ private:
+  void transition(double t, Mode to, const std::string& why);
+  void take_action(double t, Action a, const std::string& why);
+  void check_triggers(double t, const estimation::Estimate& s);
+  void plan_hold(double t, const estimation::Estimate& s);
+  FcCommand guard(double t, const estimation::Estimate& s, const trajectory::FlatOutput& ref) const;
+  bool airborne() const;
+
+  SafetySettings settings_;
+  control::GeometricController controller_;
+  estimation::MocapFilter view_;
+  Mode mode_, previous_mode_;
+  std::string reason_ = "start";
+  std::string instruction_;
+  Action last_action_ = Action::None;
+  uint32_t active_ = 0;
+  double last_mocap_t_ = -1e9, last_estimator_t_ = -1e9, last_heartbeat_t_ = -1e9;
+  double last_tracker_command_t_ = -1e9, last_tracker_status_t_ = -1e9;
+  bool estimator_lost_ = true;
+  bool started_ = false;
+  bool hold_planned_ = false;  // segment_ holds a plan (takeoff or hold)
+  double reference_age_ = 0;
+  std::optional<TrackerCommandInput> tracker_command_;
+  bool tracker_command_invalid_ = false;
+  uint64_t invalid_commands_ = 0;
+  double policy_since_ = 0;
+  // Guard references.
+  double segment_t0_ = 0, segment_duration_ = 1;
+  trajectory::Quintic3D segment_;
+  double yaw_ = 0;
+  double landed_since_ = -1;
+  bool fc_failsafe_ = false;  // land by the flight controller's own failsafe (no commands)
+  Vec3 land_xy_ = Vec3::Zero();
+  double land_z0_ = 0, land_t0_ = 0;
+};
+
+}  // namespace aeroact::safety

@@ -1,0 +1,472 @@
+#include "aeroact/safety/monitor.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/msg/aeroact_msgs.hpp"
+
+namespace aeroact::safety {
+namespace {
+
+int severity(Action a) {
+  return static_cast<int>(a);
+}
+
+double tilt_deg(const Eigen::Quaterniond& q) {
+  return std::acos(std::clamp(q.toRotationMatrix()(2, 2), -1.0, 1.0)) * 180 / M_PI;
+}
+
+double yaw_of(const Eigen::Quaterniond& q) {
+  const auto R = q.toRotationMatrix();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+std::string vec(const Vec3& v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+const char* to_string(Mode m) {
+  static const char* names[] = {"disarmed", "armed", "takeoff", "hover", "policy", "hold", "land", "killed"};
+  return names[static_cast<int>(m)];
+}
+
+uint8_t to_wire(Mode m) {
+  namespace C = aeroact_msgs::msg::FlightMode_Constants;
+  static const uint8_t codes[] = {C::DISARMED, C::ARMED, C::TAKEOFF, C::HOVER, C::POLICY, C::HOLD, C::LAND, C::KILLED};
+  return codes[static_cast<int>(m)];
+}
+
+const char* to_string(Action a) {
+  static const char* names[] = {"none", "hold", "land", "fc_failsafe", "kill"};
+  return names[static_cast<int>(a)];
+}
+
+bool parse_action(const std::string& text, Action& out) {
+  for (Action a : {Action::None, Action::Hold, Action::Land, Action::FcFailsafe, Action::Kill})
+    if (text == to_string(a)) {
+      out = a;
+      return true;
+    }
+  return false;
+}
+
+const char* to_string(Trigger t) {
+  static const char* names[] = {"geofence", "attitude",  "body_rate", "estimator",
+                                "mocap",    "reference", "offboard",  "tracker_command"};
+  return names[static_cast<int>(t)];
+}
+
+const char* to_string(OperatorRequest r) {
+  static const char* names[] = {"arm", "disarm", "takeoff", "start_mission", "hold", "land", "kill", "reset"};
+  return names[static_cast<int>(r)];
+}
+
+SafetySettings SafetySettings::from_config(const config::Config& cfg) {
+  SafetySettings s;
+  auto positive = [&](const std::string& key) {
+    const double x = cfg.get<double>(key);
+    if (!(x > 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be positive");
+    return x;
+  };
+  s.rate_hz = positive("safety.rate_hz");
+  const auto initial = cfg.get<std::string>("safety.initial_mode");
+  if (initial == "disarmed")
+    s.initial_mode = Mode::Disarmed;
+  else if (initial == "hover")
+    s.initial_mode = Mode::Hover;
+  else
+    throw config::ConfigError("config key 'safety.initial_mode': '" + initial + "' is not disarmed | hover");
+  s.takeoff_altitude = positive("safety.takeoff_altitude");
+  s.climb_rate = positive("safety.climb_rate");
+  s.land_descent_rate = positive("safety.land_descent_rate");
+  s.hold_brake_time_s = positive("safety.hold_brake_time_s");
+  s.landed_height = positive("safety.landed_height");
+  s.landed_time_s = positive("safety.landed_time_s");
+  s.arm_max_height = positive("safety.arm_max_height");
+  s.arm_max_tilt_deg = positive("safety.arm_max_tilt_deg");
+  s.max_thrust_ratio = positive("safety.max_thrust_ratio");
+  s.max_body_rate = positive("safety.max_body_rate");
+  const std::string base = "safety.triggers.";
+  for (int i = 0; i < static_cast<int>(Trigger::Count); ++i) {
+    const std::string key = base + to_string(static_cast<Trigger>(i));
+    auto& t = s.triggers[i];
+    t.enabled = cfg.get<bool>(key + ".enabled");
+    const auto action = cfg.get<std::string>(key + ".action");
+    if (!parse_action(action, t.action) || t.action == Action::None)
+      throw config::ConfigError("config key '" + key + ".action': '" + action +
+                                "' is not hold | land | fc_failsafe | kill");
+    if (cfg.has(key + ".timeout_s")) t.timeout_s = positive(key + ".timeout_s");
+    if (cfg.has(key + ".max_tilt_deg")) t.limit = positive(key + ".max_tilt_deg");
+    if (cfg.has(key + ".max_rate")) t.limit = positive(key + ".max_rate");
+    if (cfg.has(key + ".max_age_s")) t.limit = positive(key + ".max_age_s");
+  }
+  auto box = [&](const std::string& key) {
+    const auto v = cfg.get<std::vector<double>>(key);
+    if (v.size() != 3) throw config::ConfigError("config key '" + key + "': expected 3 numbers");
+    return Vec3(v[0], v[1], v[2]);
+  };
+  s.geofence_min = box(base + "geofence.min");
+  s.geofence_max = box(base + "geofence.max");
+  if (!(s.geofence_min.array() < s.geofence_max.array()).all())
+    throw config::ConfigError("config keys 'safety.triggers.geofence.min/max': min must be below max");
+  s.mass = positive("vehicle.mass");
+  s.gravity = positive("sim.gravity");
+  s.max_total_thrust = 4 * positive("vehicle.max_motor_thrust");
+  s.gains = control::GeometricGains::from_config(cfg);
+  s.mocap_filter.mocap_position_std = positive("estimator.mocap_position_std");
+  s.mocap_filter.reset_after_rejections = cfg.get<int>("safety.mocap_reset_after_rejections");
+  if (s.mocap_filter.reset_after_rejections < 1)
+    throw config::ConfigError("config key 'safety.mocap_reset_after_rejections': must be >= 1");
+  return s;
+}
+
+SafetyMonitor::SafetyMonitor(SafetySettings settings)
+    : settings_(std::move(settings)),
+      controller_(settings_.gains, settings_.mass, settings_.gravity),
+      view_(settings_.mocap_filter),
+      mode_(settings_.initial_mode),
+      previous_mode_(settings_.initial_mode) {
+  reason_ = std::string("initial mode ") + to_string(mode_);
+}
+
+bool SafetyMonitor::airborne() const {
+  return mode_ == Mode::Takeoff || mode_ == Mode::Hover || mode_ == Mode::Policy || mode_ == Mode::Hold ||
+         mode_ == Mode::Land;
+}
+
+bool SafetyMonitor::estimator_healthy(double t) const {
+  return !estimator_lost_ && t - last_estimator_t_ <= settings_.trigger(Trigger::Estimator).timeout_s;
+}
+
+void SafetyMonitor::on_mocap(const estimation::PoseMeasurement& pose) {
+  const auto verdict = view_.add_pose(pose);
+  if (verdict == estimation::PoseVerdict::Accepted || verdict == estimation::PoseVerdict::Initialized ||
+      verdict == estimation::PoseVerdict::Reset)
+    last_mocap_t_ = std::max(last_mocap_t_, pose.t);
+}
+
+void SafetyMonitor::on_estimator_status(double t, bool lost) {
+  last_estimator_t_ = t;
+  estimator_lost_ = lost;
+}
+
+void SafetyMonitor::on_tracker_command(double t, const TrackerCommandInput& cmd) {
+  const bool finite = std::isfinite(cmd.collective_thrust_n) && cmd.body_rates.allFinite();
+  const bool bounded = finite && cmd.collective_thrust_n >= 0 &&
+                       cmd.collective_thrust_n <= settings_.max_thrust_ratio * settings_.max_total_thrust &&
+                       cmd.body_rates.cwiseAbs().maxCoeff() <= settings_.max_body_rate;
+  if (!bounded) {
+    ++invalid_commands_;
+    tracker_command_invalid_ = true;
+    return;
+  }
+  tracker_command_ = cmd;
+  tracker_command_invalid_ = false;
+  last_tracker_command_t_ = t;
+}
+
+void SafetyMonitor::on_tracker_status(double t, double reference_age_s) {
+  last_tracker_status_t_ = t;
+  reference_age_ = reference_age_s;
+}
+
+void SafetyMonitor::on_offboard_heartbeat(double t) {
+  last_heartbeat_t_ = std::max(last_heartbeat_t_, t);
+}
+
+void SafetyMonitor::transition(double t, Mode to, const std::string& why) {
+  if (to == mode_) return;
+  previous_mode_ = mode_;
+  mode_ = to;
+  reason_ = why;
+  const auto s = view_.estimate(t);
+  if (to == Mode::Hover || to == Mode::Hold) plan_hold(t, s);
+  if (to == Mode::Land) {
+    land_xy_ = s.p;
+    land_z0_ = s.p.z();
+    land_t0_ = t;
+    landed_since_ = -1;
+    yaw_ = yaw_of(s.q);
+  }
+  if (to == Mode::Takeoff) {
+    const Vec3 goal = Vec3(s.p.x(), s.p.y(), s.p.z() + settings_.takeoff_altitude);
+    segment_duration_ = 1.875 * settings_.takeoff_altitude / settings_.climb_rate;  // peak climb = climb_rate
+    segment_ = trajectory::Quintic3D::from_boundary(s.p, Vec3::Zero(), Vec3::Zero(), goal, Vec3::Zero(), Vec3::Zero(),
+                                                    segment_duration_);
+    segment_t0_ = t;
+    yaw_ = yaw_of(s.q);
+    hold_planned_ = true;
+  }
+  if (to == Mode::Policy) policy_since_ = t;
+  if (to != Mode::Land) fc_failsafe_ = false;
+}
+
+void SafetyMonitor::plan_hold(double t, const estimation::Estimate& s) {
+  const double T = settings_.hold_brake_time_s;
+  // A quintic from the current state to rest: it stops about v T / 2 ahead.
+  const Vec3 stop = s.p + 0.5 * T * s.v;
+  segment_ = trajectory::Quintic3D::from_boundary(s.p, s.v, Vec3::Zero(), stop, Vec3::Zero(), Vec3::Zero(), T);
+  segment_t0_ = t;
+  segment_duration_ = T;
+  yaw_ = yaw_of(s.q);
+  hold_planned_ = true;
+}
+
+void SafetyMonitor::take_action(double t, Action a, const std::string& why) {
+  if (a == Action::None) return;
+  if (!airborne() && mode_ == Mode::Armed) {
+    transition(t, Mode::Disarmed, "failsafe on the ground: " + why);
+    last_action_ = a;
+    return;
+  }
+  if (!airborne()) return;
+  // Never step down: an action milder than the one in force is ignored.
+  const Action in_force = mode_ == Mode::Hold   ? Action::Hold
+                          : mode_ == Mode::Land ? (fc_failsafe_ ? Action::FcFailsafe : Action::Land)
+                                                : Action::None;
+  if (severity(a) <= severity(in_force)) return;
+  last_action_ = a;
+  switch (a) {
+    case Action::Hold:
+      transition(t, Mode::Hold, why);
+      break;
+    case Action::Land:
+      transition(t, Mode::Land, why);
+      break;
+    case Action::FcFailsafe:
+      transition(t, Mode::Land, why);
+      fc_failsafe_ = true;
+      reason_ = why;
+      break;
+    case Action::Kill:
+      transition(t, Mode::Killed, why);
+      break;
+    case Action::None:
+      break;
+  }
+}
+
+void SafetyMonitor::check_triggers(double t, const estimation::Estimate& s) {
+  active_ = 0;
+  struct Fired {
+    Trigger trigger;
+    std::string why;
+  };
+  std::vector<Fired> fired;
+  auto on = [&](Trigger trig) { return settings_.trigger(trig).enabled; };
+  const bool armed = mode_ != Mode::Disarmed && mode_ != Mode::Killed;
+  if (!armed) return;
+  const bool stale = mocap_age(t) > settings_.trigger(Trigger::Mocap).timeout_s;
+  const bool fresh = view_.initialized() && !stale;
+  if (on(Trigger::Mocap) && stale)
+    fired.push_back({Trigger::Mocap, "mocap: no pose for " + std::to_string(mocap_age(t)) + " s"});
+  if (fresh && airborne()) {
+    if (on(Trigger::Geofence) &&
+        ((s.p.array() < settings_.geofence_min.array()).any() || (s.p.array() > settings_.geofence_max.array()).any()))
+      fired.push_back({Trigger::Geofence, "geofence: position " + vec(s.p) + " outside " + vec(settings_.geofence_min) +
+                                              " .. " + vec(settings_.geofence_max)});
+    if (on(Trigger::Attitude) && tilt_deg(s.q) > settings_.trigger(Trigger::Attitude).limit)
+      fired.push_back({Trigger::Attitude, "attitude: tilt " + std::to_string(tilt_deg(s.q)) + " deg"});
+    if (on(Trigger::BodyRate) && s.w.norm() > settings_.trigger(Trigger::BodyRate).limit)
+      fired.push_back({Trigger::BodyRate, "body rate: " + std::to_string(s.w.norm()) + " rad/s"});
+  }
+  if (on(Trigger::Estimator) && !estimator_healthy(t))
+    fired.push_back(
+        {Trigger::Estimator, estimator_lost_ && t - last_estimator_t_ <= settings_.trigger(Trigger::Estimator).timeout_s
+                                 ? "estimator: health lost"
+                                 : "estimator: silent for " + std::to_string(t - last_estimator_t_) + " s"});
+  if (mode_ == Mode::Policy) {
+    const auto& ref = settings_.trigger(Trigger::Reference);
+    if (on(Trigger::Reference) &&
+        (reference_age_ > ref.limit || t - std::max(last_tracker_status_t_, policy_since_) > ref.timeout_s))
+      fired.push_back({Trigger::Reference, reference_age_ > ref.limit ? "reference: executing a chunk " +
+                                                                            std::to_string(reference_age_) + " s old"
+                                                                      : "reference: tracker status silent"});
+    if (on(Trigger::Offboard) && heartbeat_age(t) > settings_.trigger(Trigger::Offboard).timeout_s)
+      fired.push_back({Trigger::Offboard, "offboard: no heartbeat for " + std::to_string(heartbeat_age(t)) + " s"});
+    const auto& tc = settings_.trigger(Trigger::TrackerCommand);
+    if (on(Trigger::TrackerCommand) &&
+        (tracker_command_invalid_ || t - std::max(last_tracker_command_t_, policy_since_) > tc.timeout_s))
+      fired.push_back({Trigger::TrackerCommand,
+                       tracker_command_invalid_
+                           ? "tracker command: invalid (non-finite or out of bounds)"
+                           : "tracker command: none for " + std::to_string(t - last_tracker_command_t_) + " s"});
+  }
+  // The most severe action wins; every firing trigger is reported.
+  const Fired* worst = nullptr;
+  for (const auto& f : fired) {
+    active_ |= 1u << static_cast<int>(f.trigger);
+    if (!worst || severity(settings_.trigger(f.trigger).action) > severity(settings_.trigger(worst->trigger).action))
+      worst = &f;
+  }
+  if (worst) take_action(t, settings_.trigger(worst->trigger).action, worst->why);
+}
+
+FcCommand SafetyMonitor::guard(double, const estimation::Estimate& s, const trajectory::FlatOutput& ref) const {
+  control::MeasuredState state{s.p, s.v, s.q.toRotationMatrix(), s.w};
+  const auto sp = controller_.compute(ref, state);
+  FcCommand c;
+  c.collective_thrust_n = sp.collective_thrust_n;
+  c.body_rates = sp.body_rates;
+  c.arm = true;
+  return c;
+}
+
+OperatorResult SafetyMonitor::on_operator(double t, OperatorRequest request, const std::string& instruction) {
+  const auto s = view_.estimate(t);
+  const bool fresh = view_.initialized() && mocap_age(t) <= settings_.trigger(Trigger::Mocap).timeout_s;
+  auto refuse = [&](const std::string& why) {
+    return OperatorResult{false, std::string(to_string(request)) + " refused: " + why};
+  };
+  auto accept = [&](Mode to, const std::string& why) {
+    transition(t, to, std::string("operator ") + to_string(request) + (why.empty() ? "" : ": " + why));
+    return OperatorResult{true, reason_};
+  };
+  const std::string in = std::string("in mode ") + to_string(mode_);
+  switch (request) {
+    case OperatorRequest::Arm:
+      if (mode_ != Mode::Disarmed) return refuse(in + " (arming needs disarmed)");
+      if (!fresh) return refuse("no fresh mocap pose");
+      if (s.p.z() > settings_.arm_max_height)
+        return refuse("not on the ground (height " + std::to_string(s.p.z()) + " m)");
+      if (tilt_deg(s.q) > settings_.arm_max_tilt_deg) return refuse("tilted " + std::to_string(tilt_deg(s.q)) + " deg");
+      if (settings_.trigger(Trigger::Estimator).enabled && !estimator_healthy(t))
+        return refuse("estimator not healthy");
+      if (!(s.p.array() >= settings_.geofence_min.array()).all() ||
+          !(s.p.array() <= settings_.geofence_max.array()).all())
+        return refuse("outside the geofence");
+      return accept(Mode::Armed, "");
+    case OperatorRequest::Disarm:
+      if (mode_ == Mode::Disarmed) return {true, "already disarmed"};
+      if (mode_ != Mode::Armed && mode_ != Mode::Killed) return refuse(in + ": airborne, land first (or kill)");
+      return accept(Mode::Disarmed, "");
+    case OperatorRequest::Takeoff:
+      if (mode_ != Mode::Armed) return refuse(in + " (take-off needs armed)");
+      if (!fresh) return refuse("no fresh mocap pose");
+      return accept(Mode::Takeoff, "");
+    case OperatorRequest::StartMission:
+      if (mode_ != Mode::Hover && mode_ != Mode::Hold) return refuse(in + " (a mission starts from hover or hold)");
+      if (instruction.empty()) return refuse("no instruction");
+      if (settings_.trigger(Trigger::Offboard).enabled &&
+          heartbeat_age(t) > settings_.trigger(Trigger::Offboard).timeout_s)
+        return refuse("no heartbeat from the offboard inference service");
+      if (active_ != 0) return refuse("a failsafe trigger is active");
+      instruction_ = instruction;
+      tracker_command_invalid_ = false;
+      return accept(Mode::Policy, "\"" + instruction + "\"");
+    case OperatorRequest::Hold:
+      if (mode_ == Mode::Hold) return {true, "already holding"};
+      if (mode_ != Mode::Takeoff && mode_ != Mode::Hover && mode_ != Mode::Policy && mode_ != Mode::Land)
+        return refuse(in + " (hold needs the vehicle in the air)");
+      return accept(Mode::Hold, "");
+    case OperatorRequest::Land:
+      if (mode_ == Mode::Land) return {true, "already landing"};
+      if (!airborne()) return refuse(in + " (land needs the vehicle in the air)");
+      return accept(Mode::Land, "");
+    case OperatorRequest::Kill:
+      last_action_ = Action::Kill;
+      return accept(Mode::Killed, "");
+    case OperatorRequest::Reset:
+      if (mode_ != Mode::Killed) return refuse(in + " (reset leaves killed)");
+      if (fresh && s.p.z() > settings_.arm_max_height) return refuse("not on the ground yet");
+      return accept(Mode::Disarmed, "");
+  }
+  return refuse("unknown request");
+}
+
+StepResult SafetyMonitor::step(double t) {
+  StepResult out;
+  if (!started_) {
+    // Inputs get one timeout from the first step to arrive (an airborne start has no history).
+    started_ = true;
+    last_mocap_t_ = std::max(last_mocap_t_, t);
+    last_estimator_t_ = std::max(last_estimator_t_, t);
+    last_heartbeat_t_ = std::max(last_heartbeat_t_, t);
+    estimator_lost_ = false;
+  }
+  const Mode before = mode_;
+  const auto s = view_.estimate(t);
+  check_triggers(t, s);
+  trajectory::FlatOutput ref;
+  ref.yaw = yaw_;
+  switch (mode_) {
+    case Mode::Disarmed:
+    case Mode::Killed:
+      out.command = FcCommand{};  // arm = false: motors stop
+      break;
+    case Mode::Armed:
+      out.command = FcCommand{0, Vec3::Zero(), true, false};
+      break;
+    case Mode::Takeoff:
+    case Mode::Hover:
+    case Mode::Hold: {
+      if (!hold_planned_) {
+        // Started in hover (an airborne SITL episode): hold where the first pose says we are;
+        // until then, level at hover thrust.
+        if (!view_.initialized()) {
+          out.command = FcCommand{settings_.mass * settings_.gravity, Vec3::Zero(), true, false};
+          break;
+        }
+        plan_hold(t, s);
+      }
+      const double tau = std::min(t - segment_t0_, segment_duration_);
+      const auto k = segment_.sample(std::max(tau, 0.0));
+      ref.p = k.p, ref.v = k.v, ref.a = k.a, ref.j = k.j;
+      out.command = guard(t, s, ref);
+      if (mode_ == Mode::Takeoff && t - segment_t0_ >= segment_duration_ &&
+          std::abs(s.p.z() - segment_.sample(segment_duration_).p.z()) < 0.1 && s.v.norm() < 0.3)
+        transition(t, Mode::Hover, "take-off altitude reached");
+      break;
+    }
+    case Mode::Land: {
+      if (fc_failsafe_) {
+        // Commands stop; the flight controller's own failsafe flies. Once mocap is back the
+        // guard lands normally.
+        if (view_.initialized() && mocap_age(t) <= settings_.trigger(Trigger::Mocap).timeout_s) {
+          fc_failsafe_ = false;
+          land_xy_ = s.p;
+          land_z0_ = s.p.z();
+          land_t0_ = t;
+        } else {
+          break;
+        }
+      }
+      const double z = land_z0_ - settings_.land_descent_rate * (t - land_t0_);
+      ref.p = Vec3(land_xy_.x(), land_xy_.y(), std::max(z, -0.3));
+      ref.v = Vec3(0, 0, z > -0.3 ? -settings_.land_descent_rate : 0);
+      out.command = guard(t, s, ref);
+      if (s.p.z() < settings_.landed_height && std::abs(s.v.z()) < 0.15) {
+        if (landed_since_ < 0) landed_since_ = t;
+        if (t - landed_since_ >= settings_.landed_time_s) {
+          transition(t, Mode::Disarmed, "landed");
+          out.command = FcCommand{};
+        }
+      } else {
+        landed_since_ = -1;
+      }
+      break;
+    }
+    case Mode::Policy:
+      if (tracker_command_ && !tracker_command_invalid_) {
+        out.command = FcCommand{tracker_command_->collective_thrust_n, tracker_command_->body_rates, true, true};
+      } else {
+        // The tracker has not spoken yet: hold where we are until it does (or the trigger fires).
+        out.command = guard(t, s, [&] {
+          trajectory::FlatOutput hold = ref;
+          hold.p = segment_.sample(std::min(t - segment_t0_, segment_duration_)).p;
+          return hold;
+        }());
+      }
+      break;
+  }
+  out.mode_changed = mode_ != before;
+  return out;
+}
+
+}  // namespace aeroact::safety

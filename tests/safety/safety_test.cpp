@@ -1,0 +1,261 @@
+// The safety monitor flying the simulator: the flight-mode cycle, refused transitions with their
+// reasons, and each failsafe trigger firing within its configured time and taking its action.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/safety/monitor.hpp"
+#include "aeroact/sim/simulator.hpp"
+
+namespace {
+
+using namespace aeroact;
+using safety::Mode;
+using safety::OperatorRequest;
+
+// Simulator and monitor at 100 Hz, in one process, as the processes would run in lockstep.
+struct Rig {
+  config::Config cfg = config::Config::defaults();
+  sim::SimSettings sim_settings;
+  std::unique_ptr<sim::Simulator> sim;
+  std::unique_ptr<safety::SafetyMonitor> monitor;
+  bool feed_mocap = true, feed_estimator = true, feed_heartbeat = true, estimator_lost = false;
+  bool tracker = false;  // a stand-in tracker: hover commands on ground truth
+  double tracker_thrust_override = -1;
+  double reference_age = 0.1;
+  long commands_sent = 0, silent_steps = 0;
+
+  explicit Rig(const std::vector<std::string>& sets = {}, bool airborne = false) {
+    for (const auto& s : sets) cfg.set(s);
+    sim_settings = sim::SimSettings::from_config(cfg);
+    sim::Episode e;
+    e.scenario = "safety";
+    e.duration_s = 1e9;
+    e.airborne = airborne;
+    e.start_position = Eigen::Vector3d(0, 0, airborne ? 1.2 : 0);
+    sim::SceneObject far;
+    far.name = "far";
+    far.shape.centre = Eigen::Vector3d(100, 0, 0.5);
+    e.scene.objects.push_back(far);
+    e.target = "far";
+    sim = std::make_unique<sim::Simulator>(sim_settings, e);
+    monitor = std::make_unique<safety::SafetyMonitor>(safety::SafetySettings::from_config(cfg));
+  }
+  double t() const { return sim->time(); }
+  void run(double seconds) {
+    const double end = t() + seconds;
+    while (t() < end - 1e-9) tick();
+  }
+  // Runs until the predicate holds (or the time is up); returns the time it took.
+  double until(const std::function<bool()>& done, double limit) {
+    const double start = t();
+    while (!done() && t() - start < limit) tick();
+    return t() - start;
+  }
+  void tick() {
+    const double now = t();
+    for (const auto& m : sim->mocap().release(now))
+      if (feed_mocap) monitor->on_mocap({m.capture_t, m.position, m.orientation});
+    if (feed_estimator) monitor->on_estimator_status(now, estimator_lost);
+    if (feed_heartbeat) monitor->on_offboard_heartbeat(now);
+    if (tracker) {
+      monitor->on_tracker_status(now, reference_age);
+      const double hover = sim_settings.vehicle.mass * sim_settings.gravity;
+      // Level hover with a little damping of vertical speed (the tracker's job, roughly).
+      safety::TrackerCommandInput c{hover - 0.3 * sim->truth().v.z(), -2.0 * sim->truth().w};
+      if (tracker_thrust_override >= 0 || std::isnan(tracker_thrust_override))
+        c.collective_thrust_n = tracker_thrust_override;
+      monitor->on_tracker_command(now, c);
+    }
+    const auto out = monitor->step(now);
+    if (out.command) {
+      sim->command(out.command->collective_thrust_n, out.command->body_rates, out.command->arm);
+      ++commands_sent;
+    } else {
+      ++silent_steps;
+    }
+    sim->advance_to(now + 0.01);
+  }
+  safety::OperatorResult op(OperatorRequest r, const std::string& text = "") {
+    return monitor->on_operator(t(), r, text);
+  }
+  void fly_to_hover() {
+    run(0.3);  // mocap view settles
+    ASSERT_TRUE(op(OperatorRequest::Arm).accepted) << monitor->reason();
+    run(0.2);
+    ASSERT_TRUE(op(OperatorRequest::Takeoff).accepted);
+    until([&] { return monitor->mode() == Mode::Hover; }, 10);
+    ASSERT_EQ(monitor->mode(), Mode::Hover);
+  }
+};
+
+TEST(Safety, FullFlightCycleTakeoffHoverHoldLand) {
+  Rig rig;
+  rig.fly_to_hover();
+  EXPECT_NEAR(rig.sim->truth().p.z(), 1.2 + rig.sim_settings.vehicle.ground_clearance, 0.1);
+  rig.run(2.0);
+  EXPECT_NEAR(rig.sim->truth().p.z(), 1.2 + rig.sim_settings.vehicle.ground_clearance, 0.05);
+  EXPECT_LT(std::hypot(rig.sim->truth().p.x(), rig.sim->truth().p.y()), 0.05);
+  EXPECT_TRUE(rig.op(OperatorRequest::Hold).accepted);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hold);
+  rig.run(1.0);
+  EXPECT_TRUE(rig.op(OperatorRequest::Land).accepted);
+  rig.run(1.0);
+  EXPECT_NEAR(rig.sim->truth().v.z(), -0.4, 0.08) << "descent rate";
+  rig.until([&] { return rig.monitor->mode() == Mode::Disarmed; }, 10);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed);
+  EXPECT_EQ(rig.monitor->reason(), "landed");
+  EXPECT_FALSE(rig.sim->events().collided);
+  rig.run(0.1);
+  EXPECT_EQ(rig.sim->fc().state(), sim::FlightController::State::Disarmed);
+}
+
+TEST(Safety, IllegalTransitionsAreRefusedWithAReason) {
+  Rig rig;
+  rig.run(0.3);
+  auto r = rig.op(OperatorRequest::Takeoff);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("take-off needs armed"), std::string::npos) << r.reason;
+  r = rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("from hover or hold"), std::string::npos) << r.reason;
+  EXPECT_FALSE(rig.op(OperatorRequest::Land).accepted);
+  EXPECT_FALSE(rig.op(OperatorRequest::Reset).accepted);
+  rig.estimator_lost = true;
+  rig.run(0.05);
+  r = rig.op(OperatorRequest::Arm);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("estimator"), std::string::npos) << r.reason;
+  rig.estimator_lost = false;
+  rig.run(0.05);
+  rig.fly_to_hover();
+  r = rig.op(OperatorRequest::Disarm);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("airborne"), std::string::npos) << r.reason;
+  EXPECT_FALSE(rig.op(OperatorRequest::Arm).accepted);
+  r = rig.op(OperatorRequest::StartMission, "");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("no instruction"), std::string::npos);
+  rig.feed_heartbeat = false;
+  rig.run(1.2);
+  r = rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat");
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(r.reason.find("heartbeat"), std::string::npos) << r.reason;
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hover);  // refusals change nothing
+}
+
+TEST(Safety, GeofenceBreachLandsWithinOneStep) {
+  Rig rig({"safety.triggers.geofence.max=[0.5, 15.0, 4.0]"});
+  rig.fly_to_hover();
+  rig.sim->set_disturbance(Eigen::Vector3d(3.0, 0, 0), Eigen::Vector3d::Zero());  // wind pushes it out
+  const double took = rig.until([&] { return rig.monitor->mode() == Mode::Land; }, 20);
+  ASSERT_EQ(rig.monitor->mode(), Mode::Land);
+  EXPECT_NE(rig.monitor->reason().find("geofence"), std::string::npos) << rig.monitor->reason();
+  // It fired on the first step past the fence (the view lags the truth by the mocap latency).
+  EXPECT_LT(rig.sim->truth().p.x() - 0.5, 0.03) << "fired late, after " << took << " s";
+  EXPECT_GT(rig.sim->truth().p.x(), 0.49);
+}
+
+TEST(Safety, EstimatorSilenceLandsWithinItsTimeout) {
+  Rig rig;
+  rig.fly_to_hover();
+  rig.feed_estimator = false;  // the estimator process died
+  const double took = rig.until([&] { return rig.monitor->mode() == Mode::Land; }, 5);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Land);
+  EXPECT_NEAR(took, 0.5, 0.02);
+  EXPECT_NE(rig.monitor->reason().find("estimator: silent"), std::string::npos) << rig.monitor->reason();
+  // The guard lands on its own mocap view all the same.
+  rig.until([&] { return rig.monitor->mode() == Mode::Disarmed; }, 10);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed);
+  EXPECT_FALSE(rig.sim->events().collided);
+}
+
+TEST(Safety, MocapLossHandsOverToTheFlightControllersFailsafe) {
+  Rig rig;
+  rig.fly_to_hover();
+  rig.feed_mocap = false;
+  const double took = rig.until([&] { return rig.monitor->mode() == Mode::Land; }, 5);
+  EXPECT_NEAR(took, 0.3, 0.03);
+  EXPECT_EQ(rig.monitor->last_action(), safety::Action::FcFailsafe);
+  const long silent_before = rig.silent_steps;
+  rig.run(0.5);
+  EXPECT_EQ(rig.silent_steps - silent_before, 50) << "no commands while blind";
+  EXPECT_EQ(rig.sim->fc().state(), sim::FlightController::State::Failsafe);  // the FC's own failsafe flies
+  // Mocap returns: the guard takes over again and lands.
+  rig.feed_mocap = true;
+  rig.until([&] { return rig.monitor->mode() == Mode::Disarmed; }, 15);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed);
+}
+
+TEST(Safety, PolicyFailsafesHoldOnOffboardLossStaleReferenceAndBadCommands) {
+  struct Case {
+    std::string name;
+    std::function<void(Rig&)> fault;
+    double expected_s;
+    std::string reason;
+  };
+  const std::vector<Case> cases = {
+      {"offboard", [](Rig& r) { r.feed_heartbeat = false; }, 1.0, "offboard: no heartbeat"},
+      {"reference", [](Rig& r) { r.reference_age = 2.0; }, 0.0, "reference: executing a chunk"},
+      {"tracker silent", [](Rig& r) { r.tracker = false; }, 0.1, "tracker command: none"},
+      {"tracker NaN", [](Rig& r) { r.tracker_thrust_override = NAN; }, 0.0, "tracker command: invalid"},
+      {"tracker thrust", [](Rig& r) { r.tracker_thrust_override = 1000; }, 0.0, "tracker command: invalid"},
+  };
+  for (const auto& c : cases) {
+    Rig rig;
+    rig.tracker = true;
+    rig.fly_to_hover();
+    ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted) << c.name;
+    EXPECT_EQ(rig.monitor->instruction(), "fly to the yellow foam mat");
+    rig.run(1.0);
+    ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << c.name << ": " << rig.monitor->reason();
+    c.fault(rig);
+    const double took = rig.until([&] { return rig.monitor->mode() != Mode::Policy; }, 5);
+    EXPECT_EQ(rig.monitor->mode(), Mode::Hold) << c.name;
+    EXPECT_NEAR(took, c.expected_s, 0.025) << c.name;
+    EXPECT_NE(rig.monitor->reason().find(c.reason), std::string::npos) << c.name << ": " << rig.monitor->reason();
+    // Holding, the guard flies: the vehicle stays up.
+    rig.run(2.0);
+    EXPECT_GT(rig.sim->truth().p.z(), 0.9) << c.name;
+    EXPECT_FALSE(rig.sim->events().collided) << c.name;
+  }
+}
+
+TEST(Safety, SevereAttitudeKillsAndResetNeedsTheGround) {
+  Rig rig;
+  rig.fly_to_hover();
+  rig.sim->mutable_truth().q = Eigen::Quaterniond(Eigen::AngleAxisd(1.4, Eigen::Vector3d::UnitX()));  // 80 deg
+  const double took = rig.until([&] { return rig.monitor->mode() == Mode::Killed; }, 2);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Killed);
+  // The view's gate takes the jump for an outlier for 5 frames, then believes it: ~50 ms.
+  EXPECT_LT(took, 0.08);
+  EXPECT_NE(rig.monitor->reason().find("attitude"), std::string::npos);
+  rig.run(0.05);
+  EXPECT_EQ(rig.sim->fc().state(), sim::FlightController::State::Disarmed);
+  EXPECT_FALSE(rig.op(OperatorRequest::Reset).accepted);  // still falling
+  rig.until([&] { return rig.sim->events().on_ground || rig.sim->events().collided; }, 5);
+  rig.run(0.2);
+  EXPECT_TRUE(rig.op(OperatorRequest::Reset).accepted);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed);
+}
+
+TEST(Safety, TriggersNeverStepDownAnAction) {
+  Rig rig;
+  rig.tracker = true;
+  rig.fly_to_hover();
+  ASSERT_TRUE(rig.op(OperatorRequest::Land).accepted);
+  rig.feed_heartbeat = false;  // would be a hold in policy; landing must go on
+  rig.run(1.5);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Land);
+}
+
+TEST(Safety, StartsInHoverForAirborneSitlEpisodes) {
+  Rig rig({"safety.initial_mode=hover"}, /*airborne=*/true);
+  rig.run(0.5);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hover) << rig.monitor->reason();
+  rig.run(2.0);
+  EXPECT_NEAR(rig.sim->truth().p.z(), 1.2, 0.1);
+}
+
+}  // namespace
