@@ -62,3 +62,11 @@ gtest_discover_tests(estimation_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TI
 add_executable(safety_tests safety/safety_test.cpp)
 target_link_libraries(safety_tests PRIVATE aeroact_safety aeroact_sim aeroact_config GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(safety_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(safety_process_tests safety/safety_process_test.cpp)
+target_link_libraries(safety_process_tests PRIVATE aeroact_transport aeroact_process GTest::gtest_main aeroact_warnings)
+target_compile_definitions(safety_process_tests PRIVATE AEROACT_SIM_BIN="$<TARGET_FILE:aeroact-sim>"
+  AEROACT_ESTIMATOR_BIN="$<TARGET_FILE:aeroact-estimator>" AEROACT_SAFETY_BIN="$<TARGET_FILE:aeroact-safety>"
+  AEROACT_OPERATOR_BIN="$<TARGET_FILE:aeroact-operator>")
+add_dependencies(safety_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-operator)
+gtest_discover_tests(safety_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

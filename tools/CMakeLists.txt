@@ -1,4 +1,5 @@
 add_subdirectory(chunk)
 add_subdirectory(sim)
+add_subdirectory(operator)
 add_subdirectory(dds_demo)
 add_subdirectory(bench)

@@ -28,6 +28,8 @@ enum Domain : uint32_t {
   kSimRealtime = 151,
   kSimBadCommands = 152,
   kEstimatorProcess = 153,
+  kSafetyProcess = 154,
+  kOperatorNoAnswer = 155,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

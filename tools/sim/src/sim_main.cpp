@@ -28,6 +28,7 @@ options:
   --mode MODE            realtime | lockstep (default: config sim.clock.mode)
   --duration S           cut the episode to S seconds
   --no-camera            do not render or publish images
+  --on-ground            start the episode on the floor, disarmed (default: as the scenario says)
   --results FILE         write the episode's metrics as JSON
   --snapshot FILE        render the episode's first camera frame to FILE (JPEG) and exit
   --save-target-path F   write the episode's target path (CSV, tracking) and exit
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
   std::string scenario_file, mode, results_file, snapshot_file, path_file;
   long seed = -1;
   double duration = -1;
-  bool camera = true;
+  bool camera = true, on_ground = false;
   const std::string usage = std::string(kUsage) + sim::cli::kCommonHelp +
                             "  -h, --help             this text\n\nexit codes: 0 episode flown to its end, 1 "
                             "interrupted, 2 usage, 3 configuration/scenario/DDS error\n";
@@ -65,6 +66,8 @@ int main(int argc, char** argv) {
       duration = sim::cli::to_number(common.program, a, value(), usage.c_str());
     } else if (a == "--no-camera") {
       camera = false;
+    } else if (a == "--on-ground") {
+      on_ground = true;
     } else if (a == "--results") {
       results_file = value();
     } else if (a == "--snapshot") {
@@ -88,6 +91,7 @@ int main(int argc, char** argv) {
         sim::cli::find_data_file(scenario_file.empty() ? cfg.get<std::string>("sim.scenario") : scenario_file));
     auto episode = scenario.make_episode(settings.seed);
     if (duration > 0) episode.duration_s = std::min(episode.duration_s, duration);
+    if (on_ground) episode.airborne = false;
     node_settings.episode = static_cast<uint32_t>(settings.seed);
     if (!path_file.empty()) {
       std::ofstream(path_file) << episode.target_path.to_csv();

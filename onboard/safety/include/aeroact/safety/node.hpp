@@ -1,0 +1,65 @@
+#pragma once
+// The safety monitor as a DDS participant (see monitor.hpp for the logic and
+// deploy/config/defaults.yaml `safety` for every topic and limit).
+#include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/msg/geometry_msgs.hpp"
+#include "aeroact/msg/rosgraph_msgs.hpp"
+#include "aeroact/safety/monitor.hpp"
+#include "aeroact/time/time.hpp"
+#include "aeroact/transport/node.hpp"
+
+namespace aeroact::safety {
+
+struct SafetyTopics {
+  std::string operator_command, operator_ack, flight_mode, status, instruction, tracker_command, tracker_status,
+      offboard_heartbeat, fc_command, mocap, estimator_status;
+  static SafetyTopics from_config(const config::Config& cfg);
+};
+
+class SafetyNode {
+ public:
+  SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t vehicle_id, bool use_sim_time,
+             transport::Node& node);
+  ~SafetyNode();
+  // Steps at settings.rate_hz on the system clock, or on every /clock tick with use_sim_time.
+  void run(const std::atomic<bool>& stop);
+
+ private:
+  double now() const;
+  void step(double t);
+  void publish_mode(double t);
+  void on_operator(const aeroact_msgs::msg::OperatorCommand& msg);
+
+  SafetyMonitor monitor_;
+  SafetyTopics topics_;
+  SafetySettings settings_;
+  uint32_t vehicle_id_;
+  bool use_sim_time_;
+  time::SystemClock system_clock_;
+  time::SimClock sim_clock_;
+  std::recursive_mutex mutex_;
+  uint64_t command_sequence_ = 0;
+  long steps_ = 0;
+  std::map<uint64_t, aeroact_msgs::msg::OperatorAck> answered_;  // re-sent requests get the same answer
+
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ControlCommand>> fc_pub_;
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::FlightMode>> mode_pub_;
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::SafetyStatus>> status_pub_;
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::Instruction>> instruction_pub_;
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::OperatorAck>> ack_pub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::OperatorCommand>> operator_sub_;
+  std::shared_ptr<transport::Subscription<geometry_msgs::msg::PoseStamped>> mocap_sub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::EstimatorStatus>> estimator_sub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ControlCommand>> tracker_cmd_sub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::TrackerStatus>> tracker_status_sub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Heartbeat>> heartbeat_sub_;
+  std::shared_ptr<transport::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
+  std::atomic<int64_t> pending_tick_{-1};
+};
+
+}  // namespace aeroact::safety

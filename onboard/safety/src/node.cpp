@@ -1,0 +1,265 @@
+#include "aeroact/safety/node.hpp"
+
+#include <thread>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/log/log.hpp"
+
+namespace aeroact::safety {
+namespace {
+
+constexpr const char* kLog = "safety";
+namespace OC = aeroact_msgs::msg::OperatorCommand_Constants;
+
+bool request_of(uint8_t code, OperatorRequest& out) {
+  switch (code) {
+    case OC::ARM:
+      out = OperatorRequest::Arm;
+      return true;
+    case OC::DISARM:
+      out = OperatorRequest::Disarm;
+      return true;
+    case OC::TAKEOFF:
+      out = OperatorRequest::Takeoff;
+      return true;
+    case OC::START_MISSION:
+      out = OperatorRequest::StartMission;
+      return true;
+    case OC::HOLD:
+      out = OperatorRequest::Hold;
+      return true;
+    case OC::LAND:
+      out = OperatorRequest::Land;
+      return true;
+    case OC::KILL:
+      out = OperatorRequest::Kill;
+      return true;
+    case OC::RESET:
+      out = OperatorRequest::Reset;
+      return true;
+    default:
+      return false;
+  }
+}
+
+uint8_t action_code(Action a) {
+  namespace C = aeroact_msgs::msg::SafetyStatus_Constants;
+  switch (a) {
+    case Action::Hold:
+      return C::ACTION_HOLD;
+    case Action::Land:
+    case Action::FcFailsafe:
+      return C::ACTION_LAND;
+    case Action::Kill:
+      return C::ACTION_KILL;
+    case Action::None:
+      break;
+  }
+  return C::ACTION_NONE;
+}
+
+}  // namespace
+
+SafetyTopics SafetyTopics::from_config(const config::Config& cfg) {
+  SafetyTopics t;
+  const std::string b = "safety.topics.";
+  t.operator_command = cfg.get<std::string>(b + "operator_command");
+  t.operator_ack = cfg.get<std::string>(b + "operator_ack");
+  t.flight_mode = cfg.get<std::string>(b + "flight_mode");
+  t.status = cfg.get<std::string>(b + "status");
+  t.instruction = cfg.get<std::string>(b + "instruction");
+  t.tracker_command = cfg.get<std::string>(b + "tracker_command");
+  t.tracker_status = cfg.get<std::string>(b + "tracker_status");
+  t.offboard_heartbeat = cfg.get<std::string>(b + "offboard_heartbeat");
+  t.fc_command = cfg.get<std::string>(b + "fc_command");
+  t.mocap = cfg.get<std::string>("estimator.topics.mocap");
+  t.estimator_status = cfg.get<std::string>("estimator.topics.status");
+  return t;
+}
+
+SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t vehicle_id, bool use_sim_time,
+                       transport::Node& node)
+    : monitor_(settings),
+      topics_(std::move(topics)),
+      settings_(std::move(settings)),
+      vehicle_id_(vehicle_id),
+      use_sim_time_(use_sim_time) {
+  using transport::Qos;
+  using transport::SampleInfo;
+  fc_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.fc_command, Qos::control());
+  mode_pub_ = node.create_publisher<aeroact_msgs::msg::FlightMode>(topics_.flight_mode, Qos::latched());
+  status_pub_ = node.create_publisher<aeroact_msgs::msg::SafetyStatus>(topics_.status, Qos::control());
+  instruction_pub_ = node.create_publisher<aeroact_msgs::msg::Instruction>(topics_.instruction, Qos::latched());
+  ack_pub_ = node.create_publisher<aeroact_msgs::msg::OperatorAck>(topics_.operator_ack, Qos::control(50));
+  operator_sub_ = node.create_subscription<aeroact_msgs::msg::OperatorCommand>(
+      topics_.operator_command, Qos::control(50),
+      [this](const aeroact_msgs::msg::OperatorCommand& m, const SampleInfo&) { on_operator(m); });
+  mocap_sub_ = node.create_subscription<geometry_msgs::msg::PoseStamped>(
+      topics_.mocap, Qos::sensor(10), [this](const geometry_msgs::msg::PoseStamped& m, const SampleInfo&) {
+        const auto& p = m.pose().position();
+        const auto& q = m.pose().orientation();
+        std::lock_guard lock(mutex_);
+        monitor_.on_mocap({time::to_seconds(time::to_ns(m.header().stamp())), Vec3(p.x(), p.y(), p.z()),
+                           Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z())});
+      });
+  estimator_sub_ = node.create_subscription<aeroact_msgs::msg::EstimatorStatus>(
+      topics_.estimator_status, Qos::control(), [this](const aeroact_msgs::msg::EstimatorStatus& m, const SampleInfo&) {
+        std::lock_guard lock(mutex_);
+        monitor_.on_estimator_status(now(),
+                                     m.health() != aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_OK &&
+                                         m.health() != aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_DEGRADED);
+      });
+  tracker_cmd_sub_ = node.create_subscription<aeroact_msgs::msg::ControlCommand>(
+      topics_.tracker_command, Qos::control(), [this](const aeroact_msgs::msg::ControlCommand& m, const SampleInfo&) {
+        std::lock_guard lock(mutex_);
+        const auto& w = m.body_rates();
+        monitor_.on_tracker_command(now(), {m.collective_thrust_n(), Vec3(w.x(), w.y(), w.z())});
+      });
+  tracker_status_sub_ = node.create_subscription<aeroact_msgs::msg::TrackerStatus>(
+      topics_.tracker_status, Qos::control(), [this](const aeroact_msgs::msg::TrackerStatus& m, const SampleInfo&) {
+        std::lock_guard lock(mutex_);
+        monitor_.on_tracker_status(now(), m.reference_age_s());
+      });
+  heartbeat_sub_ = node.create_subscription<aeroact_msgs::msg::Heartbeat>(
+      topics_.offboard_heartbeat, Qos::control(), [this](const aeroact_msgs::msg::Heartbeat& m, const SampleInfo&) {
+        if (m.health() == aeroact_msgs::msg::Heartbeat_Constants::HEALTH_ERROR) return;  // alive but not serving
+        std::lock_guard lock(mutex_);
+        monitor_.on_offboard_heartbeat(now());
+      });
+  if (use_sim_time_)
+    clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
+        "/clock", Qos::sensor(1), [this](const rosgraph_msgs::msg::Clock& m, const SampleInfo&) {
+          const int64_t t = time::to_ns(m.clock());
+          sim_clock_.set(t);
+        });
+}
+
+SafetyNode::~SafetyNode() {
+  clock_sub_.reset();
+  operator_sub_.reset();
+  mocap_sub_.reset();
+  estimator_sub_.reset();
+  tracker_cmd_sub_.reset();
+  tracker_status_sub_.reset();
+  heartbeat_sub_.reset();
+}
+
+double SafetyNode::now() const {
+  return use_sim_time_ ? sim_clock_.now_s() : system_clock_.now_s();
+}
+
+void SafetyNode::publish_mode(double t) {
+  aeroact_msgs::msg::FlightMode m;
+  m.header().stamp(time::from_ns(time::from_seconds(t)));
+  m.vehicle_id(vehicle_id_);
+  m.mode(to_wire(monitor_.mode()));
+  m.previous_mode(to_wire(monitor_.previous_mode()));
+  m.reason(monitor_.reason());
+  mode_pub_->publish(m);
+  log::info(kLog, "mode ", to_string(monitor_.previous_mode()), " -> ", to_string(monitor_.mode()), ": ",
+            monitor_.reason());
+}
+
+void SafetyNode::on_operator(const aeroact_msgs::msg::OperatorCommand& msg) {
+  std::lock_guard lock(mutex_);
+  if (msg.vehicle_id() != vehicle_id_) return;
+  if (auto it = answered_.find(msg.sequence_number()); it != answered_.end()) {
+    ack_pub_->publish(it->second);  // a repeat: same answer, no second execution
+    return;
+  }
+  const double t = now();
+  aeroact_msgs::msg::OperatorAck ack;
+  ack.header().stamp(time::from_ns(time::from_seconds(t)));
+  ack.vehicle_id(vehicle_id_);
+  ack.sequence_number(msg.sequence_number());
+  ack.command(msg.command());
+  OperatorRequest request;
+  const Mode before = monitor_.mode();
+  if (!request_of(msg.command(), request)) {
+    ack.accepted(false);
+    ack.reason("unknown operator command " + std::to_string(msg.command()));
+  } else {
+    const auto result = monitor_.on_operator(t, request, msg.instruction());
+    ack.accepted(result.accepted);
+    ack.reason(result.reason);
+    log::info(kLog, "operator ", to_string(request), ": ", result.accepted ? "accepted" : "refused", " (",
+              result.reason, ")");
+    if (result.accepted && request == OperatorRequest::StartMission) {
+      aeroact_msgs::msg::Instruction instruction;
+      instruction.header().stamp(time::from_ns(time::from_seconds(t)));
+      instruction.vehicle_id(vehicle_id_);
+      instruction.task_kind(msg.task_kind());
+      instruction.text(msg.instruction());
+      instruction_pub_->publish(instruction);
+    }
+  }
+  ack.mode(to_wire(monitor_.mode()));
+  ack_pub_->publish(ack);
+  answered_[msg.sequence_number()] = ack;
+  if (answered_.size() > 256) answered_.erase(answered_.begin());
+  if (monitor_.mode() != before) publish_mode(t);
+}
+
+void SafetyNode::step(double t) {
+  std::lock_guard lock(mutex_);
+  const Mode before = monitor_.mode();
+  const auto out = monitor_.step(t);
+  if (out.command) {
+    aeroact_msgs::msg::ControlCommand c;
+    c.header().stamp(time::from_ns(time::from_seconds(t)));
+    c.header().frame_id("base_link");
+    c.vehicle_id(vehicle_id_);
+    c.sequence_number(++command_sequence_);
+    c.collective_thrust_n(out.command->collective_thrust_n);
+    c.body_rates().x(out.command->body_rates.x());
+    c.body_rates().y(out.command->body_rates.y());
+    c.body_rates().z(out.command->body_rates.z());
+    c.source(out.command->from_tracker ? aeroact_msgs::msg::ControlCommand_Constants::SOURCE_TRACKER
+                                       : aeroact_msgs::msg::ControlCommand_Constants::SOURCE_SAFETY);
+    c.arm(out.command->arm);
+    fc_pub_->publish(c);
+  }
+  if (monitor_.mode() != before) publish_mode(t);
+  if (steps_++ % std::max(1, static_cast<int>(settings_.rate_hz / 10)) == 0) {
+    aeroact_msgs::msg::SafetyStatus s;
+    s.header().stamp(time::from_ns(time::from_seconds(t)));
+    s.vehicle_id(vehicle_id_);
+    s.mode(to_wire(monitor_.mode()));
+    s.active_triggers(monitor_.active_triggers());
+    s.action(action_code(monitor_.last_action()));
+    s.reason(monitor_.reason());
+    s.mocap_age_s(monitor_.mocap_age(t));
+    s.heartbeat_age_s(monitor_.heartbeat_age(t));
+    s.reference_age_s(monitor_.reference_age());
+    s.estimator_healthy(monitor_.estimator_healthy(t));
+    status_pub_->publish(s);
+  }
+}
+
+void SafetyNode::run(const std::atomic<bool>& stop) {
+  {
+    std::lock_guard lock(mutex_);
+    publish_mode(now());
+  }
+  if (use_sim_time_) {
+    int64_t last = -1;
+    while (!stop) {
+      // One step per simulation tick; the simulator waits for the command stamped with it.
+      if (!sim_clock_.wait_until(last + 1, std::chrono::milliseconds(100))) continue;
+      const int64_t t = sim_clock_.now_ns();
+      if (t <= last) continue;
+      last = t;
+      step(time::to_seconds(t));
+    }
+    return;
+  }
+  const auto period = std::chrono::duration<double>(1.0 / settings_.rate_hz);
+  auto next = std::chrono::steady_clock::now();
+  while (!stop) {
+    step(now());
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    std::this_thread::sleep_until(next);
+  }
+}
+
+}  // namespace aeroact::safety

@@ -1,0 +1,97 @@
+// The onboard processes together over DDS, against the simulator in real time: the operator
+// CLI flies the safety monitor through arm and take-off (its refusals exit 1 with the reason),
+// and when the estimator process is killed mid-air the monitor, on its own mocap view, lands
+// and disarms.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "../transport/test_support.hpp"
+#include "aeroact/process/child_process.hpp"
+
+namespace {
+
+using namespace aeroact;
+namespace fs = std::filesystem;
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Cli {
+  int code;
+  std::string output;
+};
+
+TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
+  const fs::path dir = fs::temp_directory_path() / ("aeroact-safety-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::vector<std::string> dds = {"--network", "loopback", "--domain", std::to_string(test::kSafetyProcess)};
+  auto with_dds = [&](std::vector<std::string> args) {
+    args.insert(args.end(), dds.begin(), dds.end());
+    return args;
+  };
+  int n = 0;
+  auto operator_cli = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), AEROACT_OPERATOR_BIN);
+    const fs::path log = dir / ("operator" + std::to_string(n++) + ".log");
+    process::ChildProcess cli(with_dds(args), {}, log.string());
+    const auto code = cli.wait(std::chrono::seconds(30));
+    return Cli{code.value_or(-1), read_file(log)};
+  };
+  process::ChildProcess sim(with_dds({AEROACT_SIM_BIN, "--on-ground", "--no-camera", "--duration", "60"}), {},
+                            (dir / "sim.log").string());
+  process::ChildProcess estimator(with_dds({AEROACT_ESTIMATOR_BIN, "--implementation", "cyclonedds"}), {},
+                                  (dir / "estimator.log").string());
+  process::ChildProcess monitor(with_dds({AEROACT_SAFETY_BIN}), {}, (dir / "safety.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "safety.log").string(), "ready", std::chrono::seconds(10)));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the view and estimator settle
+
+  Cli r = operator_cli({"takeoff"});
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("take-off needs armed"), std::string::npos) << r.output;
+  r = operator_cli({"arm"});
+  ASSERT_EQ(r.code, 0) << r.output << read_file(dir / "safety.log");
+  r = operator_cli({"takeoff"});
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = operator_cli({"wait", "hover", "--timeout", "20"});
+  ASSERT_EQ(r.code, 0) << r.output << read_file(dir / "safety.log");
+
+  ::kill(estimator.pid(), SIGKILL);  // the estimator crashes
+  r = operator_cli({"wait", "disarmed", "--timeout", "30"});
+  EXPECT_EQ(r.code, 0) << r.output << read_file(dir / "safety.log");
+  const std::string log = read_file(dir / "safety.log");
+  EXPECT_NE(log.find("hover -> land: estimator: silent"), std::string::npos) << log;
+  EXPECT_NE(log.find("land -> disarmed: landed"), std::string::npos) << log;
+  r = operator_cli({"status"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("mode disarmed"), std::string::npos) << r.output;
+  EXPECT_EQ(monitor.stop(), 0);
+  sim.stop();
+  const std::string sim_log = read_file(dir / "sim.log");
+  EXPECT_EQ(sim_log.find("collision"), std::string::npos) << sim_log;
+}
+
+TEST(SafetyProcess, OperatorCliUsageErrors) {
+  auto run = [](std::vector<std::string> args) {
+    args.insert(args.begin(), AEROACT_OPERATOR_BIN);
+    process::ChildProcess cli(args, {}, "/dev/null");
+    return cli.wait(std::chrono::seconds(10)).value_or(-1);
+  };
+  EXPECT_EQ(run({"--help"}), 0);
+  EXPECT_EQ(run({}), 2);
+  EXPECT_EQ(run({"fly"}), 2);
+  EXPECT_EQ(run({"mission"}), 2);  // needs an instruction
+  EXPECT_EQ(run({"mission", "go", "--task", "dance"}), 2);
+  // Nobody answers on this domain: no answer in time.
+  EXPECT_EQ(
+      run({"arm", "--timeout", "1", "--network", "loopback", "--domain", std::to_string(test::kOperatorNoAnswer)}), 3);
+}
+
+}  // namespace
