@@ -70,3 +70,10 @@ target_compile_definitions(safety_process_tests PRIVATE AEROACT_SIM_BIN="$<TARGE
   AEROACT_OPERATOR_BIN="$<TARGET_FILE:aeroact-operator>")
 add_dependencies(safety_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-operator)
 gtest_discover_tests(safety_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+add_executable(control_tests control/mpc_test.cpp)
+target_link_libraries(control_tests PRIVATE aeroact_control aeroact_sim aeroact_config PkgConfig::IPOPT GTest::gtest_main
+  aeroact_warnings)
+gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)

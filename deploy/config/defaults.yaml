@@ -233,3 +233,22 @@ safety:
     tracker_status: tracker/status       # aeroact_msgs/TrackerStatus (subscribed)
     offboard_heartbeat: offboard/heartbeat  # aeroact_msgs/Heartbeat from the inference service
     fc_command: fc/command               # aeroact_msgs/ControlCommand to the flight controller
+
+tracker:
+  # OM-MPC (on-manifold MPC) on the error state (dp, dv, dtheta); inputs collective acceleration
+  # and body rates. Defaults follow the public re-implementations (anchors-control notes).
+  mpc:
+    horizon: 20                  # steps
+    dt: 0.01                     # s per step
+    weight_position: [15000.0, 15000.0, 15000.0]
+    weight_velocity: [40.0, 40.0, 40.0]
+    weight_attitude: [80.0, 80.0, 80.0]
+    weight_thrust: 0.5
+    weight_rates: [0.6, 0.6, 0.6]
+    terminal_scale: 1.0
+    min_thrust_ratio: 0.05       # of the vehicle's maximum total thrust
+    max_thrust_ratio: 0.85
+    max_body_rate: [8.0, 8.0, 4.0]  # rad/s
+    admm_rho: 10.0
+    tolerance: 1.0e-4
+    max_iterations: 100

@@ -1,0 +1,146 @@
+#include "aeroact/control/ommpc.hpp"
+
+#include <cmath>
+
+#include "aeroact/config/config.hpp"
+
+namespace aeroact::control {
+namespace {
+
+Mat3 hat(const Vec3& v) {
+  Mat3 m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+Vec3 read_vec3(const config::Config& cfg, const std::string& key) {
+  const auto v = cfg.get<std::vector<double>>(key);
+  if (v.size() != 3 || !(v[0] >= 0 && v[1] >= 0 && v[2] >= 0))
+    throw config::ConfigError("config key '" + key + "': expected 3 non-negative numbers");
+  return Vec3(v[0], v[1], v[2]);
+}
+
+}  // namespace
+
+Mat3 so3_exp(const Vec3& phi) {
+  const double a = phi.norm();
+  if (a < 1e-10) return Mat3::Identity() + hat(phi);
+  return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
+}
+
+Vec3 so3_log(const Mat3& R) {
+  const Eigen::AngleAxisd aa(R);
+  Vec3 v = aa.angle() * aa.axis();
+  if (aa.angle() > M_PI) v = (aa.angle() - 2 * M_PI) * aa.axis();
+  return v;
+}
+
+Mat3 so3_left_jacobian(const Vec3& phi) {
+  const double a = phi.norm();
+  const Mat3 P = hat(phi);
+  if (a < 1e-6) return Mat3::Identity() + 0.5 * P;
+  return Mat3::Identity() + (1 - std::cos(a)) / (a * a) * P + (a - std::sin(a)) / (a * a * a) * P * P;
+}
+
+OmMpcSettings OmMpcSettings::from_config(const config::Config& cfg, double mass, double max_total_thrust) {
+  OmMpcSettings s;
+  const std::string b = "tracker.mpc.";
+  s.horizon = cfg.get<int>(b + "horizon");
+  if (s.horizon < 2 || s.horizon > 200) throw config::ConfigError("config key '" + b + "horizon': must be 2..200");
+  s.dt = cfg.get<double>(b + "dt");
+  if (!(s.dt > 0 && s.dt <= 0.1)) throw config::ConfigError("config key '" + b + "dt': must be in (0, 0.1]");
+  s.weight_position = read_vec3(cfg, b + "weight_position");
+  s.weight_velocity = read_vec3(cfg, b + "weight_velocity");
+  s.weight_attitude = read_vec3(cfg, b + "weight_attitude");
+  s.weight_thrust = cfg.get<double>(b + "weight_thrust");
+  s.weight_rates = read_vec3(cfg, b + "weight_rates");
+  if (!(s.weight_thrust > 0) || !(s.weight_rates.array() > 0).all())
+    throw config::ConfigError("config keys '" + b + "weight_thrust/weight_rates': must be positive");
+  s.terminal_scale = cfg.get<double>(b + "terminal_scale");
+  s.min_collective_accel = cfg.get<double>(b + "min_thrust_ratio") * max_total_thrust / mass;
+  s.max_collective_accel = cfg.get<double>(b + "max_thrust_ratio") * max_total_thrust / mass;
+  s.max_body_rate = read_vec3(cfg, b + "max_body_rate");
+  s.solver.rho = cfg.get<double>(b + "admm_rho");
+  s.solver.tolerance = cfg.get<double>(b + "tolerance");
+  s.solver.max_iterations = cfg.get<int>(b + "max_iterations");
+  return s;
+}
+
+OmMpc::OmMpc(OmMpcSettings settings, double mass, double gravity)
+    : settings_(std::move(settings)), mass_(mass), gravity_(gravity), solver_(settings_.solver) {}
+
+BoxLqrProblem<9, 4> OmMpc::build(const FlatReference& reference, double t, const MeasuredState& state,
+                                 std::vector<trajectory::FlatState>* flat_out) const {
+  using P = BoxLqrProblem<9, 4>;
+  const int N = settings_.horizon;
+  const double dt = settings_.dt;
+  P p;
+  p.A.resize(N);
+  p.B.resize(N);
+  p.lb.resize(N);
+  p.ub.resize(N);
+  P::VecX q;
+  q << settings_.weight_position, settings_.weight_velocity, settings_.weight_attitude;
+  p.Q = q.asDiagonal();
+  p.Qf = settings_.terminal_scale * p.Q;
+  P::VecU r;
+  r << settings_.weight_thrust, settings_.weight_rates;
+  p.R = r.asDiagonal();
+  std::vector<trajectory::FlatState> flat(N + 1);
+  std::vector<trajectory::FlatOutput> outputs(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    outputs[k] = reference(t + k * dt);
+    flat[k] = trajectory::flat_to_state(outputs[k], gravity_);
+  }
+  const Vec3 e3 = Vec3::UnitZ();
+  for (int k = 0; k < N; ++k) {
+    const Mat3& Rd = flat[k].R;
+    const double aT = flat[k].collective_accel;
+    const Vec3 wd = flat[k].body_rates;
+    P::MatX A = P::MatX::Identity();
+    A.block<3, 3>(0, 3) = dt * Mat3::Identity();
+    A.block<3, 3>(3, 6) = dt * Rd * hat(-aT * e3);
+    A.block<3, 3>(6, 6) = so3_exp(-wd * dt);
+    P::MatXU B = P::MatXU::Zero();
+    B.block<3, 1>(3, 0) = dt * Rd * e3;
+    B.block<3, 3>(6, 1) = so3_left_jacobian(wd * dt).transpose() * dt;
+    p.A[k] = A;
+    p.B[k] = B;
+    // Absolute limits, as deviations from the reference input of this stage.
+    P::VecU lo, hi;
+    lo << settings_.min_collective_accel, -settings_.max_body_rate;
+    hi << settings_.max_collective_accel, settings_.max_body_rate;
+    P::VecU ref_u;
+    ref_u << aT, wd;
+    p.lb[k] = lo - ref_u;
+    p.ub[k] = hi - ref_u;
+  }
+  p.x0.segment<3>(0) = state.p - outputs[0].p;
+  p.x0.segment<3>(3) = state.v - outputs[0].v;
+  p.x0.segment<3>(6) = so3_log(flat[0].R.transpose() * state.R);
+  if (flat_out) *flat_out = flat;
+  return p;
+}
+
+MpcOutput OmMpc::compute(const FlatReference& reference, double t, const MeasuredState& state) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<trajectory::FlatState> flat;
+  MpcOutput out;
+  out.problem = build(reference, t, state, &flat);
+  const auto solution = solver_.solve(out.problem, warm_ ? &*warm_ : nullptr);
+  out.converged = solution.converged;
+  out.iterations = solution.iterations;
+  if (solution.converged)
+    warm_ = solution;
+  else
+    warm_.reset();
+  const auto& u0 = solution.u[0];
+  out.setpoint.collective_thrust_n = mass_ * (flat[0].collective_accel + u0[0]);
+  out.setpoint.body_rates = flat[0].body_rates + u0.tail<3>();
+  out.setpoint.R_desired = flat[0].R;
+  out.setpoint.attitude_error_rad = out.problem.x0.segment<3>(6).norm();
+  out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace aeroact::control
