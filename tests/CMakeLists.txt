@@ -77,3 +77,7 @@ add_executable(control_tests control/mpc_test.cpp)
 target_link_libraries(control_tests PRIVATE aeroact_control aeroact_sim aeroact_config PkgConfig::IPOPT GTest::gtest_main
   aeroact_warnings)
 gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(tracker_tests tracker/handoff_test.cpp)
+target_link_libraries(tracker_tests PRIVATE aeroact_tracker aeroact_config GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(tracker_tests DISCOVERY_TIMEOUT 60)

@@ -252,3 +252,11 @@ tracker:
     admm_rho: 10.0
     tolerance: 1.0e-4
     max_iterations: 100
+  # Chunk hand-off (onboard/tracker/include/aeroact/tracker/handoff.hpp).
+  handoff:
+    anchor: committed            # committed (reference flown at t_obs) | estimated (state the policy saw)
+    blend_time_s: 0.2            # switch to a new chunk over this long, continuous in p, v, a
+    stop_time_s: 2.0             # when a chunk runs out, brake to rest over this long
+    # Offboard clock minus onboard clock, subtracted from t_obs. 0 when the hosts are synchronised
+    # (chrony/PTP) or on one host; the latency service will estimate it.
+    clock_offset_s: 0.0

@@ -1,0 +1,155 @@
+#include "aeroact/tracker/handoff.hpp"
+
+#include <cmath>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/settings.hpp"
+
+namespace aeroact::tracker {
+
+const char* to_string(ReferenceState s) {
+  static const char* names[] = {"idle", "blending", "tracking", "decelerating", "hover"};
+  return names[static_cast<int>(s)];
+}
+
+HandoffSettings HandoffSettings::from_config(const config::Config& cfg) {
+  HandoffSettings s;
+  const auto traj = trajectory::TrajectorySettings::from_config(cfg);
+  s.spec = traj.spec;
+  s.yaw = traj.yaw;
+  s.limits = traj.limits;
+  const auto anchor = cfg.get<std::string>("tracker.handoff.anchor");
+  if (anchor == "committed")
+    s.anchor = Anchor::Committed;
+  else if (anchor == "estimated")
+    s.anchor = Anchor::Estimated;
+  else
+    throw config::ConfigError("config key 'tracker.handoff.anchor': '" + anchor + "' is not committed | estimated");
+  s.blend_time_s = cfg.get<double>("tracker.handoff.blend_time_s");
+  s.stop_time_s = cfg.get<double>("tracker.handoff.stop_time_s");
+  s.clock_offset_s = cfg.get<double>("tracker.handoff.clock_offset_s");
+  if (!(s.blend_time_s > 0) || !(s.stop_time_s > 0))
+    throw config::ConfigError("config keys 'tracker.handoff.blend_time_s/stop_time_s': must be positive");
+  return s;
+}
+
+TrajectoryManager::TrajectoryManager(HandoffSettings settings) : settings_(std::move(settings)) {}
+
+void TrajectoryManager::hold(double, const Vec3& p, double yaw) {
+  active_.reset();
+  hover_p_ = p;
+  hover_yaw_ = yaw;
+  holding_ = true;
+}
+
+trajectory::FlatOutput TrajectoryManager::sample_active(const Active& a, double t) const {
+  trajectory::FlatOutput f;
+  if (t < a.blend_end) {
+    const auto k = a.blend.sample(std::max(0.0, t - a.switch_t));
+    const double s = std::clamp((t - a.switch_t) / (a.blend_end - a.switch_t), 0.0, 1.0);
+    f.p = k.p, f.v = k.v, f.a = k.a, f.j = k.j;
+    f.yaw = a.blend_yaw0 + s * trajectory::wrap_angle(a.blend_yaw1 - a.blend_yaw0);
+    f.yaw_rate = trajectory::wrap_angle(a.blend_yaw1 - a.blend_yaw0) / (a.blend_end - a.switch_t);
+    return f;
+  }
+  if (t < a.chunk_end) {
+    const auto r = a.reference.sample(t - a.t_obs);
+    f.p = r.kin.p, f.v = r.kin.v, f.a = r.kin.a, f.j = r.kin.j;
+    f.yaw = r.yaw, f.yaw_rate = r.yaw_rate;
+    return f;
+  }
+  const auto k = a.stop.sample(std::clamp(t - a.chunk_end, 0.0, a.stop_end - a.chunk_end));
+  f.p = k.p, f.v = k.v, f.a = k.a;
+  f.j = t < a.stop_end ? k.j : Vec3::Zero();
+  f.yaw = a.stop_yaw;
+  return f;
+}
+
+trajectory::FlatOutput TrajectoryManager::sample(double t) const {
+  if (active_) return sample_active(*active_, t);
+  trajectory::FlatOutput f;
+  f.p = hover_p_;
+  f.yaw = hover_yaw_;
+  return f;
+}
+
+ReferenceState TrajectoryManager::state(double t) const {
+  if (!active_) return holding_ ? ReferenceState::Hover : ReferenceState::Idle;
+  if (t < active_->blend_end) return ReferenceState::Blending;
+  if (t < active_->chunk_end) return ReferenceState::Tracking;
+  if (t < active_->stop_end) return ReferenceState::Decelerating;
+  return ReferenceState::Hover;
+}
+
+double TrajectoryManager::reference_age(double now) const {
+  return active_ ? now - active_->t_obs : 0.0;
+}
+
+HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
+  HandoffVerdict v;
+  const auto& spec = settings_.spec;
+  if (!std::isfinite(chunk.t_obs)) {
+    v.reason = "t_obs is not finite";
+    return v;
+  }
+  const double t_obs = chunk.t_obs - settings_.clock_offset_s;
+  const double horizon = static_cast<double>(spec.num_actions) * spec.t_data;
+  if (t_obs > now + 0.5) {
+    v.reason = "t_obs is " + std::to_string(t_obs - now) + " s in the future (clock offset wrong?)";
+    return v;
+  }
+  if (now >= t_obs + horizon) {
+    v.reason = "stale: its last action window ended " + std::to_string(now - (t_obs + horizon)) + " s ago";
+    return v;
+  }
+  if (!holding_ && !active_) {
+    v.reason = "not tracking (no hold point yet: the tracker is not in control)";
+    return v;
+  }
+  // Anchor: the reference being flown at t_obs, or the state the policy saw.
+  trajectory::Anchor anchor = chunk.observed;
+  if (settings_.anchor == HandoffSettings::Anchor::Committed) {
+    const auto committed = sample(t_obs);
+    // Position, velocity and acceleration from the reference; the frame's yaw stays the
+    // observed one: the actions are expressed in the yaw-aligned frame of the observed body.
+    anchor.p = committed.p, anchor.v = committed.v, anchor.a = committed.a;
+  }
+  anchor.t = 0;
+  const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
+  if (!verdict.ok) {
+    v.reason = "invalid: " + (verdict.action >= 0 ? "action " + std::to_string(verdict.action) + " " : std::string()) +
+               verdict.field + ": " + verdict.reason;
+    return v;
+  }
+  Active a;
+  a.sequence = chunk.sequence;
+  a.t_obs = t_obs;
+  a.reference =
+      trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, spec, settings_.yaw);
+  a.reference.t_obs_ns = static_cast<int64_t>(std::llround(t_obs * 1e9));
+  a.switch_t = now;
+  a.blend_end = std::min(now + settings_.blend_time_s, t_obs + horizon);
+  a.chunk_end = t_obs + horizon;
+  v.skipped_actions = static_cast<int>(std::floor((now - t_obs) / spec.t_data));
+  v.skipped_actions = std::clamp(v.skipped_actions, 0, static_cast<int>(spec.num_actions));
+  // Blend from the reference being flown now to the new one at the end of the blend.
+  const auto from = sample(now);
+  const auto to = a.reference.sample(a.blend_end - t_obs);
+  a.blend = trajectory::Quintic3D::from_boundary(from.p, from.v, from.a, to.kin.p, to.kin.v, to.kin.a,
+                                                 a.blend_end - a.switch_t);
+  a.blend_yaw0 = from.yaw;
+  a.blend_yaw1 = to.yaw;
+  // Brake to rest after the last action window.
+  const auto end = a.reference.sample(horizon - 1e-9);
+  const double T = settings_.stop_time_s;
+  a.stop = trajectory::Quintic3D::from_boundary(end.kin.p, end.kin.v, end.kin.a, end.kin.p + 0.5 * T * end.kin.v,
+                                                Vec3::Zero(), Vec3::Zero(), T);
+  a.stop_end = a.chunk_end + T;
+  a.stop_yaw = end.yaw;
+  active_ = std::move(a);
+  v.accepted = true;
+  v.reason = "accepted";
+  return v;
+}
+
+}  // namespace aeroact::tracker

@@ -1,0 +1,205 @@
+// The chunk hand-off: executed against time (never against arrival), stale and partially stale
+// chunks, continuity at switches and at run-out, refusals with reasons, clock offset, anchors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/tracker/handoff.hpp"
+
+namespace {
+
+using namespace aeroact;
+using tracker::ChunkInput;
+using tracker::ReferenceState;
+using tracker::TrajectoryManager;
+using trajectory::Vec3;
+
+// A level circle of radius 3 m at 1 m/s, 1.5 m up, starting at the origin heading +x.
+trajectory::TrajectoryPoint circle(double t) {
+  const double r = 3, w = 1.0 / 3;
+  trajectory::TrajectoryPoint q;
+  q.p = Vec3(r * std::sin(w * t), r * (1 - std::cos(w * t)), 1.5);
+  q.v = Vec3(r * w * std::cos(w * t), r * w * std::sin(w * t), 0);
+  q.a = Vec3(-r * w * w * std::sin(w * t), r * w * w * std::cos(w * t), 0);
+  q.yaw = w * t;
+  return q;
+}
+
+tracker::HandoffSettings settings() {
+  auto s = tracker::HandoffSettings::from_config(config::Config::defaults());
+  s.yaw.mode = trajectory::YawRule::Mode::Velocity;
+  return s;
+}
+
+// The chunk a policy observing the circle at t_obs (our clock) would send.
+ChunkInput chunk_at(double t_obs, uint64_t seq, const tracker::HandoffSettings& s) {
+  ChunkInput c;
+  c.sequence = seq;
+  c.t_obs = t_obs;
+  c.rows = trajectory::actions_to_rows(trajectory::label_chunk([&](double t) { return circle(t_obs + t); }, s.spec));
+  const auto q = circle(t_obs);
+  c.observed.p = q.p, c.observed.v = q.v, c.observed.a = q.a, c.observed.yaw = q.yaw;
+  return c;
+}
+
+// A manager already flying the circle (a first chunk taken at t = 9 s).
+TrajectoryManager flying(const tracker::HandoffSettings& s) {
+  TrajectoryManager m(s);
+  m.hold(9.0, circle(9.0).p, 0);
+  auto first = chunk_at(9.0, 1, s);
+  first.t_obs += s.clock_offset_s;
+  EXPECT_TRUE(m.accept(9.0, first).accepted);
+  return m;
+}
+
+TEST(Handoff, ExecutesAgainstTimeSkippingWhatHasPassed) {
+  {
+    auto s = settings();
+    s.anchor = tracker::HandoffSettings::Anchor::Estimated;
+    TrajectoryManager m = flying(s);
+    // Computed from the observation at t = 10 s, arriving 0.75 s later.
+    const auto v = m.accept(10.75, chunk_at(10.0, 2, s));
+    ASSERT_TRUE(v.accepted) << v.reason;
+    EXPECT_EQ(v.skipped_actions, 7);
+    // After the blend the reference is the circle at absolute time (not restarted at arrival).
+    for (double t : {11.0, 11.5, 12.0, 12.35}) {
+      const auto f = m.sample(t);
+      EXPECT_LT((f.p - circle(t).p).norm(), 2e-3) << t;  // labels approximate the circle to mm
+      EXPECT_LT((f.v - circle(t).v).norm(), 5e-3) << t;
+    }
+    EXPECT_EQ(m.state(10.8), ReferenceState::Blending);
+    EXPECT_EQ(m.state(11.5), ReferenceState::Tracking);
+    EXPECT_NEAR(m.reference_age(11.5), 1.5, 1e-12);
+  }
+}
+
+TEST(Handoff, RefusesStaleAndImplausibleChunksKeepingTheReference) {
+  const auto s = settings();
+  TrajectoryManager m(s);
+  m.hold(0, Vec3(0, 0, 1.5), 0);
+  auto v = m.accept(12.5, chunk_at(10.0, 1, s));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("stale"), std::string::npos) << v.reason;
+  v = m.accept(10.0, chunk_at(11.0, 2, s));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("future"), std::string::npos) << v.reason;
+  auto bad = chunk_at(10.0, 3, s);
+  bad.rows[4 * 9 + 5] = std::nanf("");
+  v = m.accept(10.1, bad);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("action 4"), std::string::npos) << v.reason;
+  auto fast = chunk_at(10.0, 4, s);
+  fast.rows[2 * 9 + 3] = 40;
+  v = m.accept(10.1, fast);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("invalid"), std::string::npos) << v.reason;
+  // Nothing was taken: still hovering where it was.
+  EXPECT_EQ(m.state(10.2), ReferenceState::Hover);
+  EXPECT_EQ(m.sample(10.2).p, Vec3(0, 0, 1.5));
+  TrajectoryManager idle(s);
+  v = idle.accept(10.1, chunk_at(10.0, 5, s));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("not tracking"), std::string::npos);
+}
+
+void expect_continuous(const TrajectoryManager& before, const TrajectoryManager& after, double t) {
+  const auto a = before.sample(t), b = after.sample(t);
+  EXPECT_LT((a.p - b.p).norm(), 1e-9) << t;
+  EXPECT_LT((a.v - b.v).norm(), 1e-9) << t;
+  EXPECT_LT((a.a - b.a).norm(), 1e-9) << t;
+}
+
+TEST(Handoff, SwitchesAreContinuousInPositionVelocityAcceleration) {
+  for (auto anchor : {tracker::HandoffSettings::Anchor::Committed, tracker::HandoffSettings::Anchor::Estimated}) {
+    auto s = settings();
+    s.anchor = anchor;
+    TrajectoryManager m(s);
+    m.hold(10.0, circle(10.0).p, 0);
+    ASSERT_TRUE(m.accept(10.0, chunk_at(10.0, 1, s)).accepted);
+    for (int n = 1; n <= 5; ++n) {
+      // The next chunk, observed 0.4 s after the last, arriving 0.3 s later; with the estimated
+      // anchor the observed state is off the committed reference by 5 cm (estimation error).
+      auto c = chunk_at(10.0 + 0.4 * n, n + 1, s);
+      c.observed.p += Vec3(0.05, -0.03, 0.02);
+      const double now = c.t_obs + 0.3;
+      const TrajectoryManager before = m;
+      ASSERT_TRUE(m.accept(now, c).accepted);
+      expect_continuous(before, m, now);
+      // Through the end of the blend too (the quintic meets the chunk in p, v, a).
+      const double end = now + s.blend_time_s, e = 1e-7;
+      EXPECT_LT((m.sample(end - e).p - m.sample(end + e).p).norm(), 1e-6);
+      EXPECT_LT((m.sample(end - e).v - m.sample(end + e).v).norm(), 1e-5);
+      EXPECT_LT((m.sample(end - e).a - m.sample(end + e).a).norm(), 1e-4);
+    }
+  }
+}
+
+TEST(Handoff, RunsOutIntoAStopAndHover) {
+  const auto s = settings();
+  TrajectoryManager m(s);
+  m.hold(10.0, circle(10.0).p, 0);
+  ASSERT_TRUE(m.accept(10.0, chunk_at(10.0, 1, s)).accepted);
+  const double end = 10.0 + 2.4, e = 1e-7;
+  EXPECT_EQ(m.state(end - 0.01), ReferenceState::Tracking);
+  EXPECT_EQ(m.state(end + 0.01), ReferenceState::Decelerating);
+  EXPECT_LT((m.sample(end - e).p - m.sample(end + e).p).norm(), 1e-6);
+  EXPECT_LT((m.sample(end - e).v - m.sample(end + e).v).norm(), 1e-5);
+  EXPECT_LT((m.sample(end - e).a - m.sample(end + e).a).norm(), 1e-3);
+  const double rest = end + s.stop_time_s;
+  EXPECT_EQ(m.state(rest + 0.01), ReferenceState::Hover);
+  EXPECT_LT(m.sample(rest).v.norm(), 1e-9);
+  EXPECT_LT(m.sample(rest).a.norm(), 1e-9);
+  EXPECT_LT((m.sample(rest + 5).p - m.sample(rest).p).norm(), 1e-12);
+  // Braking never exceeds what the chunk's limits allow.
+  for (double t = end; t < rest; t += 0.01) EXPECT_LT(m.sample(t).a.norm(), s.limits.max_accel);
+}
+
+TEST(Handoff, CommittedAnchorKeepsEstimationErrorOutOfTheReference) {
+  // A chunk that re-states the plan being flown (labelled from the reference itself), observed
+  // at 9.6 s with a 5 cm estimation error. Anchored on the committed reference it changes the
+  // plan only by what re-labelling changes (the segments between action times differ); anchored
+  // on the estimate the 5 cm error enters the reference.
+  double worst[2] = {0, 0};
+  int i = 0;
+  for (auto anchor : {tracker::HandoffSettings::Anchor::Committed, tracker::HandoffSettings::Anchor::Estimated}) {
+    auto s = settings();
+    s.anchor = anchor;
+    TrajectoryManager m(s);
+    m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+    auto first = chunk_at(9.0, 1, s);
+    ASSERT_TRUE(m.accept(9.0, first).accepted);
+    const TrajectoryManager before = m;
+    ChunkInput c;
+    c.sequence = 2;
+    c.t_obs = 9.6;
+    c.rows = trajectory::actions_to_rows(trajectory::label_chunk(
+        [&](double t) {
+          const auto f = before.sample(9.6 + t);
+          return trajectory::TrajectoryPoint{f.p, f.v, f.a, f.yaw};
+        },
+        s.spec));
+    const auto f0 = before.sample(9.6);
+    c.observed.p = f0.p + Vec3(0.05, 0, 0), c.observed.v = f0.v, c.observed.a = f0.a, c.observed.yaw = f0.yaw;
+    ASSERT_TRUE(m.accept(9.9, c).accepted);
+    for (double t = 10.1; t < 10.8; t += 0.05)
+      worst[i] = std::max(worst[i], (m.sample(t).p - before.sample(t).p).norm());
+    ++i;
+  }
+  EXPECT_LT(worst[0], 0.02) << "committed";
+  EXPECT_GT(worst[1], worst[0] + 0.03) << "estimated";
+}
+
+TEST(Handoff, ClockOffsetConvertsThePublishersTime) {
+  auto s = settings();
+  s.anchor = tracker::HandoffSettings::Anchor::Estimated;
+  s.clock_offset_s = 5.0;  // the offboard clock runs 5 s ahead of ours
+  TrajectoryManager m = flying(s);
+  auto c = chunk_at(10.0, 2, s);
+  c.t_obs += 5.0;  // stamped on the offboard clock
+  ASSERT_TRUE(m.accept(10.75, c).accepted);
+  EXPECT_LT((m.sample(11.5).p - circle(11.5).p).norm(), 2e-3);
+  EXPECT_NEAR(m.reference_age(11.5), 1.5, 1e-9);
+}
+
+}  // namespace
