@@ -235,6 +235,8 @@ safety:
     fc_command: fc/command               # aeroact_msgs/ControlCommand to the flight controller
 
 tracker:
+  controller: om_mpc             # om_mpc | se3 (the geometric baseline; also the MPC's fallback)
+  rate_hz: 100                   # control loop (realtime); lockstep: every estimator output tick
   # OM-MPC (on-manifold MPC) on the error state (dp, dv, dtheta); inputs collective acceleration
   # and body rates. Defaults follow the public re-implementations (anchors-control notes).
   mpc:
@@ -249,7 +251,7 @@ tracker:
     min_thrust_ratio: 0.05       # of the vehicle's maximum total thrust
     max_thrust_ratio: 0.85
     max_body_rate: [8.0, 8.0, 4.0]  # rad/s
-    admm_rho: 10.0
+    admm_rho: 1.0                # ADMM penalty: converges in ~20 iterations with these weights (bench)
     tolerance: 1.0e-4
     max_iterations: 100
   # Chunk hand-off (onboard/tracker/include/aeroact/tracker/handoff.hpp).

@@ -29,3 +29,8 @@ foreach(program sim sim-pilot sim-eval)
   target_link_libraries(aeroact-${program} PRIVATE aeroact_sim_node aeroact_config aeroact_log aeroact_warnings)
   target_compile_definitions(aeroact-${program} PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
+
+# Closed-loop tracking runs (tracker + simulator, batch): for tests and aeroact-bench-tracker.
+add_library(aeroact_sim_tracking STATIC src/tracking_run.cpp)
+target_include_directories(aeroact_sim_tracking PUBLIC include)
+target_link_libraries(aeroact_sim_tracking PUBLIC aeroact_sim aeroact_tracker PRIVATE aeroact_warnings)

@@ -37,6 +37,7 @@ TrajectoryManager::TrajectoryManager(HandoffSettings settings) : settings_(std::
 
 void TrajectoryManager::hold(double, const Vec3& p, double yaw) {
   active_.reset();
+  history_.clear();
   hover_p_ = p;
   hover_yaw_ = yaw;
   holding_ = true;
@@ -65,8 +66,16 @@ trajectory::FlatOutput TrajectoryManager::sample_active(const Active& a, double 
   return f;
 }
 
+const TrajectoryManager::Active* TrajectoryManager::active_at(double t) const {
+  if (!active_) return nullptr;
+  if (t >= active_->switch_t) return &*active_;
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it)
+    if (t >= it->switch_t) return &*it;
+  return nullptr;  // before the first chunk: the hold
+}
+
 trajectory::FlatOutput TrajectoryManager::sample(double t) const {
-  if (active_) return sample_active(*active_, t);
+  if (const Active* a = active_at(t)) return sample_active(*a, t);
   trajectory::FlatOutput f;
   f.p = hover_p_;
   f.yaw = hover_yaw_;
@@ -108,7 +117,8 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
   }
   // Anchor: the reference being flown at t_obs, or the state the policy saw.
   trajectory::Anchor anchor = chunk.observed;
-  if (settings_.anchor == HandoffSettings::Anchor::Committed) {
+  // (A hold is not a plan anyone committed to: the first chunk after one anchors on the estimate.)
+  if (settings_.anchor == HandoffSettings::Anchor::Committed && active_) {
     const auto committed = sample(t_obs);
     // Position, velocity and acceleration from the reference; the frame's yaw stays the
     // observed one: the actions are expressed in the yaw-aligned frame of the observed body.
@@ -146,6 +156,10 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
                                                 Vec3::Zero(), Vec3::Zero(), T);
   a.stop_end = a.chunk_end + T;
   a.stop_yaw = end.yaw;
+  if (active_) {
+    history_.push_back(std::move(*active_));
+    if (history_.size() > 16) history_.erase(history_.begin());
+  }
   active_ = std::move(a);
   v.accepted = true;
   v.reason = "accepted";

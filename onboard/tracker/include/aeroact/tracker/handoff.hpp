@@ -84,8 +84,13 @@ class TrajectoryManager {
   };
   trajectory::FlatOutput sample_active(const Active& a, double t) const;
 
+  // The composite before the active chunk's switch, for sampling times before it (the committed
+  // anchor at a t_obs that precedes the switch): the last few chunks, oldest first.
+  const Active* active_at(double t) const;
+
   HandoffSettings settings_;
   std::optional<Active> active_;
+  std::vector<Active> history_;
   Vec3 hover_p_ = Vec3::Zero();
   double hover_yaw_ = 0;
   bool holding_ = false;

@@ -1,0 +1,133 @@
+// aeroact-bench-tracker: OM-MPC solve time next to an unconstrained Riccati solve of the same
+// problems; tracking RMSE of OM-MPC and the geometric baseline on a reference set; chunk
+// delivery latency with and without compensation.
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/sim/tracking_run.hpp"
+
+namespace {
+
+const char* kUsage = R"(usage: aeroact-bench-tracker [--quick]
+
+Prints (1) OM-MPC solve time p50/p99 against an unconstrained Riccati solve of the same problems
+(target: p99 within 3x), (2) tracking RMSE in the simulator for OM-MPC and the SE(3) baseline on
+hover, circles, figure-8s and random paths (target: OM-MPC at most 0.7x), (3) chunk sequences
+delivered with 0, 0.2 and 0.8 s latency with and without compensation: position error and the
+peak acceleration / jerk jump of the reference at switches. --quick: fewer cases.
+)";
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace aeroact;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--quick") {
+      quick = true;
+    } else {
+      std::cerr << "aeroact-bench-tracker: unknown argument '" << a << "'\n" << kUsage;
+      return 2;
+    }
+  }
+  auto cfg = config::Config::defaults();
+  if (const char* extra = std::getenv("AEROACT_BENCH_SET"))  // e.g. "tracker.mpc.admm_rho=100"
+    cfg.set(extra);
+  const auto sim_settings = sim::SimSettings::from_config(cfg);
+  auto mpc_settings = tracker::TrackerSettings::from_config(cfg);
+  auto se3_settings = mpc_settings;
+  se3_settings.controller = tracker::TrackerSettings::Controller::Se3;
+  std::cout << std::fixed << std::setprecision(3);
+
+  // (1) Solve times on the problems of a figure-8 flight, then Riccati on the same problems.
+  {
+    const auto path = sim::figure8_case(3.0, quick ? 6 : 16);
+    control::OmMpc mpc(mpc_settings.mpc, mpc_settings.mass, mpc_settings.gravity);
+    std::vector<double> ours, riccati;
+    std::vector<int> iterations;
+    const int reps = 5;
+    for (double t = 0; t < path.duration; t += 0.01) {
+      auto q = path.path(t);
+      trajectory::FlatOutput ref{q.p, q.v, q.a, Eigen::Vector3d::Zero(), q.yaw, 0};
+      const control::FlatReference reference = [&](double tau) {
+        const auto r = path.path(tau);
+        return trajectory::FlatOutput{r.p, r.v, r.a, Eigen::Vector3d::Zero(), r.yaw, 0};
+      };
+      control::MeasuredState s;
+      s.p = ref.p + Eigen::Vector3d(0.3 * std::sin(t), 0.2, -0.1);  // off the reference: the box matters
+      s.v = ref.v;
+      s.R = trajectory::flat_to_state(ref, 9.81).R;
+      const auto out = mpc.compute(reference, t, s);
+      ours.push_back(out.solve_time_s * 1e6);
+      iterations.push_back(out.iterations);
+      const auto start = std::chrono::steady_clock::now();
+      for (int k = 0; k < reps; ++k) (void)control::BoxLqrSolver<9, 4>::solve_unconstrained(out.problem);
+      riccati.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
+                        reps);
+    }
+    std::vector<double> it(iterations.begin(), iterations.end());
+    std::cout << "MPC solve (" << mpc_settings.mpc.horizon << " x " << mpc_settings.mpc.dt
+              << " s, 9 states, 4 inputs), " << ours.size() << " solves on a 3 m/s figure-8, incl. linearisation:\n"
+              << "  OM-MPC (ADMM + Riccati, box): p50 " << percentile(ours, 0.5) << " us  p99 "
+              << percentile(ours, 0.99) << " us  (iterations p50 " << percentile(it, 0.5) << ", p99 "
+              << percentile(it, 0.99) << ")\n"
+              << "  unconstrained Riccati:         p50 " << percentile(riccati, 0.5) << " us  p99 "
+              << percentile(riccati, 0.99) << " us\n"
+              << "  ratio p99: " << percentile(ours, 0.99) / percentile(riccati, 0.99) << " (target <= 3)\n\n";
+  }
+
+  // (2) Tracking RMSE, chunks every 0.2 s with 0.2 s compensated latency.
+  std::vector<sim::PathCase> cases = {sim::hover_case(),      sim::circle_case(1.0),    sim::circle_case(3.0),
+                                      sim::figure8_case(2.0), sim::random_case(1.0, 1), sim::random_case(2.5, 2)};
+  if (!quick) {
+    cases.push_back(sim::figure8_case(4.0));
+    cases.push_back(sim::random_case(4.0, 3));
+  }
+  sim::Delivery delivery{0.2, 0.2, true};
+  std::cout << "tracking RMSE (m) in the simulator, ground-truth state, chunks every 0.2 s, 0.2 s latency "
+               "(compensated):\n";
+  std::cout << "  case                    OM-MPC    SE(3)    ratio   (MPC max err, SE3 max err)\n";
+  double worst_ratio = 0;
+  for (const auto& c : cases) {
+    const auto a = sim::run_tracking(sim_settings, mpc_settings, c, delivery, Eigen::Vector3d(0.3, -0.2, 0.1));
+    const auto b = sim::run_tracking(sim_settings, se3_settings, c, delivery, Eigen::Vector3d(0.3, -0.2, 0.1));
+    const double ratio = a.rmse / std::max(b.rmse, 1e-9);
+    worst_ratio = std::max(worst_ratio, ratio);
+    std::cout << "  " << std::left << std::setw(22) << c.name << std::right << std::setw(8) << a.rmse << std::setw(9)
+              << b.rmse << std::setw(9) << ratio << "   (" << a.max_error << ", " << b.max_error << ")"
+              << (a.collided ? "  MPC run CRASHED" : "") << (b.collided ? "  SE3 run CRASHED" : "")
+              << (a.fallbacks ? "  MPC fallbacks: " + std::to_string(a.fallbacks) : "")
+              << (a.refused ? "  refused: " + a.first_refusal : "") << "\n";
+  }
+  std::cout << "  worst ratio " << worst_ratio << " (target <= 0.7)\n\n";
+
+  // (3) Latency with and without compensation (OM-MPC), 2 m/s figure-8, chunks at 2 Hz.
+  std::cout << "chunk delivery latency, 2 m/s figure-8, a chunk every 0.5 s (OM-MPC):\n"
+            << "  latency  compensated  RMSE (m)  max (m)  peak accel jump (m/s^2)  peak jerk jump (m/s^3)\n";
+  for (double latency : {0.0, 0.2, 0.8}) {
+    for (bool compensate : {true, false}) {
+      if (latency == 0.0 && !compensate) continue;
+      const auto r = sim::run_tracking(sim_settings, mpc_settings, sim::figure8_case(2.0), {0.5, latency, compensate});
+      std::cout << "  " << std::setw(5) << latency << "    " << (compensate ? "yes" : "no ") << "          "
+                << std::setw(7) << r.rmse << "  " << std::setw(7) << r.max_error << "  " << std::setw(12)
+                << r.peak_accel_jump << "             " << std::setw(12) << r.peak_jerk_jump
+                << (r.refused ? "   (" + std::to_string(r.refused) + " refused)" : "")
+                << (r.collided ? "   CRASHED" : "") << "\n";
+    }
+  }
+  return 0;
+}

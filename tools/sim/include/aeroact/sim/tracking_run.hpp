@@ -1,0 +1,47 @@
+#pragma once
+// Closed-loop tracking runs in the simulator (batch, no DDS): a stand-in policy observes the
+// vehicle every `period` seconds and sends the chunk that labels a known path from that moment;
+// the chunk arrives `latency` seconds later and goes through the tracker's hand-off; the tracker
+// flies the simulated vehicle on ground truth. Used by tests and by aeroact-bench-tracker.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "aeroact/sim/simulator.hpp"
+#include "aeroact/tracker/tracker.hpp"
+
+namespace aeroact::sim {
+
+struct PathCase {
+  std::string name;
+  std::function<trajectory::TrajectoryPoint(double t)> path;  // world frame, t from 0
+  double duration = 10;
+};
+
+// Hover, circle, figure-8 and random smooth paths (seeded) at a given speed.
+PathCase hover_case(double duration = 8);
+PathCase circle_case(double speed, double radius = 2.0, double duration = 12);
+PathCase figure8_case(double speed, double duration = 16);
+PathCase random_case(double speed, uint64_t seed, double duration = 12);
+
+struct Delivery {
+  double period = 0.5;     // a new chunk this often (1/f_server)
+  double latency = 0.2;    // observation -> arrival
+  bool compensate = true;  // false: the chunk is executed from its arrival, as if fresh
+};
+
+struct TrackingResult {
+  double rmse = 0, max_error = 0;                  // vehicle vs path, after the first second
+  double reference_rmse = 0;                       // vehicle vs the tracker's reference
+  double peak_accel_jump = 0, peak_jerk_jump = 0;  // in the reference at chunk switches
+  int accepted = 0, refused = 0;
+  std::vector<double> solve_times;  // s, per control tick
+  uint64_t fallbacks = 0;
+  bool collided = false;
+  std::string first_refusal;
+};
+
+TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::TrackerSettings& tracker_settings,
+                            const PathCase& path, const Delivery& delivery, const Vec3& start_offset = Vec3::Zero());
+
+}  // namespace aeroact::sim

@@ -1,0 +1,194 @@
+#include "aeroact/sim/tracking_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <random>
+
+namespace aeroact::sim {
+namespace {
+
+trajectory::TrajectoryPoint heading_from_velocity(trajectory::TrajectoryPoint q, double fallback_yaw) {
+  q.yaw = std::hypot(q.v.x(), q.v.y()) > 0.3 ? std::atan2(q.v.y(), q.v.x()) : fallback_yaw;
+  return q;
+}
+
+}  // namespace
+
+PathCase hover_case(double duration) {
+  return {"hover",
+          [](double) {
+            trajectory::TrajectoryPoint q;
+            q.p = Vec3(0, 0, 1.5);
+            return q;
+          },
+          duration};
+}
+
+PathCase circle_case(double speed, double radius, double duration) {
+  const double w = speed / radius;
+  return {"circle " + std::to_string(speed).substr(0, 3) + " m/s",
+          [=](double t) {
+            trajectory::TrajectoryPoint q;
+            q.p = Vec3(radius * std::sin(w * t), radius * (1 - std::cos(w * t)), 1.5);
+            q.v = Vec3(radius * w * std::cos(w * t), radius * w * std::sin(w * t), 0);
+            q.a = Vec3(-radius * w * w * std::sin(w * t), radius * w * w * std::cos(w * t), 0);
+            return heading_from_velocity(q, 0);
+          },
+          duration};
+}
+
+PathCase figure8_case(double speed, double duration) {
+  const double a = 3.0, w = speed / (a * 1.2);  // mean speed ~ speed
+  return {"figure-8 " + std::to_string(speed).substr(0, 3) + " m/s",
+          [=](double t) {
+            trajectory::TrajectoryPoint q;
+            q.p = Vec3(a * std::sin(w * t), 0.5 * a * std::sin(2 * w * t), 1.5 + 0.3 * std::sin(w * t));
+            q.v = Vec3(a * w * std::cos(w * t), a * w * std::cos(2 * w * t), 0.3 * w * std::cos(w * t));
+            q.a = Vec3(-a * w * w * std::sin(w * t), -2 * a * w * w * std::sin(2 * w * t),
+                       -0.3 * w * w * std::sin(w * t));
+            return heading_from_velocity(q, 0);
+          },
+          duration};
+}
+
+PathCase random_case(double speed, uint64_t seed, double duration) {
+  // Sum of three sinusoids per horizontal axis (random amplitudes, frequencies, phases), scaled
+  // so the mean speed is about `speed`.
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> amp(0.5, 2.0), freq(0.1, 0.4), phase(0, 2 * M_PI);
+  struct Wave {
+    double a, w, ph;
+  };
+  std::vector<Wave> x(3), y(3), z(1);
+  for (auto* axis : {&x, &y, &z})
+    for (auto& wv : *axis) wv = {amp(rng), freq(rng), phase(rng)};
+  z[0].a *= 0.2;
+  double mean = 0;
+  for (const auto* axis : {&x, &y})
+    for (const auto& wv : *axis) mean += wv.a * wv.w * wv.a * wv.w;
+  const double scale = speed / std::sqrt(std::max(mean, 1e-9));
+  return {"random " + std::to_string(speed).substr(0, 3) + " m/s #" + std::to_string(seed),
+          [=](double t) {
+            trajectory::TrajectoryPoint q;
+            q.p = Vec3(0, 0, 1.5);
+            auto add = [&](const std::vector<Wave>& waves, int i, double s) {
+              for (const auto& wv : waves) {
+                const double th = scale * wv.w * t + wv.ph;
+                q.p[i] += s * wv.a * (std::sin(th) - std::sin(wv.ph));
+                q.v[i] += s * wv.a * scale * wv.w * std::cos(th);
+                q.a[i] -= s * wv.a * scale * scale * wv.w * wv.w * std::sin(th);
+              }
+            };
+            add(x, 0, 1), add(y, 1, 1), add(z, 2, 1);
+            return heading_from_velocity(q, 0);
+          },
+          duration};
+}
+
+TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::TrackerSettings& tracker_settings,
+                            const PathCase& path, const Delivery& delivery, const Vec3& start_offset) {
+  Episode e;
+  e.scenario = path.name;
+  e.duration_s = path.duration;
+  const auto p0 = path.path(0);
+  e.start_position = p0.p + start_offset;
+  e.start_yaw = p0.yaw;
+  SceneObject far;
+  far.name = "far";
+  far.shape.centre = Vec3(200, 0, 0);
+  e.scene.objects.push_back(far);
+  e.target = "far";
+  Simulator sim(sim_settings, e);
+  sim.mutable_truth().v = p0.v;
+  tracker::Tracker tracker(tracker_settings);
+  tracker.manager().hold(0, e.start_position, p0.yaw);  // the tracker takes over where the vehicle is
+  struct Pending {
+    double arrival;
+    tracker::ChunkInput chunk;
+  };
+  std::deque<Pending> in_flight;
+  const auto& spec = tracker_settings.handoff.spec;
+  TrackingResult r;
+  double next_observation = 0, sum2 = 0, ref2 = 0;
+  int n = 0;
+  long tick = 0;
+  const double dt = 1.0 / tracker_settings.rate_hz;
+  while (sim.time() < path.duration - 1e-9 && !sim.events().terminated) {
+    const double t = sim.time();
+    if (t + 1e-9 >= next_observation) {
+      // The stand-in policy: the path's plan from now, in the frame of the observed vehicle.
+      tracker::ChunkInput c;
+      c.sequence = static_cast<uint64_t>(r.accepted + r.refused + static_cast<int>(in_flight.size()) + 1);
+      c.t_obs = t;
+      const double yaw = std::atan2(sim.truth().q.toRotationMatrix()(1, 0), sim.truth().q.toRotationMatrix()(0, 0));
+      // Like a closed-loop policy it plans from where it sees the vehicle: the path plus the
+      // observed offset (position and velocity), faded out over `fade` seconds.
+      const Vec3 dp = sim.truth().p - path.path(t).p, dv = sim.truth().v - path.path(t).v;
+      const double fade = 1.0;
+      c.rows = trajectory::actions_to_rows(trajectory::label_chunk(
+          [&](double tau) {
+            auto q = path.path(t + tau);
+            // Offset e(tau) = (dp + dv tau) s(tau) with s a C2 smoothstep from 1 to 0.
+            const double x = std::clamp(tau / fade, 0.0, 1.0);
+            const double s0 = 1 - x * x * x * (10 - 15 * x + 6 * x * x);
+            const double s1 = tau < fade ? -30 * x * x * (1 - x) * (1 - x) / fade : 0;
+            const double s2 = tau < fade ? -60 * x * (1 - x) * (1 - 2 * x) / (fade * fade) : 0;
+            const Vec3 off = dp + dv * tau;
+            q.p += s0 * off;
+            q.v += s1 * off + s0 * dv;
+            q.a += s2 * off + 2 * s1 * dv;
+            if (tau == 0) q.yaw = yaw;
+            return q;
+          },
+          spec));
+      c.observed.p = sim.truth().p, c.observed.v = sim.truth().v, c.observed.a = sim.acceleration();
+      c.observed.yaw = yaw;
+      in_flight.push_back({t + delivery.latency, c});
+      next_observation += delivery.period;
+    }
+    while (!in_flight.empty() && in_flight.front().arrival <= t + 1e-9) {
+      auto c = in_flight.front().chunk;
+      in_flight.pop_front();
+      if (!delivery.compensate) c.t_obs = t;  // executed from arrival, as if it were fresh
+      const auto before = tracker.manager().sample(t);
+      const auto v = tracker.manager().accept(t, c);
+      if (v.accepted) {
+        ++r.accepted;
+        const auto after = tracker.manager().sample(t);
+        r.peak_accel_jump = std::max(r.peak_accel_jump, (after.a - before.a).norm());
+        r.peak_jerk_jump = std::max(r.peak_jerk_jump, (after.j - before.j).norm());
+      } else {
+        ++r.refused;
+        if (r.first_refusal.empty()) r.first_refusal = v.reason;
+      }
+    }
+    control::MeasuredState s{sim.truth().p, sim.truth().v, sim.truth().q.toRotationMatrix(), sim.truth().w};
+    const auto out = tracker.compute(t, s);
+    if (std::getenv("AEROACT_TRACKING_DEBUG") && tick % 10 == 0)
+      std::fprintf(stderr, "t=%.2f p=(%.3f %.3f %.3f) ref=(%.3f %.3f %.3f) state=%s thrust=%.2f\n", t, s.p.x(), s.p.y(),
+                   s.p.z(), out.reference.p.x(), out.reference.p.y(), out.reference.p.z(),
+                   tracker::to_string(out.reference_state), out.setpoint.collective_thrust_n);
+    r.solve_times.push_back(out.solve_time_s);
+    sim.command(out.setpoint.collective_thrust_n, out.setpoint.body_rates, true);
+    ++tick;
+    sim.advance_to(tick * dt);
+    if (sim.time() >= 1.0) {
+      const double err = (sim.truth().p - path.path(sim.time()).p).norm();
+      sum2 += err * err;
+      r.max_error = std::max(r.max_error, err);
+      const double ref_err = (sim.truth().p - tracker.manager().sample(sim.time()).p).norm();
+      ref2 += ref_err * ref_err;
+      ++n;
+    }
+  }
+  r.rmse = n ? std::sqrt(sum2 / n) : 0;
+  r.reference_rmse = n ? std::sqrt(ref2 / n) : 0;
+  r.fallbacks = tracker.fallbacks();
+  r.collided = sim.events().collided;
+  return r;
+}
+
+}  // namespace aeroact::sim
