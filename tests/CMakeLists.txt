@@ -78,6 +78,6 @@ target_link_libraries(control_tests PRIVATE aeroact_control aeroact_sim aeroact_
   aeroact_warnings)
 gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(tracker_tests tracker/handoff_test.cpp)
-target_link_libraries(tracker_tests PRIVATE aeroact_tracker aeroact_config GTest::gtest_main aeroact_warnings)
+add_executable(tracker_tests tracker/handoff_test.cpp tracker/closed_loop_test.cpp)
+target_link_libraries(tracker_tests PRIVATE aeroact_tracker aeroact_sim_tracking aeroact_config GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(tracker_tests DISCOVERY_TIMEOUT 60)

@@ -267,6 +267,7 @@ TEST(OmMpc, RealProblemsMatchIpoptAndRespectTheBox) {
 TEST(OmMpc, LinearisationPredictsTheNonlinearErrorDynamics) {
   const auto cfg = config::Config::defaults();
   auto settings = control::OmMpcSettings::from_config(cfg, 0.6, 24);
+  settings.dt = 0.01;  // a first-order model: checked over one fine step
   control::OmMpc mpc(settings, 0.6, 9.81);
   // A small error and input deviation, propagated through the true kinematics one step, versus
   // A x + B u.

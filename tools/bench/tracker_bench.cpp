@@ -45,8 +45,15 @@ int main(int argc, char** argv) {
     }
   }
   auto cfg = config::Config::defaults();
-  if (const char* extra = std::getenv("AEROACT_BENCH_SET"))  // e.g. "tracker.mpc.admm_rho=100"
-    cfg.set(extra);
+  // Overrides for tuning, ';'-separated: AEROACT_BENCH_SET="tracker.mpc.dt=0.05;tracker.mpc.horizon=20"
+  if (const char* extra = std::getenv("AEROACT_BENCH_SET")) {
+    std::string list = extra;
+    for (size_t start = 0; start < list.size();) {
+      const size_t end = std::min(list.find(';', start), list.size());
+      if (end > start) cfg.set(list.substr(start, end - start));
+      start = end + 1;
+    }
+  }
   const auto sim_settings = sim::SimSettings::from_config(cfg);
   auto mpc_settings = tracker::TrackerSettings::from_config(cfg);
   auto se3_settings = mpc_settings;
@@ -97,9 +104,9 @@ int main(int argc, char** argv) {
     cases.push_back(sim::figure8_case(4.0));
     cases.push_back(sim::random_case(4.0, 3));
   }
-  sim::Delivery delivery{0.2, 0.2, true};
-  std::cout << "tracking RMSE (m) in the simulator, ground-truth state, chunks every 0.2 s, 0.2 s latency "
-               "(compensated):\n";
+  // The reference set itself (no chunks): the tracker alone.
+  sim::Delivery delivery{0.0, 0.0, true};
+  std::cout << "tracking RMSE (m) in the simulator, ground-truth state, on the reference set (start 0.37 m off):\n";
   std::cout << "  case                    OM-MPC    SE(3)    ratio   (MPC max err, SE3 max err)\n";
   double worst_ratio = 0;
   for (const auto& c : cases) {

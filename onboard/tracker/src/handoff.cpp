@@ -75,7 +75,14 @@ const TrajectoryManager::Active* TrajectoryManager::active_at(double t) const {
 }
 
 trajectory::FlatOutput TrajectoryManager::sample(double t) const {
-  if (const Active* a = active_at(t)) return sample_active(*a, t);
+  if (const Active* a = active_at(t)) {
+    auto f = sample_active(*a, t);
+    // Jerk becomes body-rate feedforward: a blend that closes a gap quickly can ask for more than
+    // the vehicle may do, so it is limited to the configured peak jerk.
+    const double j = f.j.norm();
+    if (j > settings_.limits.max_jerk) f.j *= settings_.limits.max_jerk / j;
+    return f;
+  }
   trajectory::FlatOutput f;
   f.p = hover_p_;
   f.yaw = hover_yaw_;

@@ -31,13 +31,19 @@ Tracker::Tracker(TrackerSettings settings)
       se3_(settings_.gains, settings_.mass, settings_.gravity) {}
 
 TrackerOutput Tracker::compute(double t, const control::MeasuredState& state) {
-  TrackerOutput out;
-  out.reference = manager_.sample(t);
+  auto out = compute_on([this](double tau) { return manager_.sample(tau); }, t, state);
   out.reference_state = manager_.state(t);
+  return out;
+}
+
+TrackerOutput Tracker::compute_on(const control::FlatReference& reference, double t,
+                                  const control::MeasuredState& state) {
+  TrackerOutput out;
+  out.reference = reference(t);
   out.position_error = state.p - out.reference.p;
   out.velocity_error = state.v - out.reference.v;
   if (settings_.controller == TrackerSettings::Controller::OmMpc) {
-    const auto m = mpc_.compute([this](double tau) { return manager_.sample(tau); }, t, state);
+    const auto m = mpc_.compute(reference, t, state);
     out.converged = m.converged;
     out.iterations = m.iterations;
     out.solve_time_s = m.solve_time_s;

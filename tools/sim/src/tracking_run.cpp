@@ -118,7 +118,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   const double dt = 1.0 / tracker_settings.rate_hz;
   while (sim.time() < path.duration - 1e-9 && !sim.events().terminated) {
     const double t = sim.time();
-    if (t + 1e-9 >= next_observation) {
+    if (delivery.period > 0 && t + 1e-9 >= next_observation) {
       // The stand-in policy: the path's plan from now, in the frame of the observed vehicle.
       tracker::ChunkInput c;
       c.sequence = static_cast<uint64_t>(r.accepted + r.refused + static_cast<int>(in_flight.size()) + 1);
@@ -166,7 +166,14 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       }
     }
     control::MeasuredState s{sim.truth().p, sim.truth().v, sim.truth().q.toRotationMatrix(), sim.truth().w};
-    const auto out = tracker.compute(t, s);
+    // period 0: the path itself is the reference (the tracker alone, no chunks).
+    const auto direct = [&](double tau) {
+      const auto q = path.path(tau);
+      const auto q1 = path.path(tau + 1e-3);
+      return trajectory::FlatOutput{
+          q.p, q.v, q.a, (q1.a - q.a) / 1e-3, q.yaw, trajectory::wrap_angle(q1.yaw - q.yaw) / 1e-3};
+    };
+    const auto out = delivery.period > 0 ? tracker.compute(t, s) : tracker.compute_on(direct, t, s);
     if (std::getenv("AEROACT_TRACKING_DEBUG") && tick % 10 == 0)
       std::fprintf(stderr, "t=%.2f p=(%.3f %.3f %.3f) ref=(%.3f %.3f %.3f) state=%s thrust=%.2f\n", t, s.p.x(), s.p.y(),
                    s.p.z(), out.reference.p.x(), out.reference.p.y(), out.reference.p.z(),

@@ -36,6 +36,8 @@ class Tracker {
   TrajectoryManager& manager() { return manager_; }
   const TrajectoryManager& manager() const { return manager_; }
   TrackerOutput compute(double t, const control::MeasuredState& state);
+  // The same on any reference (benchmarks: a reference set without chunks).
+  TrackerOutput compute_on(const control::FlatReference& reference, double t, const control::MeasuredState& state);
   const TrackerSettings& settings() const { return settings_; }
   uint64_t fallbacks() const { return fallbacks_; }
 
