@@ -81,3 +81,12 @@ gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)
 add_executable(tracker_tests tracker/handoff_test.cpp tracker/closed_loop_test.cpp)
 target_link_libraries(tracker_tests PRIVATE aeroact_tracker aeroact_sim_tracking aeroact_config GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(tracker_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(tracker_process_tests tracker/tracker_process_test.cpp)
+target_link_libraries(tracker_process_tests PRIVATE aeroact_transport aeroact_process aeroact_trajectory aeroact_time
+  GTest::gtest_main aeroact_warnings)
+target_compile_definitions(tracker_process_tests PRIVATE AEROACT_SIM_BIN="$<TARGET_FILE:aeroact-sim>"
+  AEROACT_ESTIMATOR_BIN="$<TARGET_FILE:aeroact-estimator>" AEROACT_SAFETY_BIN="$<TARGET_FILE:aeroact-safety>"
+  AEROACT_OPERATOR_BIN="$<TARGET_FILE:aeroact-operator>" AEROACT_TRACKER_BIN="$<TARGET_FILE:aeroact-tracker>")
+add_dependencies(tracker_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-operator aeroact-tracker)
+gtest_discover_tests(tracker_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

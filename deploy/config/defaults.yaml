@@ -220,7 +220,9 @@ safety:
     body_rate:      {enabled: true, max_rate: 20.0, action: kill}
     estimator:      {enabled: true, timeout_s: 0.5, action: land}      # estimator lost or silent
     mocap:          {enabled: true, timeout_s: 0.3, action: fc_failsafe}  # own mocap view stale
-    reference:      {enabled: true, max_age_s: 1.5, timeout_s: 0.5, action: hold}  # policy only
+    # reference: the executing chunk is older than its horizon (p t_data = 2.4 s: it has run out
+    # and the tracker is braking), or the tracker status is silent. Policy mode only.
+    reference:      {enabled: true, max_age_s: 2.4, timeout_s: 0.5, action: hold}
     offboard:       {enabled: true, timeout_s: 1.0, action: hold}      # policy only (PX4 COM_OF_LOSS_T)
     tracker_command: {enabled: true, timeout_s: 0.1, action: hold}     # policy only: late or invalid
   topics:
@@ -264,3 +266,7 @@ tracker:
     # Offboard clock minus onboard clock, subtracted from t_obs. 0 when the hosts are synchronised
     # (chrony/PTP) or on one host; the latency service will estimate it.
     clock_offset_s: 0.0
+  topics:
+    chunk: policy/action_chunk   # aeroact_msgs/ActionChunk (subscribed; from the inference service)
+    reference: tracker/reference # aeroact_msgs/TrajectoryReference (the next second, for monitoring)
+    # The tracker's command and status topics are the safety monitor's (safety.topics).

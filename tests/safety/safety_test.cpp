@@ -197,7 +197,7 @@ TEST(Safety, PolicyFailsafesHoldOnOffboardLossStaleReferenceAndBadCommands) {
   };
   const std::vector<Case> cases = {
       {"offboard", [](Rig& r) { r.feed_heartbeat = false; }, 1.0, "offboard: no heartbeat"},
-      {"reference", [](Rig& r) { r.reference_age = 2.0; }, 0.0, "reference: executing a chunk"},
+      {"reference", [](Rig& r) { r.reference_age = 2.5; }, 0.0, "reference: executing a chunk"},
       {"tracker silent", [](Rig& r) { r.tracker = false; }, 0.1, "tracker command: none"},
       {"tracker NaN", [](Rig& r) { r.tracker_thrust_override = NAN; }, 0.0, "tracker command: invalid"},
       {"tracker thrust", [](Rig& r) { r.tracker_thrust_override = 1000; }, 0.0, "tracker command: invalid"},

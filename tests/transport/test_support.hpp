@@ -30,6 +30,7 @@ enum Domain : uint32_t {
   kEstimatorProcess = 153,
   kSafetyProcess = 154,
   kOperatorNoAnswer = 155,
+  kTrackerProcess = 156,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

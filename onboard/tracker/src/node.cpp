@@ -1,0 +1,214 @@
+#include "aeroact/tracker/node.hpp"
+
+#include <cmath>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/log/log.hpp"
+#include "aeroact/time/time.hpp"
+
+namespace aeroact::tracker {
+namespace {
+
+constexpr const char* kLog = "tracker";
+
+double seconds(const builtin_interfaces::msg::Time& t) {
+  return time::to_seconds(time::to_ns(t));
+}
+
+geometry_msgs::msg::Vector3 vector(const Vec3& v) {
+  geometry_msgs::msg::Vector3 m;
+  m.x(v.x()), m.y(v.y()), m.z(v.z());
+  return m;
+}
+
+}  // namespace
+
+TrackerTopics TrackerTopics::from_config(const config::Config& cfg) {
+  TrackerTopics t;
+  t.state = cfg.get<std::string>("estimator.topics.state");
+  t.chunk = cfg.get<std::string>("tracker.topics.chunk");
+  t.flight_mode = cfg.get<std::string>("safety.topics.flight_mode");
+  t.command = cfg.get<std::string>("safety.topics.tracker_command");
+  t.status = cfg.get<std::string>("safety.topics.tracker_status");
+  t.reference = cfg.get<std::string>("tracker.topics.reference");
+  return t;
+}
+
+TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node)
+    : tracker_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(vehicle_id) {
+  using transport::Qos;
+  using transport::SampleInfo;
+  command_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.command, Qos::control());
+  status_pub_ = node.create_publisher<aeroact_msgs::msg::TrackerStatus>(topics_.status, Qos::control());
+  reference_pub_ = node.create_publisher<aeroact_msgs::msg::TrajectoryReference>(topics_.reference, Qos::control(2));
+  mode_sub_ = node.create_subscription<aeroact_msgs::msg::FlightMode>(
+      topics_.flight_mode, Qos::latched(),
+      [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) { on_mode(m); });
+  chunk_sub_ = node.create_subscription<aeroact_msgs::msg::ActionChunk>(
+      topics_.chunk, Qos::control(),
+      [this](const aeroact_msgs::msg::ActionChunk& m, const SampleInfo&) { on_chunk(m); });
+  state_sub_ = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
+      topics_.state, Qos::control(),
+      [this](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) { on_state(m); });
+}
+
+TrackerNode::~TrackerNode() {
+  state_sub_.reset();
+  chunk_sub_.reset();
+  mode_sub_.reset();
+}
+
+void TrackerNode::on_mode(const aeroact_msgs::msg::FlightMode& msg) {
+  std::lock_guard lock(mutex_);
+  if (msg.vehicle_id() != vehicle_id_) return;
+  mode_ = msg.mode();
+  const bool policy = mode_ == aeroact_msgs::msg::FlightMode_Constants::POLICY;
+  if (policy && !in_control_ && state_) {
+    // Take over where the vehicle is; chunks move it from there.
+    tracker_.manager().hold(last_state_t_, state_->p, state_yaw_);
+    log::info(kLog, "in control (policy mode), holding at the current position until the first chunk");
+  }
+  if (!policy && in_control_) log::info(kLog, "control handed back (mode ", static_cast<int>(mode_), ")");
+  in_control_ = policy && state_.has_value();
+}
+
+void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
+  std::lock_guard lock(mutex_);
+  std::string reason;
+  const double now = last_state_t_;
+  if (msg.vehicle_id() != vehicle_id_) {
+    reason = "vehicle_id " + std::to_string(msg.vehicle_id()) + " is not this vehicle";
+  } else if (std::abs(msg.t_data() - tracker_.settings().handoff.spec.t_data) > 1e-6 ||
+             std::abs(msg.segment_duration() - tracker_.settings().handoff.spec.segment_duration) > 1e-6) {
+    reason = "t_data / segment_duration " + std::to_string(msg.t_data()) + " / " +
+             std::to_string(msg.segment_duration()) + " differ from the configured action space";
+  } else if (!in_control_) {
+    reason = "not in policy mode";
+  } else {
+    ChunkInput c;
+    c.sequence = msg.sequence_number();
+    c.t_obs = seconds(msg.t_obs());
+    c.rows.assign(msg.actions().begin(), msg.actions().end());
+    const auto& st = msg.state();
+    c.observed.p = Vec3(st.position().x(), st.position().y(), st.position().z());
+    c.observed.v = Vec3(st.velocity().x(), st.velocity().y(), st.velocity().z());
+    c.observed.a = Vec3(st.acceleration().x(), st.acceleration().y(), st.acceleration().z());
+    const Eigen::Quaterniond q(st.orientation().w(), st.orientation().x(), st.orientation().y(), st.orientation().z());
+    c.observed.yaw = trajectory::heading_of(q.normalized().toRotationMatrix());
+    const auto v = tracker_.manager().accept(now, c);
+    if (v.accepted) {
+      ++accepted_;
+      log::debug(kLog, "chunk ", c.sequence, " accepted (", v.skipped_actions, " actions already past)");
+      return;
+    }
+    reason = v.reason;
+  }
+  ++refused_;
+  last_refusal_ = "chunk " + std::to_string(msg.sequence_number()) + ": " + reason;
+  log::warn(kLog, "refused ", last_refusal_);
+}
+
+void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
+  std::lock_guard lock(mutex_);
+  const double t = seconds(msg.stamp());
+  const auto& p = msg.position();
+  const auto& v = msg.velocity();
+  const auto& q = msg.orientation();
+  const Eigen::Quaterniond quat(q.w(), q.x(), q.y(), q.z());
+  if (!std::isfinite(t) || !std::isfinite(p.x() + p.y() + p.z() + v.x() + v.y() + v.z()) ||
+      std::abs(quat.norm() - 1) > 0.1) {
+    log::warn(kLog, "refused a state sample: non-finite values or not a rotation");
+    return;
+  }
+  control::MeasuredState s;
+  s.p = Vec3(p.x(), p.y(), p.z());
+  s.v = Vec3(v.x(), v.y(), v.z());
+  s.R = quat.normalized().toRotationMatrix();
+  // Body rates are not in the snapshot: from the attitude change since the last sample.
+  if (state_ && t > last_state_t_) s.w = control::so3_log(state_->R.transpose() * s.R) / (t - last_state_t_);
+  state_ = s;
+  state_yaw_ = trajectory::heading_of(s.R);
+  last_state_t_ = t;
+  if (!in_control_ && mode_ == aeroact_msgs::msg::FlightMode_Constants::POLICY) {
+    tracker_.manager().hold(t, s.p, state_yaw_);
+    in_control_ = true;
+  }
+  if (t - last_step_t_ < 1.0 / tracker_.settings().rate_hz - 1e-6) return;
+  last_step_t_ = t;
+  const auto out = tracker_.compute(t, s);
+  if (in_control_) {
+    aeroact_msgs::msg::ControlCommand c;
+    c.header().stamp(msg.stamp());
+    c.header().frame_id("base_link");
+    c.vehicle_id(vehicle_id_);
+    c.sequence_number(++sequence_);
+    c.collective_thrust_n(out.setpoint.collective_thrust_n);
+    c.body_rates(vector(out.setpoint.body_rates));
+    c.source(aeroact_msgs::msg::ControlCommand_Constants::SOURCE_TRACKER);
+    c.arm(true);
+    command_pub_->publish(c);
+    ++commands_;
+  }
+  publish_status(t, out);
+}
+
+void TrackerNode::publish_status(double t, const TrackerOutput& out) {
+  namespace C = aeroact_msgs::msg::TrackerStatus_Constants;
+  aeroact_msgs::msg::TrackerStatus s;
+  s.header().stamp(time::from_ns(time::from_seconds(t)));
+  s.vehicle_id(vehicle_id_);
+  s.controller(out.fallback || tracker_.settings().controller == TrackerSettings::Controller::Se3
+                   ? C::CONTROLLER_SE3
+                   : C::CONTROLLER_OM_MPC);
+  switch (out.reference_state) {
+    case ReferenceState::Idle:
+      s.state(C::STATE_IDLE);
+      break;
+    case ReferenceState::Blending:
+    case ReferenceState::Tracking:
+      s.state(C::STATE_TRACKING);
+      break;
+    case ReferenceState::Decelerating:
+      s.state(C::STATE_DECELERATING);
+      break;
+    case ReferenceState::Hover:
+      s.state(C::STATE_HOVER);
+      break;
+  }
+  s.solver_converged(out.converged);
+  s.solver_iterations(out.iterations);
+  s.solve_time_s(out.solve_time_s);
+  s.active_chunk_sequence(tracker_.manager().active_sequence());
+  s.reference_age_s(tracker_.manager().active_sequence() ? tracker_.manager().reference_age(t) : 0.0);
+  s.position_error(vector(out.position_error));
+  s.velocity_error(vector(out.velocity_error));
+  s.attitude_error_rad(out.attitude_error_rad);
+  s.chunks_accepted(accepted_);
+  s.chunks_refused(refused_);
+  s.last_refusal(last_refusal_);
+  status_pub_->publish(s);
+  // The reference over the next second, at 10 Hz of samples, for monitoring and recording.
+  if (sequence_ % 10 == 0) {
+    aeroact_msgs::msg::TrajectoryReference r;
+    r.header().stamp(s.header().stamp());
+    r.header().frame_id("world");
+    r.vehicle_id(vehicle_id_);
+    r.chunk_sequence(tracker_.manager().active_sequence());
+    for (int k = 0; k < 20; ++k) {
+      const double tk = t + 0.05 * k;
+      const auto f = tracker_.manager().sample(tk);
+      aeroact_msgs::msg::ReferenceSample sample;
+      sample.stamp(time::from_ns(time::from_seconds(tk)));
+      sample.position().x(f.p.x()), sample.position().y(f.p.y()), sample.position().z(f.p.z());
+      sample.velocity(vector(f.v));
+      sample.acceleration(vector(f.a));
+      sample.jerk(vector(f.j));
+      sample.yaw(f.yaw);
+      sample.yaw_rate(f.yaw_rate);
+      r.samples().push_back(sample);
+    }
+    reference_pub_->publish(r);
+  }
+}
+
+}  // namespace aeroact::tracker
