@@ -242,15 +242,15 @@ tracker:
   # OM-MPC (on-manifold MPC) on the error state (dp, dv, dtheta); inputs collective acceleration
   # and body rates. The public re-implementations' weights (Q = 15000/40/80, R = 0.5/0.6 over
   # 20 x 10 ms) are too stiff for this simulator's motor lag and rate loop (they crash it: see
-  # aeroact-bench-tracker); these are softer, over a 1 s horizon.
+  # aeroact-bench-tracker); these are softer, over a 1 s horizon (tuned with the benchmark).
   mpc:
     horizon: 20                  # steps
     dt: 0.05                     # s per step
-    weight_position: [100.0, 100.0, 100.0]
-    weight_velocity: [20.0, 20.0, 20.0]
+    weight_position: [400.0, 400.0, 400.0]
+    weight_velocity: [40.0, 40.0, 40.0]
     weight_attitude: [20.0, 20.0, 20.0]
     weight_thrust: 1.0
-    weight_rates: [2.0, 2.0, 2.0]
+    weight_rates: [1.0, 1.0, 1.0]
     terminal_scale: 1.0
     min_thrust_ratio: 0.05       # of the vehicle's maximum total thrust
     max_thrust_ratio: 0.85
