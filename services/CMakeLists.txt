@@ -1,5 +1,6 @@
 add_subdirectory(log)
 add_subdirectory(config)
+add_subdirectory(cli)
 add_subdirectory(messages)
 add_subdirectory(transport)
 add_subdirectory(process)

@@ -7,7 +7,7 @@
 #include <map>
 #include <thread>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/cli/args.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/transport/node.hpp"
@@ -58,50 +58,27 @@ const char* mode_name(uint8_t m) {
 
 int main(int argc, char** argv) {
   using namespace aeroact;
-  std::string command, argument, config_file, task = "search";
-  std::vector<std::string> sets;
+  std::string command, argument, task = "search";
   double timeout = 10;
   uint32_t vehicle_id = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "aeroact-operator: " << a << " needs a value\n\n" << kUsage;
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--timeout") {
-      timeout = std::stod(value());
-    } else if (a == "--vehicle-id") {
-      vehicle_id = static_cast<uint32_t>(std::stoul(value()));
-    } else if (a == "--task") {
-      task = value();
-    } else if (a == "--config") {
-      config_file = value();
-    } else if (a == "--set") {
-      sets.push_back(value());
-    } else if (a == "--implementation") {
-      sets.push_back("transport.implementation=" + value());
-    } else if (a == "--domain") {
-      sets.push_back("transport.domain_id=" + value());
-    } else if (a == "--network") {
-      sets.push_back("transport.network=" + value());
-    } else if (a.rfind("--", 0) == 0) {
-      std::cerr << "aeroact-operator: unknown option '" << a << "'\n\n" << kUsage;
-      return 2;
-    } else if (command.empty()) {
+  cli::Args args("aeroact-operator", kUsage, argc, argv);
+  args.parse([&](const std::string& a) {
+    if (a == "--timeout")
+      timeout = args.number();
+    else if (a == "--vehicle-id")
+      vehicle_id = static_cast<uint32_t>(args.number());
+    else if (a == "--task")
+      task = args.value();
+    else if (a.rfind("--", 0) == 0)
+      return false;
+    else if (command.empty())
       command = a;
-    } else if (argument.empty()) {
+    else if (argument.empty())
       argument = a;
-    } else {
-      std::cerr << "aeroact-operator: unexpected argument '" << a << "'\n\n" << kUsage;
-      return 2;
-    }
-  }
+    else
+      args.usage_error("unexpected argument '" + a + "'");
+    return true;
+  });
   const bool is_command = kCommands.count(command) > 0;
   if (!is_command && command != "status" && command != "wait" && command != "watch") {
     std::cerr << "aeroact-operator: " << (command.empty() ? "no command" : "unknown command '" + command + "'")
@@ -122,8 +99,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    auto cfg = config_file.empty() ? config::Config::defaults() : config::Config::load(config_file);
-    for (const auto& s : sets) cfg.set(s);
+    const auto cfg = args.load();
     auto options = transport::NodeOptions::from_config(cfg, "aeroact_operator", transport::process_environment());
     transport::Node node(options);
     using transport::Qos;

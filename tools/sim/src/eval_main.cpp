@@ -35,51 +35,47 @@ exit codes: 0 done, 2 usage, 3 configuration/scenario error
 
 int main(int argc, char** argv) {
   using namespace aeroact;
-  sim::cli::Common common{"aeroact-sim-eval"};
   std::vector<std::string> scenarios;
   std::vector<double> frequencies = {1, 2, 5};
   int episodes = 20;
   long seed = -1;
   std::string csv_file, json_file, md_file;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) sim::cli::usage_error(common.program, a + " needs a value", kUsage);
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::cout << kUsage;
-      return 0;
-    } else if (sim::cli::common_flag(common, i, argc, argv, kUsage)) {
-    } else if (a == "--scenario") {
-      scenarios.push_back(value());
+  aeroact::cli::Args args("aeroact-sim-eval", kUsage, argc, argv);
+  args.parse([&](const std::string& a) {
+    if (a == "--scenario") {
+      scenarios.push_back(args.value());
     } else if (a == "--episodes") {
-      episodes = static_cast<int>(sim::cli::to_number(common.program, a, value(), kUsage));
-      if (episodes < 1) sim::cli::usage_error(common.program, "--episodes must be at least 1", kUsage);
+      episodes = static_cast<int>(args.number());
+      if (episodes < 1) args.usage_error("--episodes must be at least 1");
     } else if (a == "--frequencies") {
       frequencies.clear();
-      std::stringstream list(value());
+      std::stringstream list(args.value());
       std::string item;
       while (std::getline(list, item, ',')) {
-        frequencies.push_back(sim::cli::to_number(common.program, a, item, kUsage));
-        if (!(frequencies.back() > 0)) sim::cli::usage_error(common.program, "frequencies must be positive", kUsage);
+        try {
+          frequencies.push_back(std::stod(item));
+        } catch (const std::exception&) {
+          args.usage_error("--frequencies: '" + item + "' is not a number");
+        }
+        if (!(frequencies.back() > 0)) args.usage_error("frequencies must be positive");
       }
     } else if (a == "--seed") {
-      seed = static_cast<long>(sim::cli::to_number(common.program, a, value(), kUsage));
+      seed = static_cast<long>(args.number());
     } else if (a == "--csv") {
-      csv_file = value();
+      csv_file = args.value();
     } else if (a == "--json") {
-      json_file = value();
+      json_file = args.value();
     } else if (a == "--markdown") {
-      md_file = value();
+      md_file = args.value();
     } else {
-      sim::cli::usage_error(common.program, "unknown argument '" + a + "'", kUsage);
+      return false;
     }
-  }
+    return true;
+  });
   if (scenarios.empty())
     scenarios = {"deploy/scenarios/track_corridor.yaml", "deploy/scenarios/search_yellow_mat.yaml"};
   try {
-    const auto cfg = sim::cli::load_config(common);
+    const auto cfg = args.load();
     const auto settings = sim::SimSettings::from_config(cfg);
     const auto node_settings = sim::SimNodeSettings::from_config(cfg);
     const uint64_t first_seed = seed >= 0 ? static_cast<uint64_t>(seed) : settings.seed;

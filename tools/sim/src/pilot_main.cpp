@@ -28,30 +28,25 @@ options:
 
 int main(int argc, char** argv) {
   using namespace aeroact;
-  sim::cli::Common common{"aeroact-sim-pilot"};
   double replan_hz = 2, idle_exit = 3;
-  const std::string usage = std::string(kUsage) + sim::cli::kCommonHelp +
-                            "  -h, --help             this text\n\nexit codes: 0 done, 2 usage, 3 configuration/DDS "
-                            "error\n";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") {
-      std::cout << usage;
-      return 0;
-    } else if (sim::cli::common_flag(common, i, argc, argv, usage.c_str())) {
-    } else if (a == "--replan-hz" && i + 1 < argc) {
-      replan_hz = sim::cli::to_number(common.program, a, argv[++i], usage.c_str());
-      if (!(replan_hz > 0)) sim::cli::usage_error(common.program, "--replan-hz must be positive", usage.c_str());
-    } else if (a == "--idle-exit" && i + 1 < argc) {
-      idle_exit = sim::cli::to_number(common.program, a, argv[++i], usage.c_str());
+  const std::string usage =
+      std::string(kUsage) + aeroact::cli::kCommonHelp + "\nexit codes: 0 done, 2 usage, 3 configuration/DDS error\n";
+  aeroact::cli::Args args("aeroact-sim-pilot", usage, argc, argv);
+  args.parse([&](const std::string& a) {
+    if (a == "--replan-hz") {
+      replan_hz = args.number();
+      if (!(replan_hz > 0)) args.usage_error("--replan-hz must be positive");
+    } else if (a == "--idle-exit") {
+      idle_exit = args.number();
     } else {
-      sim::cli::usage_error(common.program, "unknown or incomplete argument '" + a + "'", usage.c_str());
+      return false;
     }
-  }
+    return true;
+  });
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    const auto cfg = sim::cli::load_config(common);
+    const auto cfg = args.load();
     const auto settings = sim::SimSettings::from_config(cfg);
     const auto node_settings = sim::SimNodeSettings::from_config(cfg);
     sim::PilotSettings pilot;

@@ -18,7 +18,7 @@ const char* kUsage = R"(usage: aeroact-sim [options]
 
 Simulates one quadrotor through one episode of a scenario and publishes, in the vehicle's
 namespace: mocap/pose (PoseStamped), imu/data (Imu), camera/image/compressed (JPEG),
-camera/camera_info, sim/ground_truth (Odometry), sim/status (SimStatus), instruction; in lockstep
+camera/camera_info, sim/ground_truth (Odometry), sim/status (SimStatus), sim/instruction; in lockstep
 also /clock. It flies the ControlCommands it receives on fc/command. At the end it prints the
 episode's metrics (paper appendix) and writes them if asked.
 
@@ -38,50 +38,41 @@ options:
 
 int main(int argc, char** argv) {
   using namespace aeroact;
-  sim::cli::Common common{"aeroact-sim"};
   std::string scenario_file, mode, results_file, snapshot_file, path_file;
   long seed = -1;
   double duration = -1;
   bool camera = true, on_ground = false;
-  const std::string usage = std::string(kUsage) + sim::cli::kCommonHelp +
-                            "  -h, --help             this text\n\nexit codes: 0 episode flown to its end, 1 "
-                            "interrupted, 2 usage, 3 configuration/scenario/DDS error\n";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) sim::cli::usage_error(common.program, a + " needs a value", usage.c_str());
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
-      std::cout << usage;
-      return 0;
-    } else if (sim::cli::common_flag(common, i, argc, argv, usage.c_str())) {
-    } else if (a == "--scenario") {
-      scenario_file = value();
-    } else if (a == "--seed") {
-      seed = static_cast<long>(sim::cli::to_number(common.program, a, value(), usage.c_str()));
-    } else if (a == "--mode") {
-      mode = value();
-    } else if (a == "--duration") {
-      duration = sim::cli::to_number(common.program, a, value(), usage.c_str());
-    } else if (a == "--no-camera") {
+  const std::string usage = std::string(kUsage) + aeroact::cli::kCommonHelp +
+                            "\nexit codes: 0 episode flown to its end, 1 interrupted, 2 usage, 3 "
+                            "configuration/scenario/DDS error\n";
+  aeroact::cli::Args args("aeroact-sim", usage, argc, argv);
+  args.parse([&](const std::string& a) {
+    if (a == "--scenario")
+      scenario_file = args.value();
+    else if (a == "--seed")
+      seed = static_cast<long>(args.number());
+    else if (a == "--mode")
+      mode = args.value();
+    else if (a == "--duration")
+      duration = args.number();
+    else if (a == "--no-camera")
       camera = false;
-    } else if (a == "--on-ground") {
+    else if (a == "--on-ground")
       on_ground = true;
-    } else if (a == "--results") {
-      results_file = value();
-    } else if (a == "--snapshot") {
-      snapshot_file = value();
-    } else if (a == "--save-target-path") {
-      path_file = value();
-    } else {
-      sim::cli::usage_error(common.program, "unknown argument '" + a + "'", usage.c_str());
-    }
-  }
+    else if (a == "--results")
+      results_file = args.value();
+    else if (a == "--snapshot")
+      snapshot_file = args.value();
+    else if (a == "--save-target-path")
+      path_file = args.value();
+    else
+      return false;
+    return true;
+  });
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    auto cfg = sim::cli::load_config(common);
+    auto cfg = args.load();
     if (!mode.empty()) cfg.set("sim.clock.mode=" + mode);
     if (seed >= 0) cfg.set("sim.seed=" + std::to_string(seed));
     if (!camera) cfg.set("sim.camera.enabled=false");

@@ -1,0 +1,89 @@
+#pragma once
+// Command-line handling shared by every AeroAct program: the configuration and DDS flags all of
+// them take, values and numbers with their errors, and the exit-code convention
+// (0 success, 2 usage error, 3 configuration / DDS / input error; 1 is each program's own "no").
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "aeroact/config/config.hpp"
+
+namespace aeroact::cli {
+
+inline const char* kCommonHelp = R"(  --config FILE          YAML configuration over deploy/config/defaults.yaml
+  --set KEY=VALUE        override one configuration key (repeatable)
+  --implementation NAME  fastdds | cyclonedds (default: config / AEROACT_DDS_IMPLEMENTATION)
+  --domain N             DDS domain id (default: config / ROS_DOMAIN_ID)
+  --network MODE         default | loopback | unicast
+  -h, --help             this text
+)";
+
+class Args {
+ public:
+  Args(std::string program, std::string usage, int argc, char** argv)
+      : program_(std::move(program)), usage_(std::move(usage)), argc_(argc), argv_(argv) {}
+
+  // Walks the arguments: for each one that is not common (or -h), calls handle(arg); handle
+  // returns false for an unknown argument (a usage error).
+  template <class Handler>
+  void parse(Handler&& handle) {
+    for (i_ = 1; i_ < argc_; ++i_) {
+      const std::string a = argv_[i_];
+      if (a == "-h" || a == "--help") {
+        std::cout << usage_;
+        std::exit(0);
+      }
+      if (a == "--config")
+        config_file_ = value();
+      else if (a == "--set")
+        sets_.push_back(value());
+      else if (a == "--implementation")
+        sets_.push_back("transport.implementation=" + value());
+      else if (a == "--domain")
+        sets_.push_back("transport.domain_id=" + std::to_string(static_cast<long>(number())));
+      else if (a == "--network")
+        sets_.push_back("transport.network=" + value());
+      else if (!handle(a))
+        usage_error("unknown argument '" + a + "'");
+    }
+  }
+  // The value after the current flag.
+  std::string value() {
+    if (i_ + 1 >= argc_) usage_error(std::string(argv_[i_]) + " needs a value");
+    return argv_[++i_];
+  }
+  double number() {
+    const std::string flag = argv_[i_];
+    const std::string text = value();
+    try {
+      size_t used = 0;
+      const double x = std::stod(text, &used);
+      if (used == text.size()) return x;
+    } catch (const std::exception&) {
+    }
+    usage_error(flag + " needs a number, not '" + text + "'");
+  }
+  [[noreturn]] void usage_error(const std::string& message) const {
+    std::cerr << program_ << ": " << message << "\n\n" << usage_;
+    std::exit(2);
+  }
+  void set(const std::string& assignment) { sets_.push_back(assignment); }
+  // Defaults, the --config file, then every --set (and DDS flag) in order.
+  config::Config load() const {
+    auto cfg = config_file_.empty() ? config::Config::defaults() : config::Config::load(config_file_);
+    for (const auto& s : sets_) cfg.set(s);
+    return cfg;
+  }
+  const std::string& program() const { return program_; }
+
+ private:
+  std::string program_, usage_;
+  int argc_;
+  char** argv_;
+  int i_ = 0;
+  std::string config_file_;
+  std::vector<std::string> sets_;
+};
+
+}  // namespace aeroact::cli
