@@ -145,17 +145,24 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
       trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, spec, settings_.yaw);
   a.reference.t_obs_ns = static_cast<int64_t>(std::llround(t_obs * 1e9));
   a.switch_t = now;
-  a.blend_end = std::min(now + settings_.blend_time_s, t_obs + horizon);
   a.chunk_end = t_obs + horizon;
   v.skipped_actions = static_cast<int>(std::floor((now - t_obs) / spec.t_data));
   v.skipped_actions = std::clamp(v.skipped_actions, 0, static_cast<int>(spec.num_actions));
-  // Blend from the reference being flown now to the new one at the end of the blend.
+  // Blend from the reference being flown now to the new one at the end of the blend. A large
+  // gap (a late chunk whose plan has moved on, an estimate far from the reference) gets a longer
+  // blend, so that the blend itself stays within the vehicle's acceleration limit.
   const auto from = sample(now);
-  const auto to = a.reference.sample(a.blend_end - t_obs);
-  a.blend = trajectory::Quintic3D::from_boundary(from.p, from.v, from.a, to.kin.p, to.kin.v, to.kin.a,
-                                                 a.blend_end - a.switch_t);
-  a.blend_yaw0 = from.yaw;
-  a.blend_yaw1 = to.yaw;
+  const double longest = a.chunk_end - now;
+  for (double T = std::min(settings_.blend_time_s, longest);; T = std::min(1.5 * T, longest)) {
+    a.blend_end = now + T;
+    const auto to = a.reference.sample(a.blend_end - t_obs);
+    a.blend = trajectory::Quintic3D::from_boundary(from.p, from.v, from.a, to.kin.p, to.kin.v, to.kin.a, T);
+    a.blend_yaw0 = from.yaw;
+    a.blend_yaw1 = to.yaw;
+    double peak = 0;
+    for (int i = 0; i <= 16; ++i) peak = std::max(peak, a.blend.sample(T * i / 16.0).a.norm());
+    if (peak <= settings_.limits.max_accel || T >= longest) break;
+  }
   // Brake to rest after the last action window.
   const auto end = a.reference.sample(horizon - 1e-9);
   const double T = settings_.stop_time_s;

@@ -102,7 +102,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   e.scene.objects.push_back(far);
   e.target = "far";
   Simulator sim(sim_settings, e);
-  sim.mutable_truth().v = p0.v;
+  sim.mutable_truth().v = p0.v;  // already moving along the path, as a policy hand-over mid-flight
   tracker::Tracker tracker(tracker_settings);
   tracker.manager().hold(0, e.start_position, p0.yaw);  // the tracker takes over where the vehicle is
   struct Pending {
@@ -126,7 +126,8 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       const double yaw = std::atan2(sim.truth().q.toRotationMatrix()(1, 0), sim.truth().q.toRotationMatrix()(0, 0));
       // Like a closed-loop policy it plans from where it sees the vehicle: the path plus the
       // observed offset (position and velocity), faded out over `fade` seconds.
-      const Vec3 dp = sim.truth().p - path.path(t).p, dv = sim.truth().v - path.path(t).v;
+      const Vec3 dp = delivery.correct_offset ? Vec3(sim.truth().p - path.path(t).p) : Vec3::Zero();
+      const Vec3 dv = delivery.correct_offset ? Vec3(sim.truth().v - path.path(t).v) : Vec3::Zero();
       const double fade = 1.0;
       c.rows = trajectory::actions_to_rows(trajectory::label_chunk(
           [&](double tau) {

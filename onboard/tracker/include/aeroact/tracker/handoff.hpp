@@ -8,8 +8,9 @@
 //     `estimated` from the state the policy saw (the chunk's StateSnapshot). The local frame's
 //     yaw is the observed one in both: the actions are expressed in it.
 //   - Switch: the new reference is joined to the one being flown by a quintic over blend_time_s
-//     from the old reference's (p, v, a) at the switch to the new one's at the end of the blend:
-//     position, velocity and acceleration are continuous.
+//     (longer when the gap needs it to stay within the acceleration limit) from the old
+//     reference's (p, v, a) at the switch to the new one's at the end of the blend: position,
+//     velocity and acceleration are continuous.
 //   - Run-out: after the chunk's last action window the reference brakes to rest over
 //     stop_time_s (a quintic to zero velocity and acceleration) and then hovers.
 #include <optional>

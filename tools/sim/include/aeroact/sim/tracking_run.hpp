@@ -28,6 +28,9 @@ struct Delivery {
   double period = 0.5;     // a new chunk this often (1/f_server)
   double latency = 0.2;    // observation -> arrival
   bool compensate = true;  // false: the chunk is executed from its arrival, as if fresh
+  // The stand-in policy corrects the offset it observes (as a closed-loop policy does); false:
+  // it only re-states the path (open loop), isolating the hand-off from the policy's loop.
+  bool correct_offset = true;
 };
 
 struct TrackingResult {
