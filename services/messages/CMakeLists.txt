@@ -37,6 +37,8 @@ set_source_files_properties(${type_sources} PROPERTIES COMPILE_OPTIONS "-w")
 # SYSTEM: the generated headers are not ours to keep warning-free.
 target_include_directories(aeroact_messages SYSTEM PUBLIC ${fastdds_out} ${msg_out})
 target_link_libraries(aeroact_messages PUBLIC fastcdr)
+# Hand-written helpers beside the generated types (aeroact/msg/eigen.hpp).
+target_include_directories(aeroact_messages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The generated headers include <fastrtps/utils/fixed_size_string.hpp> (header only).
 target_include_directories(aeroact_messages SYSTEM PUBLIC $<TARGET_PROPERTY:fastrtps,INTERFACE_INCLUDE_DIRECTORIES>)
 set_target_properties(aeroact_messages PROPERTIES POSITION_INDEPENDENT_CODE ON)

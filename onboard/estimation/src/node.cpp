@@ -4,6 +4,7 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/trajectory/frames.hpp"
 
@@ -11,16 +12,6 @@ namespace aeroact::estimation {
 namespace {
 
 constexpr const char* kLog = "estimator";
-
-double seconds(const builtin_interfaces::msg::Time& t) {
-  return time::to_seconds(time::to_ns(t));
-}
-
-geometry_msgs::msg::Vector3 vector(const Vec3& v) {
-  geometry_msgs::msg::Vector3 m;
-  m.x(v.x()), m.y(v.y()), m.z(v.z());
-  return m;
-}
 
 uint8_t health_code(Health h) {
   namespace C = aeroact_msgs::msg::EstimatorStatus_Constants;
@@ -75,7 +66,7 @@ EstimatorNode::~EstimatorNode() {
 
 void EstimatorNode::on_imu(const sensor_msgs::msg::Imu& msg) {
   std::lock_guard lock(mutex_);
-  const double t = seconds(msg.header().stamp());
+  const double t = time::to_seconds(msg.header().stamp());
   const auto& f = msg.linear_acceleration();
   const auto& w = msg.angular_velocity();
   estimator_.add_imu({t, Vec3(f.x(), f.y(), f.z()), Vec3(w.x(), w.y(), w.z())});
@@ -90,7 +81,7 @@ void EstimatorNode::on_imu(const sensor_msgs::msg::Imu& msg) {
 
 void EstimatorNode::on_pose(const geometry_msgs::msg::PoseStamped& msg) {
   std::lock_guard lock(mutex_);
-  const double t = seconds(msg.header().stamp());
+  const double t = time::to_seconds(msg.header().stamp());
   const auto& p = msg.pose().position();
   const auto& q = msg.pose().orientation();
   const auto verdict = estimator_.add_pose({t, Vec3(p.x(), p.y(), p.z()), Quat(q.w(), q.x(), q.y(), q.z())});
@@ -126,8 +117,8 @@ void EstimatorNode::publish(double t, bool status_only) {
         odom.pose().covariance()[(i + 3) * 6 + j + 3] = e.attitude_cov(i, j);
         odom.twist().covariance()[i * 6 + j] = e.velocity_cov(i, j);
       }
-    odom.twist().twist().linear(vector(e.q.conjugate() * e.v));
-    odom.twist().twist().angular(vector(e.w));
+    odom.twist().twist().linear(msg::to_vector3(e.q.conjugate() * e.v));
+    odom.twist().twist().angular(msg::to_vector3(e.w));
     odom_pub_->publish(odom);
 
     aeroact_msgs::msg::StateSnapshot state;
@@ -135,8 +126,8 @@ void EstimatorNode::publish(double t, bool status_only) {
     state.position().x(e.p.x()), state.position().y(e.p.y()), state.position().z(e.p.z());
     state.orientation().x(e.q.x()), state.orientation().y(e.q.y()), state.orientation().z(e.q.z()),
         state.orientation().w(e.q.w());
-    state.velocity(vector(e.v));
-    state.acceleration(vector(e.a));
+    state.velocity(msg::to_vector3(e.v));
+    state.acceleration(msg::to_vector3(e.a));
     trajectory::VehicleState vs;
     vs.position = e.p, vs.velocity = e.v, vs.acceleration = e.a, vs.orientation = e.q;
     const auto s = trajectory::proprioception(vs);
@@ -158,8 +149,8 @@ void EstimatorNode::publish(double t, bool status_only) {
   status.mocap_accepted(c.accepted);
   status.mocap_rejected(c.rejected + c.too_old + c.invalid);
   status.imu_samples(c.imu);
-  status.accel_bias(vector(e.accel_bias));
-  status.gyro_bias(vector(e.gyro_bias));
+  status.accel_bias(msg::to_vector3(e.accel_bias));
+  status.gyro_bias(msg::to_vector3(e.gyro_bias));
   status_pub_->publish(status);
   ++published_;
 }

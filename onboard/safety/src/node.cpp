@@ -99,7 +99,7 @@ SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t ve
         const auto& p = m.pose().position();
         const auto& q = m.pose().orientation();
         std::lock_guard lock(mutex_);
-        monitor_.on_mocap({time::to_seconds(time::to_ns(m.header().stamp())), Vec3(p.x(), p.y(), p.z()),
+        monitor_.on_mocap({time::to_seconds(m.header().stamp()), Vec3(p.x(), p.y(), p.z()),
                            Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z())});
       });
   estimator_sub_ = node.create_subscription<aeroact_msgs::msg::EstimatorStatus>(

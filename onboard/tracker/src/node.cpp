@@ -4,22 +4,13 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
 
 namespace aeroact::tracker {
 namespace {
 
 constexpr const char* kLog = "tracker";
-
-double seconds(const builtin_interfaces::msg::Time& t) {
-  return time::to_seconds(time::to_ns(t));
-}
-
-geometry_msgs::msg::Vector3 vector(const Vec3& v) {
-  geometry_msgs::msg::Vector3 m;
-  m.x(v.x()), m.y(v.y()), m.z(v.z());
-  return m;
-}
 
 }  // namespace
 
@@ -87,7 +78,7 @@ void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
   } else {
     ChunkInput c;
     c.sequence = msg.sequence_number();
-    c.t_obs = seconds(msg.t_obs());
+    c.t_obs = time::to_seconds(msg.t_obs());
     c.rows.assign(msg.actions().begin(), msg.actions().end());
     const auto& st = msg.state();
     c.observed.p = Vec3(st.position().x(), st.position().y(), st.position().z());
@@ -110,7 +101,7 @@ void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
 
 void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
   std::lock_guard lock(mutex_);
-  const double t = seconds(msg.stamp());
+  const double t = time::to_seconds(msg.stamp());
   const auto& p = msg.position();
   const auto& v = msg.velocity();
   const auto& q = msg.orientation();
@@ -143,7 +134,7 @@ void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
     c.vehicle_id(vehicle_id_);
     c.sequence_number(++sequence_);
     c.collective_thrust_n(out.setpoint.collective_thrust_n);
-    c.body_rates(vector(out.setpoint.body_rates));
+    c.body_rates(msg::to_vector3(out.setpoint.body_rates));
     c.source(aeroact_msgs::msg::ControlCommand_Constants::SOURCE_TRACKER);
     c.arm(true);
     command_pub_->publish(c);
@@ -180,8 +171,8 @@ void TrackerNode::publish_status(double t, const TrackerOutput& out) {
   s.solve_time_s(out.solve_time_s);
   s.active_chunk_sequence(tracker_.manager().active_sequence());
   s.reference_age_s(tracker_.manager().active_sequence() ? tracker_.manager().reference_age(t) : 0.0);
-  s.position_error(vector(out.position_error));
-  s.velocity_error(vector(out.velocity_error));
+  s.position_error(msg::to_vector3(out.position_error));
+  s.velocity_error(msg::to_vector3(out.velocity_error));
   s.attitude_error_rad(out.attitude_error_rad);
   s.chunks_accepted(accepted_);
   s.chunks_refused(refused_);
@@ -200,9 +191,9 @@ void TrackerNode::publish_status(double t, const TrackerOutput& out) {
       aeroact_msgs::msg::ReferenceSample sample;
       sample.stamp(time::from_ns(time::from_seconds(tk)));
       sample.position().x(f.p.x()), sample.position().y(f.p.y()), sample.position().z(f.p.z());
-      sample.velocity(vector(f.v));
-      sample.acceleration(vector(f.a));
-      sample.jerk(vector(f.j));
+      sample.velocity(msg::to_vector3(f.v));
+      sample.acceleration(msg::to_vector3(f.a));
+      sample.jerk(msg::to_vector3(f.j));
       sample.yaw(f.yaw);
       sample.yaw_rate(f.yaw_rate);
       r.samples().push_back(sample);

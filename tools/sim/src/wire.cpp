@@ -1,5 +1,6 @@
 #include "aeroact/sim/wire.hpp"
 
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
 
 namespace aeroact::sim {
@@ -11,27 +12,6 @@ std_msgs::msg::Header header(int64_t stamp_ns, const std::string& frame) {
   h.frame_id(frame);
   return h;
 }
-geometry_msgs::msg::Point point(const Vec3& p) {
-  geometry_msgs::msg::Point m;
-  m.x(p.x()), m.y(p.y()), m.z(p.z());
-  return m;
-}
-geometry_msgs::msg::Vector3 vector(const Vec3& v) {
-  geometry_msgs::msg::Vector3 m;
-  m.x(v.x()), m.y(v.y()), m.z(v.z());
-  return m;
-}
-geometry_msgs::msg::Quaternion quaternion(const Quat& q) {
-  geometry_msgs::msg::Quaternion m;
-  m.x(q.x()), m.y(q.y()), m.z(q.z()), m.w(q.w());
-  return m;
-}
-Vec3 from(const geometry_msgs::msg::Point& p) {
-  return Vec3(p.x(), p.y(), p.z());
-}
-Vec3 from(const geometry_msgs::msg::Vector3& v) {
-  return Vec3(v.x(), v.y(), v.z());
-}
 
 }  // namespace
 
@@ -40,18 +20,18 @@ nav_msgs::msg::Odometry ground_truth_message(const Simulator& sim, int64_t stamp
   nav_msgs::msg::Odometry m;
   m.header(header(stamp_ns, "world"));
   m.child_frame_id("base_link");
-  m.pose().pose().position(point(s.p));
-  m.pose().pose().orientation(quaternion(s.q));
-  m.twist().twist().linear(vector(s.q.conjugate() * s.v));
-  m.twist().twist().angular(vector(s.w));
+  m.pose().pose().position(msg::to_point(s.p));
+  m.pose().pose().orientation(msg::to_quaternion(s.q));
+  m.twist().twist().linear(msg::to_vector3(s.q.conjugate() * s.v));
+  m.twist().twist().angular(msg::to_vector3(s.w));
   return m;
 }
 
 geometry_msgs::msg::PoseStamped mocap_message(const MocapSample& s, int64_t stamp_ns, const std::string& frame_id) {
   geometry_msgs::msg::PoseStamped m;
   m.header(header(stamp_ns, frame_id));
-  m.pose().position(point(s.position));
-  m.pose().orientation(quaternion(s.orientation));
+  m.pose().position(msg::to_point(s.position));
+  m.pose().orientation(msg::to_quaternion(s.orientation));
   return m;
 }
 
@@ -60,8 +40,8 @@ sensor_msgs::msg::Imu imu_message(const ImuSample& s, int64_t stamp_ns, const Im
   m.header(header(stamp_ns, "imu_link"));
   // No orientation estimate: covariance[0] = -1 says so (sensor_msgs/Imu convention).
   m.orientation_covariance()[0] = -1;
-  m.angular_velocity(vector(s.angular_velocity));
-  m.linear_acceleration(vector(s.specific_force));
+  m.angular_velocity(msg::to_vector3(s.angular_velocity));
+  m.linear_acceleration(msg::to_vector3(s.specific_force));
   for (int i = 0; i < 3; ++i) {
     m.angular_velocity_covariance()[i * 4] = params.gyro_noise * params.gyro_noise;
     m.linear_acceleration_covariance()[i * 4] = params.accel_noise * params.accel_noise;
@@ -105,7 +85,7 @@ aeroact_msgs::msg::SimStatus status_message(const Simulator& sim, int64_t stamp_
   m.collided(sim.events().collided);
   m.collision_with(sim.events().collision_with);
   m.motors_saturated(sim.fc().saturated());
-  m.target_position(point(sim.target_position()));
+  m.target_position(msg::to_point(sim.target_position()));
   m.target_distance((sim.truth().p - sim.target_position()).norm());
   const auto proj = sim.target_projection();
   m.target_in_view(in_view(proj));
@@ -115,13 +95,13 @@ aeroact_msgs::msg::SimStatus status_message(const Simulator& sim, int64_t stamp_
 
 PilotObservation pilot_observation(const nav_msgs::msg::Odometry& odom, const aeroact_msgs::msg::SimStatus& status) {
   PilotObservation o;
-  o.t = time::to_seconds(time::to_ns(odom.header().stamp()));
-  o.p = from(odom.pose().pose().position());
+  o.t = time::to_seconds(odom.header().stamp());
+  o.p = msg::from_msg(odom.pose().pose().position());
   const auto& q = odom.pose().pose().orientation();
   o.q = Quat(q.w(), q.x(), q.y(), q.z());
-  o.v = o.q * from(odom.twist().twist().linear());
-  o.w = from(odom.twist().twist().angular());
-  o.target = from(status.target_position());
+  o.v = o.q * msg::from_msg(odom.twist().twist().linear());
+  o.w = msg::from_msg(odom.twist().twist().angular());
+  o.target = msg::from_msg(status.target_position());
   o.armed = status.fc_state() != aeroact_msgs::msg::SimStatus_Constants::FC_DISARMED;
   return o;
 }
@@ -133,7 +113,7 @@ aeroact_msgs::msg::ControlCommand command_message(const RateCommand& cmd, int64_
   m.vehicle_id(vehicle_id);
   m.sequence_number(sequence);
   m.collective_thrust_n(cmd.collective_thrust_n);
-  m.body_rates(vector(cmd.body_rates));
+  m.body_rates(msg::to_vector3(cmd.body_rates));
   m.source(aeroact_msgs::msg::ControlCommand_Constants::SOURCE_TRACKER);
   m.arm(cmd.arm);
   return m;

@@ -20,6 +20,9 @@ Stamp from_ns(int64_t ns);  // negative times clamp to 0 (Time cannot carry them
 inline double to_seconds(int64_t ns) {
   return static_cast<double>(ns) * 1e-9;
 }
+inline double to_seconds(const Stamp& stamp) {
+  return to_seconds(to_ns(stamp));
+}
 inline int64_t from_seconds(double s) {
   return static_cast<int64_t>(s * 1e9 + (s >= 0 ? 0.5 : -0.5));
 }
