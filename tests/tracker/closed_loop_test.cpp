@@ -38,6 +38,16 @@ TEST(TrackerClosedLoop, FollowsChunksDeliveredLateWhenCompensated) {
   // Executed from arrival instead of from t_obs, the same chunks put the vehicle far off the path.
   const auto without = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), {0.5, 0.2, false});
   EXPECT_GT(without.rmse, 3 * with.rmse);
+  // 0.8 s late (the paper's latency), with a policy that re-states the path: compensation keeps
+  // the vehicle on it, executing from arrival does not.
+  sim::Delivery late{0.5, 0.8, true};
+  late.correct_offset = false;
+  const auto late_with = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), late);
+  late.compensate = false;
+  const auto late_without = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), late);
+  EXPECT_FALSE(late_with.collided);
+  EXPECT_LT(late_with.rmse, 1.0);
+  EXPECT_GT(late_without.rmse, 4 * late_with.rmse);
 }
 
 }  // namespace

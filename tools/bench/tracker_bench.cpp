@@ -122,18 +122,24 @@ int main(int argc, char** argv) {
   }
   std::cout << "  worst ratio " << worst_ratio << " (target <= 0.7)\n\n";
 
-  // (3) Latency with and without compensation (OM-MPC), 2 m/s figure-8, chunks at 2 Hz.
+  // (3) Latency with and without compensation (OM-MPC), 2 m/s figure-8, chunks at 2 Hz. Two
+  // stand-in policies: open loop (re-states the path: isolates the hand-off) and closed loop
+  // (also corrects the offset it observes, on observations as old as the latency).
   std::cout << "chunk delivery latency, 2 m/s figure-8, a chunk every 0.5 s (OM-MPC):\n"
-            << "  latency  compensated  RMSE (m)  max (m)  peak accel jump (m/s^2)  peak jerk jump (m/s^3)\n";
-  for (double latency : {0.0, 0.2, 0.8}) {
-    for (bool compensate : {true, false}) {
-      if (latency == 0.0 && !compensate) continue;
-      const auto r = sim::run_tracking(sim_settings, mpc_settings, sim::figure8_case(2.0), {0.5, latency, compensate});
-      std::cout << "  " << std::setw(5) << latency << "    " << (compensate ? "yes" : "no ") << "          "
-                << std::setw(7) << r.rmse << "  " << std::setw(7) << r.max_error << "  " << std::setw(12)
-                << r.peak_accel_jump << "             " << std::setw(12) << r.peak_jerk_jump
-                << (r.refused ? "   (" + std::to_string(r.refused) + " refused)" : "")
-                << (r.collided ? "   CRASHED" : "") << "\n";
+            << "  policy       latency  compensated  RMSE (m)  max (m)  peak accel jump  peak jerk jump\n";
+  for (bool closed_loop : {false, true}) {
+    for (double latency : {0.0, 0.2, 0.8}) {
+      for (bool compensate : {true, false}) {
+        if (latency == 0.0 && !compensate) continue;
+        sim::Delivery d{0.5, latency, compensate};
+        d.correct_offset = closed_loop;
+        const auto r = sim::run_tracking(sim_settings, mpc_settings, sim::figure8_case(2.0), d);
+        std::cout << "  " << (closed_loop ? "closed loop" : "open loop  ") << "  " << std::setw(5) << latency << "    "
+                  << (compensate ? "yes" : "no ") << "          " << std::setw(7) << r.rmse << "  " << std::setw(7)
+                  << r.max_error << "  " << std::setw(9) << r.peak_accel_jump << "        " << std::setw(9)
+                  << r.peak_jerk_jump << (r.refused ? "   (" + std::to_string(r.refused) + " refused)" : "")
+                  << (r.collided ? "   CRASHED" : "") << "\n";
+      }
     }
   }
   return 0;

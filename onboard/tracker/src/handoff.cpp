@@ -122,14 +122,23 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
     v.reason = "not tracking (no hold point yet: the tracker is not in control)";
     return v;
   }
-  // Anchor: the reference being flown at t_obs, or the state the policy saw.
-  trajectory::Anchor anchor = chunk.observed;
+  // Anchor: the committed plan at t_obs, or the state the policy saw. The committed plan is the
+  // newest accepted chunk's own reference (a chunk observed before that chunk was switched to
+  // still continues that plan, not the older one that was being flown), else what was flown.
   // (A hold is not a plan anyone committed to: the first chunk after one anchors on the estimate.)
+  trajectory::Anchor anchor = chunk.observed;
   if (settings_.anchor == HandoffSettings::Anchor::Committed && active_) {
-    const auto committed = sample(t_obs);
-    // Position, velocity and acceleration from the reference; the frame's yaw stays the
-    // observed one: the actions are expressed in the yaw-aligned frame of the observed body.
-    anchor.p = committed.p, anchor.v = committed.v, anchor.a = committed.a;
+    trajectory::Vec3 p, vel, acc;
+    if (t_obs >= active_->t_obs) {
+      const auto r = active_->reference.sample(t_obs - active_->t_obs);
+      p = r.kin.p, vel = r.kin.v, acc = r.kin.a;
+    } else {
+      const auto f = sample(t_obs);
+      p = f.p, vel = f.v, acc = f.a;
+    }
+    // Position, velocity and acceleration from the plan; the frame's yaw stays the observed
+    // one: the actions are expressed in the yaw-aligned frame of the observed body.
+    anchor.p = p, anchor.v = vel, anchor.a = acc;
   }
   anchor.t = 0;
   const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
