@@ -2,7 +2,7 @@
 add_library(aeroact_estimation STATIC src/eskf.cpp src/mocap_filter.cpp src/estimator.cpp)
 target_include_directories(aeroact_estimation PUBLIC include)
 find_package(Eigen3 REQUIRED NO_MODULE)
-target_link_libraries(aeroact_estimation PUBLIC Eigen3::Eigen PRIVATE aeroact_config aeroact_warnings)
+target_link_libraries(aeroact_estimation PUBLIC Eigen3::Eigen PRIVATE aeroact_trajectory aeroact_config aeroact_warnings)
 
 add_library(aeroact_estimation_node STATIC src/node.cpp)
 target_link_libraries(aeroact_estimation_node PUBLIC aeroact_estimation aeroact_transport aeroact_messages

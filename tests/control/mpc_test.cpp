@@ -12,6 +12,7 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/control/ommpc.hpp"
 #include "aeroact/sim/simulator.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace {
 
@@ -278,7 +279,7 @@ TEST(OmMpc, LinearisationPredictsTheNonlinearErrorDynamics) {
   const Eigen::Vector3d dtheta(0.01, -0.02, 0.015);
   s.p = ref0.p + Eigen::Vector3d(0.01, 0.02, -0.01);
   s.v = ref0.v + Eigen::Vector3d(-0.02, 0.01, 0.03);
-  s.R = flat0.R * control::so3_exp(dtheta);
+  s.R = flat0.R * trajectory::so3::exp_matrix(dtheta);
   const Problem p = mpc.build(figure8, t, s);
   Problem::VecU du(0.3, 0.05, -0.04, 0.03);
   // True propagation with fine Euler steps under constant inputs a_T + du, w_d + dw.
@@ -291,12 +292,12 @@ TEST(OmMpc, LinearisationPredictsTheNonlinearErrorDynamics) {
     const double h = dt / sub;
     pos += h * vel;
     vel += h * (R * Eigen::Vector3d(0, 0, aT) - Eigen::Vector3d(0, 0, 9.81));
-    R = R * control::so3_exp(w * h);
+    R = R * trajectory::so3::exp_matrix(w * h);
   }
   const auto ref1 = figure8(t + dt);
   const auto flat1 = trajectory::flat_to_state(ref1, 9.81);
   Problem::VecX x1;
-  x1 << pos - ref1.p, vel - ref1.v, control::so3_log(flat1.R.transpose() * R);
+  x1 << pos - ref1.p, vel - ref1.v, trajectory::so3::log(flat1.R.transpose() * R);
   const Problem::VecX predicted = p.A[0] * p.x0 + p.B[0] * du;
   // First-order model: the error is second order in the step and the perturbation.
   EXPECT_LT((predicted - x1).cwiseAbs().maxCoeff(), 2e-4) << (predicted - x1).transpose();

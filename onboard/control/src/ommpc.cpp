@@ -3,15 +3,12 @@
 #include <cmath>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::control {
-namespace {
 
-Mat3 hat(const Vec3& v) {
-  Mat3 m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
+namespace so3 = trajectory::so3;
+namespace {
 
 Vec3 read_vec3(const config::Config& cfg, const std::string& key) {
   const auto v = cfg.get<std::vector<double>>(key);
@@ -21,26 +18,6 @@ Vec3 read_vec3(const config::Config& cfg, const std::string& key) {
 }
 
 }  // namespace
-
-Mat3 so3_exp(const Vec3& phi) {
-  const double a = phi.norm();
-  if (a < 1e-10) return Mat3::Identity() + hat(phi);
-  return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
-}
-
-Vec3 so3_log(const Mat3& R) {
-  const Eigen::AngleAxisd aa(R);
-  Vec3 v = aa.angle() * aa.axis();
-  if (aa.angle() > M_PI) v = (aa.angle() - 2 * M_PI) * aa.axis();
-  return v;
-}
-
-Mat3 so3_left_jacobian(const Vec3& phi) {
-  const double a = phi.norm();
-  const Mat3 P = hat(phi);
-  if (a < 1e-6) return Mat3::Identity() + 0.5 * P;
-  return Mat3::Identity() + (1 - std::cos(a)) / (a * a) * P + (a - std::sin(a)) / (a * a * a) * P * P;
-}
 
 OmMpcSettings OmMpcSettings::from_config(const config::Config& cfg, double mass, double max_total_thrust) {
   OmMpcSettings s;
@@ -99,11 +76,11 @@ BoxLqrProblem<9, 4> OmMpc::build(const FlatReference& reference, double t, const
     const Vec3 wd = flat[k].body_rates;
     P::MatX A = P::MatX::Identity();
     A.block<3, 3>(0, 3) = dt * Mat3::Identity();
-    A.block<3, 3>(3, 6) = dt * Rd * hat(-aT * e3);
-    A.block<3, 3>(6, 6) = so3_exp(-wd * dt);
+    A.block<3, 3>(3, 6) = dt * Rd * so3::hat(-aT * e3);
+    A.block<3, 3>(6, 6) = so3::exp_matrix(-wd * dt);
     P::MatXU B = P::MatXU::Zero();
     B.block<3, 1>(3, 0) = dt * Rd * e3;
-    B.block<3, 3>(6, 1) = so3_left_jacobian(wd * dt).transpose() * dt;
+    B.block<3, 3>(6, 1) = so3::left_jacobian(wd * dt).transpose() * dt;
     p.A[k] = A;
     p.B[k] = B;
     // Absolute limits, as deviations from the reference input of this stage.
@@ -117,7 +94,7 @@ BoxLqrProblem<9, 4> OmMpc::build(const FlatReference& reference, double t, const
   }
   p.x0.segment<3>(0) = state.p - outputs[0].p;
   p.x0.segment<3>(3) = state.v - outputs[0].v;
-  p.x0.segment<3>(6) = so3_log(flat[0].R.transpose() * state.R);
+  p.x0.segment<3>(6) = so3::log(flat[0].R.transpose() * state.R);
   if (flat_out) *flat_out = flat;
   return p;
 }

@@ -2,7 +2,11 @@
 
 #include <cmath>
 
+#include "aeroact/trajectory/so3.hpp"
+
 namespace aeroact::estimation {
+
+using trajectory::so3::hat;
 
 const char* to_string(Health h) {
   switch (h) {
@@ -34,27 +38,6 @@ const char* to_string(PoseVerdict v) {
       return "reset (persistent disagreement)";
   }
   return "?";
-}
-
-Mat3 hat(const Vec3& v) {
-  Mat3 m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-Quat exp_so3(const Vec3& phi) {
-  const double angle = phi.norm();
-  if (angle < 1e-10) return Quat(1, 0.5 * phi.x(), 0.5 * phi.y(), 0.5 * phi.z()).normalized();
-  return Quat(Eigen::AngleAxisd(angle, phi / angle));
-}
-
-Vec3 log_so3(const Quat& q_in) {
-  Quat q = q_in.normalized();
-  if (q.w() < 0) q.coeffs() *= -1;  // q and -q are the same rotation
-  const Vec3 v = q.vec();
-  const double s = v.norm();
-  if (s < 1e-10) return 2.0 * v;
-  return 2.0 * std::atan2(s, q.w()) * v / s;
 }
 
 Eskf::Eskf(EskfParams params) : params_(std::move(params)) {}
@@ -96,13 +79,13 @@ void Eskf::propagate(Nominal& s, Mat15& P, const ImuMeasurement& m, double t_to)
   const Vec3 a = R * f - Vec3(0, 0, params_.gravity);
   s.p += s.v * dt + 0.5 * a * dt * dt;
   s.v += a * dt;
-  s.q = (s.q * exp_so3(w * dt)).normalized();
+  s.q = (s.q * trajectory::so3::exp_quat(w * dt)).normalized();
   s.t = t_to;
   Mat15 F = Mat15::Identity();
   F.block<3, 3>(0, 3) = Mat3::Identity() * dt;
   F.block<3, 3>(3, 6) = -R * hat(f) * dt;
   F.block<3, 3>(3, 9) = -R * dt;
-  F.block<3, 3>(6, 6) = exp_so3(w * dt).toRotationMatrix().transpose();
+  F.block<3, 3>(6, 6) = trajectory::so3::exp_quat(w * dt).toRotationMatrix().transpose();
   F.block<3, 3>(6, 12) = -Mat3::Identity() * dt;
   Mat15 Q = Mat15::Zero();
   Q.block<3, 3>(3, 3) = Mat3::Identity() * std::pow(params_.accel_noise * dt, 2);
@@ -118,7 +101,7 @@ void Eskf::propagate(Nominal& s, Mat15& P, const ImuMeasurement& m, double t_to)
 PoseVerdict Eskf::update(Nominal& s, Mat15& P, const PoseMeasurement& m) {
   Eigen::Matrix<double, 6, 1> r;
   r.head<3>() = m.position - s.p;
-  r.tail<3>() = log_so3(s.q.conjugate() * m.orientation);
+  r.tail<3>() = trajectory::so3::log(s.q.conjugate() * m.orientation);
   Eigen::Matrix<double, 6, 15> H = Eigen::Matrix<double, 6, 15>::Zero();
   H.block<3, 3>(0, 0) = Mat3::Identity();
   H.block<3, 3>(3, 6) = Mat3::Identity();
@@ -135,7 +118,7 @@ PoseVerdict Eskf::update(Nominal& s, Mat15& P, const PoseMeasurement& m) {
   P = IKH * P * IKH.transpose() + K * Rm * K.transpose();  // Joseph form: stays symmetric positive
   s.p += dx.segment<3>(0);
   s.v += dx.segment<3>(3);
-  s.q = (s.q * exp_so3(dx.segment<3>(6))).normalized();
+  s.q = (s.q * trajectory::so3::exp_quat(dx.segment<3>(6))).normalized();
   s.ba += dx.segment<3>(9);
   s.bg += dx.segment<3>(12);
   return PoseVerdict::Accepted;

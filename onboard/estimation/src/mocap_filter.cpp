@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "aeroact/estimation/eskf.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::estimation {
 namespace {
@@ -78,8 +78,8 @@ PoseVerdict MocapFilter::add_pose(const PoseMeasurement& in) {
     const double s = P(0, 0) + std::pow(params_.mocap_position_std, 2);
     if (std::abs(m.position[axis] - x(0)) > params_.gate_sigma * std::sqrt(s)) outlier = true;
   }
-  const Quat predicted = q_ * exp_so3(w_ * dt);
-  if (log_so3(predicted.conjugate() * m.orientation).norm() > params_.max_attitude_jump) outlier = true;
+  const Quat predicted = q_ * trajectory::so3::exp_quat(w_ * dt);
+  if (trajectory::so3::log(predicted.conjugate() * m.orientation).norm() > params_.max_attitude_jump) outlier = true;
   if (outlier) {
     ++counters_.rejected;
     if (++consecutive_rejections_ >= params_.reset_after_rejections) {
@@ -99,7 +99,7 @@ PoseVerdict MocapFilter::add_pose(const PoseMeasurement& in) {
     const Eigen::Matrix3d I_KH = Eigen::Matrix3d::Identity() - k * Eigen::RowVector3d(1, 0, 0);
     P_[axis] = I_KH * P_[axis] * I_KH.transpose() + k * k.transpose() * std::pow(params_.mocap_position_std, 2);
   }
-  const Vec3 rate_sample = log_so3(q_.conjugate() * m.orientation) / dt;
+  const Vec3 rate_sample = trajectory::so3::log(q_.conjugate() * m.orientation) / dt;
   w_ = (1 - params_.rate_smoothing) * w_ + params_.rate_smoothing * rate_sample;
   q_ = m.orientation;
   last_pose_t_ = m.t;
@@ -122,7 +122,7 @@ Estimate MocapFilter::estimate(double t) const {
     e.position_cov(axis, axis) = P(0, 0);
     e.velocity_cov(axis, axis) = P(1, 1);
   }
-  e.q = (q_ * exp_so3(w_ * dt)).normalized();
+  e.q = (q_ * trajectory::so3::exp_quat(w_ * dt)).normalized();
   e.w = w_;
   e.attitude_cov = Mat3::Identity() * 1e-4;
   return e;

@@ -6,6 +6,7 @@
 #include "aeroact/log/log.hpp"
 #include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::tracker {
 namespace {
@@ -116,7 +117,7 @@ void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
   s.v = Vec3(v.x(), v.y(), v.z());
   s.R = quat.normalized().toRotationMatrix();
   // Body rates are not in the snapshot: from the attitude change since the last sample.
-  if (state_ && t > last_state_t_) s.w = control::so3_log(state_->R.transpose() * s.R) / (t - last_state_t_);
+  if (state_ && t > last_state_t_) s.w = trajectory::so3::log(state_->R.transpose() * s.R) / (t - last_state_t_);
   state_ = s;
   state_yaw_ = trajectory::heading_of(s.R);
   last_state_t_ = t;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::sim {
 namespace {
@@ -17,12 +18,6 @@ double positive(const config::Config& cfg, const std::string& key) {
   const double x = cfg.get<double>(key);
   if (!(x > 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be positive");
   return x;
-}
-
-Quat exp_map(const Vec3& rotation) {
-  const double angle = rotation.norm();
-  if (angle < 1e-12) return Quat(1, 0.5 * rotation.x(), 0.5 * rotation.y(), 0.5 * rotation.z()).normalized();
-  return Quat(Eigen::AngleAxisd(angle, rotation / angle));
 }
 
 }  // namespace
@@ -107,7 +102,7 @@ void Quadrotor::step(const Vec4& motor_speed_command, double dt, const Vec3& ext
     out.p += h * d.dp;
     out.v += h * d.dv;
     out.w += h * d.dw;
-    out.q = (s.q * exp_map(h * d.dtheta)).normalized();
+    out.q = (s.q * trajectory::so3::exp_quat(h * d.dtheta)).normalized();
     out.motor_speed += h * d.dmotor;
     return out;
   };

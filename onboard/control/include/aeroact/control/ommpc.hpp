@@ -58,8 +58,4 @@ class OmMpc {
   std::optional<BoxLqrSolution<9, 4>> warm_;
 };
 
-Mat3 so3_left_jacobian(const Vec3& phi);
-Vec3 so3_log(const Mat3& R);
-Mat3 so3_exp(const Vec3& phi);
-
 }  // namespace aeroact::control

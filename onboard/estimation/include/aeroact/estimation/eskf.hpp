@@ -73,9 +73,4 @@ class Eskf {
   EstimatorCounters counters_;
 };
 
-// SO(3) exponential and logarithm (rotation vector <-> quaternion).
-Quat exp_so3(const Vec3& phi);
-Vec3 log_so3(const Quat& q);
-Mat3 hat(const Vec3& v);
-
 }  // namespace aeroact::estimation
