@@ -3,17 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 
 namespace aeroact::control {
 namespace {
-
-Vec3 read_vec3(const config::Config& cfg, const std::string& key) {
-  const auto v = cfg.get<std::vector<double>>(key);
-  if (v.size() != 3 || !(v[0] >= 0 && v[1] >= 0 && v[2] >= 0))
-    throw config::ConfigError("config key '" + key + "': expected 3 non-negative numbers");
-  return Vec3(v[0], v[1], v[2]);
-}
 
 Vec3 vee(const Mat3& S) {
   return Vec3(S(2, 1), S(0, 2), S(1, 0));
@@ -23,9 +16,9 @@ Vec3 vee(const Mat3& S) {
 
 GeometricGains GeometricGains::from_config(const config::Config& cfg) {
   GeometricGains g;
-  g.position = read_vec3(cfg, "control.geometric.position_gain");
-  g.velocity = read_vec3(cfg, "control.geometric.velocity_gain");
-  g.attitude = read_vec3(cfg, "control.geometric.attitude_gain");
+  g.position = config::get_vec3(cfg, "control.geometric.position_gain", config::Bound::NonNegative);
+  g.velocity = config::get_vec3(cfg, "control.geometric.velocity_gain", config::Bound::NonNegative);
+  g.attitude = config::get_vec3(cfg, "control.geometric.attitude_gain", config::Bound::NonNegative);
   g.max_tilt_deg = cfg.get<double>("control.geometric.max_tilt_deg");
   if (!(g.max_tilt_deg > 0 && g.max_tilt_deg < 90))
     throw config::ConfigError("config key 'control.geometric.max_tilt_deg': must be in (0, 90)");

@@ -2,23 +2,12 @@
 
 #include <cmath>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 #include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::control {
 
 namespace so3 = trajectory::so3;
-namespace {
-
-Vec3 read_vec3(const config::Config& cfg, const std::string& key) {
-  const auto v = cfg.get<std::vector<double>>(key);
-  if (v.size() != 3 || !(v[0] >= 0 && v[1] >= 0 && v[2] >= 0))
-    throw config::ConfigError("config key '" + key + "': expected 3 non-negative numbers");
-  return Vec3(v[0], v[1], v[2]);
-}
-
-}  // namespace
-
 OmMpcSettings OmMpcSettings::from_config(const config::Config& cfg, double mass, double max_total_thrust) {
   OmMpcSettings s;
   const std::string b = "tracker.mpc.";
@@ -26,17 +15,17 @@ OmMpcSettings OmMpcSettings::from_config(const config::Config& cfg, double mass,
   if (s.horizon < 2 || s.horizon > 200) throw config::ConfigError("config key '" + b + "horizon': must be 2..200");
   s.dt = cfg.get<double>(b + "dt");
   if (!(s.dt > 0 && s.dt <= 0.1)) throw config::ConfigError("config key '" + b + "dt': must be in (0, 0.1]");
-  s.weight_position = read_vec3(cfg, b + "weight_position");
-  s.weight_velocity = read_vec3(cfg, b + "weight_velocity");
-  s.weight_attitude = read_vec3(cfg, b + "weight_attitude");
+  s.weight_position = config::get_vec3(cfg, b + "weight_position", config::Bound::NonNegative);
+  s.weight_velocity = config::get_vec3(cfg, b + "weight_velocity", config::Bound::NonNegative);
+  s.weight_attitude = config::get_vec3(cfg, b + "weight_attitude", config::Bound::NonNegative);
   s.weight_thrust = cfg.get<double>(b + "weight_thrust");
-  s.weight_rates = read_vec3(cfg, b + "weight_rates");
+  s.weight_rates = config::get_vec3(cfg, b + "weight_rates", config::Bound::NonNegative);
   if (!(s.weight_thrust > 0) || !(s.weight_rates.array() > 0).all())
     throw config::ConfigError("config keys '" + b + "weight_thrust/weight_rates': must be positive");
   s.terminal_scale = cfg.get<double>(b + "terminal_scale");
   s.min_collective_accel = cfg.get<double>(b + "min_thrust_ratio") * max_total_thrust / mass;
   s.max_collective_accel = cfg.get<double>(b + "max_thrust_ratio") * max_total_thrust / mass;
-  s.max_body_rate = read_vec3(cfg, b + "max_body_rate");
+  s.max_body_rate = config::get_vec3(cfg, b + "max_body_rate", config::Bound::NonNegative);
   s.solver.rho = cfg.get<double>(b + "admm_rho");
   s.solver.tolerance = cfg.get<double>(b + "tolerance");
   s.solver.max_iterations = cfg.get<int>(b + "max_iterations");

@@ -3,24 +3,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 
 namespace aeroact::estimation {
-namespace {
-
-double positive(const config::Config& cfg, const std::string& key) {
-  const double x = cfg.get<double>(key);
-  if (!(x > 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be positive");
-  return x;
-}
-double non_negative(const config::Config& cfg, const std::string& key) {
-  const double x = cfg.get<double>(key);
-  if (!(x >= 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be >= 0");
-  return x;
-}
-
-}  // namespace
-
 EstimatorSettings EstimatorSettings::from_config(const config::Config& cfg) {
   EstimatorSettings s;
   const auto mode = cfg.get<std::string>("estimator.mode");
@@ -30,33 +15,36 @@ EstimatorSettings EstimatorSettings::from_config(const config::Config& cfg) {
     s.mode = Mode::MocapOnly;
   else
     throw config::ConfigError("config key 'estimator.mode': '" + mode + "' is not imu_mocap | mocap_only");
-  s.output_rate_hz = positive(cfg, "estimator.output_rate_hz");
+  s.output_rate_hz = config::get_number(cfg, "estimator.output_rate_hz", config::Bound::Positive);
   if (s.output_rate_hz < 100) throw config::ConfigError("config key 'estimator.output_rate_hz': must be >= 100");
-  s.mocap_latency_s = non_negative(cfg, "estimator.mocap_latency_s");
+  s.mocap_latency_s = config::get_number(cfg, "estimator.mocap_latency_s", config::Bound::NonNegative);
   auto& e = s.eskf;
-  e.gravity = positive(cfg, "sim.gravity");
-  e.accel_noise = positive(cfg, "estimator.accel_noise");
-  e.gyro_noise = positive(cfg, "estimator.gyro_noise");
-  e.accel_bias_walk = positive(cfg, "estimator.accel_bias_walk");
-  e.gyro_bias_walk = positive(cfg, "estimator.gyro_bias_walk");
-  e.accel_bias_initial = positive(cfg, "estimator.accel_bias_initial");
-  e.gyro_bias_initial = positive(cfg, "estimator.gyro_bias_initial");
-  e.mocap_position_std = positive(cfg, "estimator.mocap_position_std");
-  e.mocap_attitude_std = positive(cfg, "estimator.mocap_attitude_std");
-  e.history_s = positive(cfg, "estimator.history_s");
-  e.gate_chi2 = positive(cfg, "estimator.gate_chi2");
+  e.gravity = config::get_number(cfg, "sim.gravity", config::Bound::Positive);
+  e.accel_noise = config::get_number(cfg, "estimator.accel_noise", config::Bound::Positive);
+  e.gyro_noise = config::get_number(cfg, "estimator.gyro_noise", config::Bound::Positive);
+  e.accel_bias_walk = config::get_number(cfg, "estimator.accel_bias_walk", config::Bound::Positive);
+  e.gyro_bias_walk = config::get_number(cfg, "estimator.gyro_bias_walk", config::Bound::Positive);
+  e.accel_bias_initial = config::get_number(cfg, "estimator.accel_bias_initial", config::Bound::Positive);
+  e.gyro_bias_initial = config::get_number(cfg, "estimator.gyro_bias_initial", config::Bound::Positive);
+  e.mocap_position_std = config::get_number(cfg, "estimator.mocap_position_std", config::Bound::Positive);
+  e.mocap_attitude_std = config::get_number(cfg, "estimator.mocap_attitude_std", config::Bound::Positive);
+  e.history_s = config::get_number(cfg, "estimator.history_s", config::Bound::Positive);
+  e.gate_chi2 = config::get_number(cfg, "estimator.gate_chi2", config::Bound::Positive);
   e.reset_after_rejections = cfg.get<int>("estimator.reset_after_rejections");
   if (e.reset_after_rejections < 1)
     throw config::ConfigError("config key 'estimator.reset_after_rejections': must be >= 1");
   e.latency_compensation = cfg.get<bool>("estimator.latency_compensation");
-  s.mocap_only.jerk_noise = positive(cfg, "estimator.mocap_only.jerk_noise");
-  s.mocap_only.gate_sigma = positive(cfg, "estimator.mocap_only.gate_sigma");
+  s.mocap_only.jerk_noise = config::get_number(cfg, "estimator.mocap_only.jerk_noise", config::Bound::Positive);
+  s.mocap_only.gate_sigma = config::get_number(cfg, "estimator.mocap_only.gate_sigma", config::Bound::Positive);
   s.mocap_only.mocap_position_std = e.mocap_position_std;
   s.mocap_only.reset_after_rejections = e.reset_after_rejections;
-  s.health.degraded_mocap_age_s = positive(cfg, "estimator.health.degraded_mocap_age_s");
-  s.health.lost_mocap_age_s = positive(cfg, "estimator.health.lost_mocap_age_s");
-  s.health.degraded_position_std_m = positive(cfg, "estimator.health.degraded_position_std_m");
-  s.health.lost_position_std_m = positive(cfg, "estimator.health.lost_position_std_m");
+  s.health.degraded_mocap_age_s =
+      config::get_number(cfg, "estimator.health.degraded_mocap_age_s", config::Bound::Positive);
+  s.health.lost_mocap_age_s = config::get_number(cfg, "estimator.health.lost_mocap_age_s", config::Bound::Positive);
+  s.health.degraded_position_std_m =
+      config::get_number(cfg, "estimator.health.degraded_position_std_m", config::Bound::Positive);
+  s.health.lost_position_std_m =
+      config::get_number(cfg, "estimator.health.lost_position_std_m", config::Bound::Positive);
   return s;
 }
 

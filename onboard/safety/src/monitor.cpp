@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 
 namespace aeroact::safety {
@@ -69,11 +69,7 @@ const char* to_string(OperatorRequest r) {
 
 SafetySettings SafetySettings::from_config(const config::Config& cfg) {
   SafetySettings s;
-  auto positive = [&](const std::string& key) {
-    const double x = cfg.get<double>(key);
-    if (!(x > 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be positive");
-    return x;
-  };
+  auto positive = [&](const std::string& key) { return config::get_number(cfg, key, config::Bound::Positive); };
   s.rate_hz = positive("safety.rate_hz");
   const auto initial = cfg.get<std::string>("safety.initial_mode");
   if (initial == "disarmed")
@@ -106,13 +102,8 @@ SafetySettings SafetySettings::from_config(const config::Config& cfg) {
     if (cfg.has(key + ".max_rate")) t.limit = positive(key + ".max_rate");
     if (cfg.has(key + ".max_age_s")) t.limit = positive(key + ".max_age_s");
   }
-  auto box = [&](const std::string& key) {
-    const auto v = cfg.get<std::vector<double>>(key);
-    if (v.size() != 3) throw config::ConfigError("config key '" + key + "': expected 3 numbers");
-    return Vec3(v[0], v[1], v[2]);
-  };
-  s.geofence_min = box(base + "geofence.min");
-  s.geofence_max = box(base + "geofence.max");
+  s.geofence_min = config::get_vec3(cfg, base + "geofence.min");
+  s.geofence_max = config::get_vec3(cfg, base + "geofence.max");
   if (!(s.geofence_min.array() < s.geofence_max.array()).all())
     throw config::ConfigError("config keys 'safety.triggers.geofence.min/max': min must be below max");
   s.mass = positive("vehicle.mass");

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 
 namespace aeroact::sim {
 
@@ -21,9 +21,7 @@ CameraModel CameraModel::from_config(const config::Config& cfg) {
   c.far_m = cfg.get<double>("sim.camera.far_m");
   if (!(c.near_m > 0 && c.far_m > c.near_m))
     throw config::ConfigError("config keys 'sim.camera.near_m/far_m': need 0 < near < far");
-  const auto pos = cfg.get<std::vector<double>>("sim.camera.position");
-  if (pos.size() != 3) throw config::ConfigError("config key 'sim.camera.position': expected 3 numbers");
-  c.position_body = Vec3(pos[0], pos[1], pos[2]);
+  c.position_body = config::get_vec3(cfg, "sim.camera.position");
   c.pitch_deg = cfg.get<double>("sim.camera.pitch_deg");
   c.rate_hz = cfg.get<double>("sim.camera.rate_hz");
   if (!(c.rate_hz > 0)) throw config::ConfigError("config key 'sim.camera.rate_hz': must be positive");

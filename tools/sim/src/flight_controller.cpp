@@ -3,18 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 
 namespace aeroact::sim {
 namespace {
-
-Vec3 read_vec3(const config::Config& cfg, const std::string& key, bool positive) {
-  const auto values = cfg.get<std::vector<double>>(key);
-  if (values.size() != 3) throw config::ConfigError("config key '" + key + "': expected 3 numbers");
-  Vec3 v(values[0], values[1], values[2]);
-  if (positive && !(v.array() > 0).all()) throw config::ConfigError("config key '" + key + "': must be positive");
-  return v;
-}
 
 double tilt_deg(const Quat& q) {
   const Vec3 z = q.toRotationMatrix().col(2);
@@ -37,9 +29,9 @@ const char* to_string(FlightController::State s) {
 
 FcParams FcParams::from_config(const config::Config& cfg) {
   FcParams p;
-  p.rate_time_constant = read_vec3(cfg, "sim.fc.rate_time_constant", true);
-  p.rate_integral_gain = read_vec3(cfg, "sim.fc.rate_integral_gain", false);
-  p.max_body_rate = read_vec3(cfg, "sim.fc.max_body_rate", true);
+  p.rate_time_constant = config::get_vec3(cfg, "sim.fc.rate_time_constant", config::Bound::Positive);
+  p.rate_integral_gain = config::get_vec3(cfg, "sim.fc.rate_integral_gain");
+  p.max_body_rate = config::get_vec3(cfg, "sim.fc.max_body_rate", config::Bound::Positive);
   p.command_timeout_s = cfg.get<double>("sim.fc.command_timeout_s");
   if (!(p.command_timeout_s > 0)) throw config::ConfigError("config key 'sim.fc.command_timeout_s': must be positive");
   const auto fs = cfg.get<std::string>("sim.fc.failsafe");

@@ -2,46 +2,31 @@
 
 #include <cmath>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 
 namespace aeroact::sim {
-namespace {
-
-double non_negative(const config::Config& cfg, const std::string& key) {
-  const double x = cfg.get<double>(key);
-  if (!(x >= 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be >= 0");
-  return x;
-}
-double positive(const config::Config& cfg, const std::string& key) {
-  const double x = cfg.get<double>(key);
-  if (!(x > 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be positive");
-  return x;
-}
-
-}  // namespace
-
 MocapParams MocapParams::from_config(const config::Config& cfg) {
   MocapParams p;
-  p.rate_hz = positive(cfg, "sim.mocap.rate_hz");
-  p.latency_s = non_negative(cfg, "sim.mocap.latency_s");
-  p.position_noise_m = non_negative(cfg, "sim.mocap.position_noise_m");
-  p.attitude_noise_rad = non_negative(cfg, "sim.mocap.attitude_noise_rad");
-  p.dropout_rate_hz = non_negative(cfg, "sim.mocap.dropout_rate_hz");
-  p.dropout_duration_s = non_negative(cfg, "sim.mocap.dropout_duration_s");
+  p.rate_hz = config::get_number(cfg, "sim.mocap.rate_hz", config::Bound::Positive);
+  p.latency_s = config::get_number(cfg, "sim.mocap.latency_s", config::Bound::NonNegative);
+  p.position_noise_m = config::get_number(cfg, "sim.mocap.position_noise_m", config::Bound::NonNegative);
+  p.attitude_noise_rad = config::get_number(cfg, "sim.mocap.attitude_noise_rad", config::Bound::NonNegative);
+  p.dropout_rate_hz = config::get_number(cfg, "sim.mocap.dropout_rate_hz", config::Bound::NonNegative);
+  p.dropout_duration_s = config::get_number(cfg, "sim.mocap.dropout_duration_s", config::Bound::NonNegative);
   p.frame_id = cfg.get<std::string>("sim.mocap.frame_id");
   return p;
 }
 
 ImuParams ImuParams::from_config(const config::Config& cfg) {
   ImuParams p;
-  p.rate_hz = positive(cfg, "sim.imu.rate_hz");
-  p.accel_noise = non_negative(cfg, "sim.imu.accel_noise");
-  p.gyro_noise = non_negative(cfg, "sim.imu.gyro_noise");
-  p.accel_bias_walk = non_negative(cfg, "sim.imu.accel_bias_walk");
-  p.gyro_bias_walk = non_negative(cfg, "sim.imu.gyro_bias_walk");
-  p.accel_bias_initial = non_negative(cfg, "sim.imu.accel_bias_initial");
-  p.gyro_bias_initial = non_negative(cfg, "sim.imu.gyro_bias_initial");
-  p.accel_range = non_negative(cfg, "sim.imu.accel_range");
+  p.rate_hz = config::get_number(cfg, "sim.imu.rate_hz", config::Bound::Positive);
+  p.accel_noise = config::get_number(cfg, "sim.imu.accel_noise", config::Bound::NonNegative);
+  p.gyro_noise = config::get_number(cfg, "sim.imu.gyro_noise", config::Bound::NonNegative);
+  p.accel_bias_walk = config::get_number(cfg, "sim.imu.accel_bias_walk", config::Bound::NonNegative);
+  p.gyro_bias_walk = config::get_number(cfg, "sim.imu.gyro_bias_walk", config::Bound::NonNegative);
+  p.accel_bias_initial = config::get_number(cfg, "sim.imu.accel_bias_initial", config::Bound::NonNegative);
+  p.gyro_bias_initial = config::get_number(cfg, "sim.imu.gyro_bias_initial", config::Bound::NonNegative);
+  p.accel_range = config::get_number(cfg, "sim.imu.accel_range", config::Bound::NonNegative);
   return p;
 }
 

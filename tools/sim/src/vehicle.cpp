@@ -2,43 +2,26 @@
 
 #include <cmath>
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 #include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::sim {
-namespace {
-
-Vec3 read_vec3(const config::Config& cfg, const std::string& key) {
-  const auto values = cfg.get<std::vector<double>>(key);
-  if (values.size() != 3) throw config::ConfigError("config key '" + key + "': expected 3 numbers");
-  return Vec3(values[0], values[1], values[2]);
-}
-
-double positive(const config::Config& cfg, const std::string& key) {
-  const double x = cfg.get<double>(key);
-  if (!(x > 0) || !std::isfinite(x)) throw config::ConfigError("config key '" + key + "': must be positive");
-  return x;
-}
-
-}  // namespace
-
 VehicleParams VehicleParams::from_config(const config::Config& cfg) {
   VehicleParams p;
   p.name = cfg.get<std::string>("vehicle.name");
-  p.mass = positive(cfg, "vehicle.mass");
-  p.inertia = read_vec3(cfg, "vehicle.inertia");
-  if ((p.inertia.array() <= 0).any()) throw config::ConfigError("config key 'vehicle.inertia': must be positive");
-  p.arm_length = positive(cfg, "vehicle.arm_length");
-  p.max_motor_thrust = positive(cfg, "vehicle.max_motor_thrust");
-  p.max_motor_speed = positive(cfg, "vehicle.max_motor_speed");
+  p.mass = config::get_number(cfg, "vehicle.mass", config::Bound::Positive);
+  p.inertia = config::get_vec3(cfg, "vehicle.inertia", config::Bound::Positive);
+  p.arm_length = config::get_number(cfg, "vehicle.arm_length", config::Bound::Positive);
+  p.max_motor_thrust = config::get_number(cfg, "vehicle.max_motor_thrust", config::Bound::Positive);
+  p.max_motor_speed = config::get_number(cfg, "vehicle.max_motor_speed", config::Bound::Positive);
   p.idle_fraction = cfg.get<double>("vehicle.idle_fraction");
   if (p.idle_fraction < 0 || p.idle_fraction >= 1)
     throw config::ConfigError("config key 'vehicle.idle_fraction': must be in [0, 1)");
-  p.motor_time_constant = positive(cfg, "vehicle.motor_time_constant");
-  p.torque_coefficient = positive(cfg, "vehicle.torque_coefficient");
-  p.drag = read_vec3(cfg, "vehicle.drag");
-  p.radius = positive(cfg, "vehicle.radius");
-  p.ground_clearance = positive(cfg, "vehicle.ground_clearance");
+  p.motor_time_constant = config::get_number(cfg, "vehicle.motor_time_constant", config::Bound::Positive);
+  p.torque_coefficient = config::get_number(cfg, "vehicle.torque_coefficient", config::Bound::Positive);
+  p.drag = config::get_vec3(cfg, "vehicle.drag");
+  p.radius = config::get_number(cfg, "vehicle.radius", config::Bound::Positive);
+  p.ground_clearance = config::get_number(cfg, "vehicle.ground_clearance", config::Bound::Positive);
   return p;
 }
 
