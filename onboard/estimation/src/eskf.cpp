@@ -144,13 +144,11 @@ void Eskf::add_imu(const ImuMeasurement& m) {
 }
 
 PoseVerdict Eskf::add_pose(const PoseMeasurement& in) {
-  PoseMeasurement m = in;
-  const double norm = m.orientation.norm();
-  if (!m.position.allFinite() || !std::isfinite(norm) || norm < 0.9 || norm > 1.1 || !std::isfinite(m.t)) {
+  PoseMeasurement m;
+  if (!normalized_pose(in, m)) {
     ++counters_.invalid;
     return PoseVerdict::RejectedInvalid;
   }
-  m.orientation.normalize();
   if (!initialized_) {
     initialize(m);
     return PoseVerdict::Initialized;

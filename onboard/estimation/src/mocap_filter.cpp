@@ -52,13 +52,11 @@ void MocapFilter::predict(double t) {
 }
 
 PoseVerdict MocapFilter::add_pose(const PoseMeasurement& in) {
-  PoseMeasurement m = in;
-  const double norm = m.orientation.norm();
-  if (!m.position.allFinite() || !std::isfinite(norm) || norm < 0.9 || norm > 1.1 || !std::isfinite(m.t)) {
+  PoseMeasurement m;
+  if (!normalized_pose(in, m)) {
     ++counters_.invalid;
     return PoseVerdict::RejectedInvalid;
   }
-  m.orientation.normalize();
   if (!initialized_) {
     reset(m);
     return PoseVerdict::Initialized;

@@ -5,6 +5,8 @@
 
 #include "aeroact/config/checked.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/trajectory/frames.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::safety {
 namespace {
@@ -14,12 +16,11 @@ int severity(Action a) {
 }
 
 double tilt_deg(const Eigen::Quaterniond& q) {
-  return std::acos(std::clamp(q.toRotationMatrix()(2, 2), -1.0, 1.0)) * 180 / M_PI;
+  return trajectory::so3::tilt(q.toRotationMatrix()) * 180 / M_PI;
 }
 
 double yaw_of(const Eigen::Quaterniond& q) {
-  const auto R = q.toRotationMatrix();
-  return std::atan2(R(1, 0), R(0, 0));
+  return trajectory::heading_of(q.toRotationMatrix());
 }
 
 std::string vec(const Vec3& v) {

@@ -1,5 +1,6 @@
 #include "aeroact/trajectory/so3.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace aeroact::trajectory::so3 {
@@ -43,6 +44,10 @@ Mat3 left_jacobian(const Vec3& phi) {
   const Mat3 P = hat(phi);
   if (a < 1e-6) return Mat3::Identity() + 0.5 * P;
   return Mat3::Identity() + (1 - std::cos(a)) / (a * a) * P + (a - std::sin(a)) / (a * a * a) * P * P;
+}
+
+double tilt(const Mat3& R) {
+  return std::acos(std::clamp(R(2, 2), -1.0, 1.0));
 }
 
 }  // namespace aeroact::trajectory::so3

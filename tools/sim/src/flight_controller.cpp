@@ -4,13 +4,13 @@
 #include <cmath>
 
 #include "aeroact/config/checked.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::sim {
 namespace {
 
 double tilt_deg(const Quat& q) {
-  const Vec3 z = q.toRotationMatrix().col(2);
-  return std::acos(std::clamp(z.z(), -1.0, 1.0)) * 180.0 / M_PI;
+  return trajectory::so3::tilt(q.toRotationMatrix()) * 180.0 / M_PI;
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/frames.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::sim {
 
@@ -111,7 +113,7 @@ void Simulator::handle_contacts(const Vec3& previous_position) {
   }
   // The floor: a gentle touch is a landing (the vehicle rests, level), a hard one a crash.
   if (s.p.z() < vp.ground_clearance) {
-    const double tilt = std::acos(std::clamp(s.q.toRotationMatrix()(2, 2), -1.0, 1.0)) * 180 / M_PI;
+    const double tilt = trajectory::so3::tilt(s.q.toRotationMatrix()) * 180 / M_PI;
     if (-s.v.z() > settings_.crash_speed || tilt > settings_.crash_tilt_deg) {
       events_.collided = true;
       events_.collision_with = "ground";
@@ -124,7 +126,7 @@ void Simulator::handle_contacts(const Vec3& previous_position) {
     touchdown_velocity_ = velocity_before_step_;
     s.v.setZero();
     s.w.setZero();
-    const double yaw = std::atan2(s.q.toRotationMatrix()(1, 0), s.q.toRotationMatrix()(0, 0));
+    const double yaw = trajectory::heading_of(s.q.toRotationMatrix());
     s.q = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
     events_.on_ground = true;
   } else {

@@ -123,7 +123,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       tracker::ChunkInput c;
       c.sequence = static_cast<uint64_t>(r.accepted + r.refused + static_cast<int>(in_flight.size()) + 1);
       c.t_obs = t;
-      const double yaw = std::atan2(sim.truth().q.toRotationMatrix()(1, 0), sim.truth().q.toRotationMatrix()(0, 0));
+      const double yaw = trajectory::heading_of(sim.truth().q.toRotationMatrix());
       // Like a closed-loop policy it plans from where it sees the vehicle: the path plus the
       // observed offset (position and velocity), faded out over `fade` seconds.
       const Vec3 dp = delivery.correct_offset ? Vec3(sim.truth().p - path.path(t).p) : Vec3::Zero();

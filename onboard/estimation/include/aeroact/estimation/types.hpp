@@ -3,6 +3,7 @@
 // (the stamps of the messages: system time on the aircraft, simulation time in lockstep SITL).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <string>
 
 namespace aeroact::estimation {
@@ -22,6 +23,17 @@ struct PoseMeasurement {
   Vec3 position = Vec3::Zero();
   Quat orientation = Quat::Identity();  // body -> world
 };
+
+// A pose fit to use: finite, its quaternion close to unit (then normalised). False for anything
+// else, which both filters refuse as RejectedInvalid.
+inline bool normalized_pose(const PoseMeasurement& in, PoseMeasurement& out) {
+  const double norm = in.orientation.norm();
+  if (!in.position.allFinite() || !std::isfinite(norm) || norm < 0.9 || norm > 1.1 || !std::isfinite(in.t))
+    return false;
+  out = in;
+  out.orientation.normalize();
+  return true;
+}
 
 enum class Health { Uninitialized, Ok, Degraded, Lost };
 const char* to_string(Health h);

@@ -16,5 +16,6 @@ Mat3 exp_matrix(const Vec3& phi);  // rotation vector -> rotation matrix
 Vec3 log(const Quat& q);           // the shortest rotation vector (q and -q alike)
 Vec3 log(const Mat3& R);           // angle in [0, pi]
 Mat3 left_jacobian(const Vec3& phi);
+double tilt(const Mat3& R);  // angle between body z and world z, rad
 
 }  // namespace aeroact::trajectory::so3
