@@ -5,10 +5,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <sstream>
 
+#include "../support/test_files.hpp"
 #include "../transport/test_support.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
@@ -20,16 +19,8 @@ namespace {
 using namespace aeroact;
 namespace fs = std::filesystem;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(EstimatorProcess, TracksGroundTruthOverDdsAndReportsLossOfMocap) {
-  const fs::path dir = fs::temp_directory_path() / ("aeroact-est-" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::temp_dir("est");
   const uint32_t domain = test::kEstimatorProcess;
   auto opts = test::loopback_options("observer", transport::Implementation::FastDds, domain);
   opts.ns = "drone0";
@@ -74,11 +65,11 @@ TEST(EstimatorProcess, TracksGroundTruthOverDdsAndReportsLossOfMocap) {
                statuses.back().health() == aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_LOST;
       },
       std::chrono::milliseconds(5000)))
-      << read_file(dir / "estimator.log");
+      << test::read_file(dir / "estimator.log");
   EXPECT_EQ(estimator.stop(), 0);
 
   std::lock_guard lock(mutex);
-  ASSERT_GT(estimate.size(), 300u) << read_file(dir / "estimator.log");
+  ASSERT_GT(estimate.size(), 300u) << test::read_file(dir / "estimator.log");
   const double span = time::to_seconds(estimate.rbegin()->first - estimate.begin()->first);
   EXPECT_GT((estimate.size() - 1) / span, 150.0) << "Odometry rate";
   // Compare with ground truth (100 Hz) interpolated to each estimate's stamp (200 Hz, on IMU

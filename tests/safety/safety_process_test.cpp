@@ -6,9 +6,8 @@
 
 #include <csignal>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
+#include "../support/test_files.hpp"
 #include "../transport/test_support.hpp"
 #include "aeroact/process/child_process.hpp"
 
@@ -17,21 +16,13 @@ namespace {
 using namespace aeroact;
 namespace fs = std::filesystem;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 struct Cli {
   int code;
   std::string output;
 };
 
 TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
-  const fs::path dir = fs::temp_directory_path() / ("aeroact-safety-" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::temp_dir("safety");
   const std::vector<std::string> dds = {"--network", "loopback", "--domain", std::to_string(test::kSafetyProcess)};
   auto with_dds = [&](std::vector<std::string> args) {
     args.insert(args.end(), dds.begin(), dds.end());
@@ -43,7 +34,7 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
     const fs::path log = dir / ("operator" + std::to_string(n++) + ".log");
     process::ChildProcess cli(with_dds(args), {}, log.string());
     const auto code = cli.wait(std::chrono::seconds(30));
-    return Cli{code.value_or(-1), read_file(log)};
+    return Cli{code.value_or(-1), test::read_file(log)};
   };
   process::ChildProcess sim(with_dds({AEROACT_SIM_BIN, "--on-ground", "--no-camera", "--duration", "60"}), {},
                             (dir / "sim.log").string());
@@ -57,16 +48,16 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("take-off needs armed"), std::string::npos) << r.output;
   r = operator_cli({"arm"});
-  ASSERT_EQ(r.code, 0) << r.output << read_file(dir / "safety.log");
+  ASSERT_EQ(r.code, 0) << r.output << test::read_file(dir / "safety.log");
   r = operator_cli({"takeoff"});
   ASSERT_EQ(r.code, 0) << r.output;
   r = operator_cli({"wait", "hover", "--timeout", "20"});
-  ASSERT_EQ(r.code, 0) << r.output << read_file(dir / "safety.log");
+  ASSERT_EQ(r.code, 0) << r.output << test::read_file(dir / "safety.log");
 
   ::kill(estimator.pid(), SIGKILL);  // the estimator crashes
   r = operator_cli({"wait", "disarmed", "--timeout", "30"});
-  EXPECT_EQ(r.code, 0) << r.output << read_file(dir / "safety.log");
-  const std::string log = read_file(dir / "safety.log");
+  EXPECT_EQ(r.code, 0) << r.output << test::read_file(dir / "safety.log");
+  const std::string log = test::read_file(dir / "safety.log");
   EXPECT_NE(log.find("hover -> land: estimator: silent"), std::string::npos) << log;
   EXPECT_NE(log.find("land -> disarmed: landed"), std::string::npos) << log;
   r = operator_cli({"status"});
@@ -74,7 +65,7 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
   EXPECT_NE(r.output.find("mode disarmed"), std::string::npos) << r.output;
   EXPECT_EQ(monitor.stop(), 0);
   sim.stop();
-  const std::string sim_log = read_file(dir / "sim.log");
+  const std::string sim_log = test::read_file(dir / "sim.log");
   EXPECT_EQ(sim_log.find("collision"), std::string::npos) << sim_log;
 }
 

@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 
+#include "../support/test_files.hpp"
 #include "../transport/test_support.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
@@ -24,19 +25,6 @@ namespace {
 using namespace aeroact;
 namespace fs = std::filesystem;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("aeroact-" + name + "-" + std::to_string(getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
 double json_number(const std::string& json, const std::string& key) {
   const std::regex re("\"" + key + "\": ([-0-9.eE+]+)");
   std::smatch m;
@@ -49,7 +37,7 @@ std::vector<std::string> dds_args(uint32_t domain, const std::string& impl) {
 }
 
 TEST(SimProcess, LockstepDistributedFlightEqualsBatch) {
-  const auto dir = temp_dir("sim-lockstep");
+  const auto dir = test::temp_dir("sim-lockstep");
   const std::string scenario = std::string(AEROACT_SOURCE_DIR) + "/deploy/scenarios/search_yellow_mat.yaml";
   // Simulator on Fast DDS, pilot on Cyclone DDS: the mixed pair is the harder case.
   std::vector<std::string> sim_args = {AEROACT_SIM_BIN,
@@ -70,12 +58,12 @@ TEST(SimProcess, LockstepDistributedFlightEqualsBatch) {
   process::ChildProcess pilot(pilot_args, {}, (dir / "pilot.log").string());
   process::ChildProcess sim(sim_args, {}, (dir / "sim.log").string());
   const auto code = sim.wait(std::chrono::seconds(90));
-  ASSERT_TRUE(code.has_value()) << read_file(dir / "sim.log");
-  ASSERT_EQ(*code, 0) << read_file(dir / "sim.log");
+  ASSERT_TRUE(code.has_value()) << test::read_file(dir / "sim.log");
+  ASSERT_EQ(*code, 0) << test::read_file(dir / "sim.log");
   pilot.stop();
-  const std::string log = read_file(dir / "sim.log");
+  const std::string log = test::read_file(dir / "sim.log");
   EXPECT_NE(log.find("0 lockstep timeouts"), std::string::npos) << log;
-  const std::string json = read_file(dir / "result.json");
+  const std::string json = test::read_file(dir / "result.json");
 
   const auto settings = sim::simtest::default_settings();
   auto episode = sim::Scenario::load(scenario).make_episode(7);
@@ -106,7 +94,7 @@ struct Recorder {
 };
 
 TEST(SimProcess, RealtimeStreamsHaveTheirRatesStampsAndFormats) {
-  const auto dir = temp_dir("sim-realtime");
+  const auto dir = test::temp_dir("sim-realtime");
   const uint32_t domain = test::kSimRealtime;
   transport::Node node(test::loopback_options("observer", transport::Implementation::CycloneDds, domain));
   // The simulator's topics live in the configured namespace (drone0).
@@ -137,7 +125,7 @@ TEST(SimProcess, RealtimeStreamsHaveTheirRatesStampsAndFormats) {
   auto instruction = observer.create_subscription<aeroact_msgs::msg::Instruction>("sim/instruction", Qos::latched());
   const auto code = sim.wait(std::chrono::seconds(30));
   ASSERT_TRUE(code.has_value());
-  EXPECT_EQ(*code, 0) << read_file(dir / "sim.log");
+  EXPECT_EQ(*code, 0) << test::read_file(dir / "sim.log");
   const auto got_info = info->wait_for(std::chrono::seconds(5));
   ASSERT_TRUE(got_info.has_value());
   EXPECT_EQ(got_info->width(), 320u);
@@ -186,7 +174,7 @@ TEST(SimProcess, RealtimeStreamsHaveTheirRatesStampsAndFormats) {
 }
 
 TEST(SimProcess, BadCommandsAreRefusedAndCounted) {
-  const auto dir = temp_dir("sim-bad");
+  const auto dir = test::temp_dir("sim-bad");
   const uint32_t domain = test::kSimBadCommands;
   auto opts = test::loopback_options("commander", transport::Implementation::FastDds, domain);
   opts.ns = "drone0";
@@ -215,7 +203,7 @@ TEST(SimProcess, BadCommandsAreRefusedAndCounted) {
   }
   const auto code = sim.wait(std::chrono::seconds(30));
   ASSERT_TRUE(code.has_value());
-  const std::string log = read_file(dir / "sim.log");
+  const std::string log = test::read_file(dir / "sim.log");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(log, m, std::regex("([0-9]+) commands, ([0-9]+) refused"))) << log;
   EXPECT_EQ(std::stoi(m[1]), 0) << "a bad command was applied";

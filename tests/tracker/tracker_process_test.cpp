@@ -7,9 +7,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
+#include "../support/test_files.hpp"
 #include "../transport/test_support.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
@@ -22,16 +21,8 @@ namespace {
 using namespace aeroact;
 namespace fs = std::filesystem;
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(TrackerProcess, FliesChunksRefusesBadOnesAndHoldsWhenTheyStop) {
-  const fs::path dir = fs::temp_directory_path() / ("aeroact-tracker-" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::temp_dir("tracker");
   const uint32_t domain = test::kTrackerProcess;
   const std::vector<std::string> dds = {"--network", "loopback", "--domain", std::to_string(domain)};
   auto with_dds = [&](std::vector<std::string> args) {
@@ -43,7 +34,7 @@ TEST(TrackerProcess, FliesChunksRefusesBadOnesAndHoldsWhenTheyStop) {
     args.insert(args.begin(), AEROACT_OPERATOR_BIN);
     const fs::path log = dir / ("operator" + std::to_string(n++) + ".log");
     process::ChildProcess cli(with_dds(args), {}, log.string());
-    return std::make_pair(cli.wait(std::chrono::seconds(40)).value_or(-1), read_file(log));
+    return std::make_pair(cli.wait(std::chrono::seconds(40)).value_or(-1), test::read_file(log));
   };
   process::ChildProcess sim(with_dds({AEROACT_SIM_BIN, "--on-ground", "--no-camera", "--duration", "90"}), {},
                             (dir / "sim.log").string());
@@ -72,10 +63,10 @@ TEST(TrackerProcess, FliesChunksRefusesBadOnesAndHoldsWhenTheyStop) {
     }
   });
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  ASSERT_EQ(op({"arm"}).first, 0) << read_file(dir / "safety.log");
+  ASSERT_EQ(op({"arm"}).first, 0) << test::read_file(dir / "safety.log");
   ASSERT_EQ(op({"takeoff"}).first, 0);
-  ASSERT_EQ(op({"wait", "hover", "--timeout", "20"}).first, 0) << read_file(dir / "safety.log");
-  ASSERT_EQ(op({"mission", "fly to the yellow foam mat"}).first, 0) << read_file(dir / "safety.log");
+  ASSERT_EQ(op({"wait", "hover", "--timeout", "20"}).first, 0) << test::read_file(dir / "safety.log");
+  ASSERT_EQ(op({"mission", "fly to the yellow foam mat"}).first, 0) << test::read_file(dir / "safety.log");
 
   // The stand-in policy: from the observed state, a quintic to 1.5 m ahead (+x) in 4 s, then
   // rest there; a chunk every 0.5 s, stamped with the observation time.
@@ -121,7 +112,7 @@ TEST(TrackerProcess, FliesChunksRefusesBadOnesAndHoldsWhenTheyStop) {
   // Arrived: 1.5 m ahead of where the mission started.
   auto s = state->wait_for(std::chrono::seconds(2));
   ASSERT_TRUE(s.has_value());
-  EXPECT_NEAR(s->position().x() - first->position().x(), 1.5, 0.2) << read_file(dir / "tracker.log");
+  EXPECT_NEAR(s->position().x() - first->position().x(), 1.5, 0.2) << test::read_file(dir / "tracker.log");
   EXPECT_NEAR(s->position().z(), first->position().z(), 0.2);
 
   send_chunk(true);
@@ -137,18 +128,18 @@ TEST(TrackerProcess, FliesChunksRefusesBadOnesAndHoldsWhenTheyStop) {
   // Chunks stop: the last one runs out, the reference brakes to a hover, and once it is older
   // than safety.triggers.reference.max_age_s (2.4 s) the monitor holds.
   auto w = op({"wait", "hold", "--timeout", "10"});
-  EXPECT_EQ(w.first, 0) << w.second << read_file(dir / "safety.log");
-  EXPECT_NE(read_file(dir / "safety.log").find("policy -> hold: reference"), std::string::npos)
-      << read_file(dir / "safety.log");
+  EXPECT_EQ(w.first, 0) << w.second << test::read_file(dir / "safety.log");
+  EXPECT_NE(test::read_file(dir / "safety.log").find("policy -> hold: reference"), std::string::npos)
+      << test::read_file(dir / "safety.log");
   EXPECT_EQ(op({"land"}).first, 0);
-  EXPECT_EQ(op({"wait", "disarmed", "--timeout", "20"}).first, 0) << read_file(dir / "safety.log");
+  EXPECT_EQ(op({"wait", "disarmed", "--timeout", "20"}).first, 0) << test::read_file(dir / "safety.log");
   beating = false;
   beat.join();
   EXPECT_EQ(tracker.stop(), 0);
   monitor.stop();
   estimator.stop();
   sim.stop();
-  EXPECT_EQ(read_file(dir / "sim.log").find("collision"), std::string::npos) << read_file(dir / "sim.log");
+  EXPECT_EQ(test::read_file(dir / "sim.log").find("collision"), std::string::npos) << test::read_file(dir / "sim.log");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../support/test_files.hpp"
 #include "aeroact/chunk_tool/chunk_file.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/process/child_process.hpp"
@@ -21,17 +22,9 @@ struct CliRun {
   std::string out, err;
 };
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 CliRun run_cli(std::vector<std::string> args) {
   static int counter = 0;
-  const fs::path dir = fs::temp_directory_path() / ("aeroact-chunk-cli-" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = test::temp_dir("chunk-cli");
   const fs::path log = dir / ("run" + std::to_string(counter++) + ".log");
   const fs::path csv = dir / "out.csv";
   fs::remove(csv);
@@ -46,8 +39,8 @@ CliRun run_cli(std::vector<std::string> args) {
   process::ChildProcess child(args, {}, log.string());
   CliRun r;
   r.code = child.wait(std::chrono::seconds(30)).value_or(-1);
-  r.err = read_file(log);
-  if (fs::exists(csv)) r.out = read_file(csv);
+  r.err = test::read_file(log);
+  if (fs::exists(csv)) r.out = test::read_file(csv);
   return r;
 }
 
