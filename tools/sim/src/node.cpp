@@ -102,11 +102,24 @@ bool SimNode::command_matched() const {
   return command_sub_->status().matched > 0;
 }
 
-void SimNode::publish_outputs(int64_t stamp_ns) {
-  const double t = sim_.time();
-  for (const auto& s : sim_.mocap().release(t))
+void SimNode::publish_sensors() {
+  for (const auto& s : sim_.mocap().release(sim_.time()))
     mocap_pub_->publish(mocap_message(s, stamp_of(s.capture_t), sim_.settings().mocap.frame_id));
   for (const auto& s : sim_.imu().release()) imu_pub_->publish(imu_message(s, stamp_of(s.t), sim_.settings().imu));
+}
+
+void SimNode::apply_pending_command() {
+  std::lock_guard lock(mutex_);
+  if (!pending_) return;
+  const auto& w = pending_->body_rates();
+  sim_.command(pending_->collective_thrust_n(), Vec3(w.x(), w.y(), w.z()), pending_->arm());
+  ++stats_.commands;
+  pending_.reset();
+}
+
+void SimNode::publish_outputs(int64_t stamp_ns) {
+  const double t = sim_.time();
+  publish_sensors();
   if (t + 1e-9 >= next_truth_t_) {
     next_truth_t_ += 1.0 / sim_.settings().ground_truth_rate_hz;
     status_pub_->publish(status_message(sim_, stamp_ns, settings_.vehicle_id, settings_.episode));
@@ -198,16 +211,7 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
       log::warn(kLog, "lockstep: controller gone at t=", sim_.time(), "; the flight controller's failsafe decides");
       warned_unmatched = true;
     }
-    {
-      std::lock_guard lock(mutex_);
-      if (pending_) {
-        sim_.command(pending_->collective_thrust_n(),
-                     Vec3(pending_->body_rates().x(), pending_->body_rates().y(), pending_->body_rates().z()),
-                     pending_->arm());
-        ++stats_.commands;
-        pending_.reset();
-      }
-    }
+    apply_pending_command();
     ++k;
     const double next_t = k * settings_.tick_s;
     if (lockstep) {
@@ -217,19 +221,9 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
       // as they arrive.
       while (sim_.time() + sim_.dt() / 2 < next_t && !stop) {
         sim_.step();
-        for (const auto& s : sim_.mocap().release(sim_.time()))
-          mocap_pub_->publish(mocap_message(s, stamp_of(s.capture_t), sim_.settings().mocap.frame_id));
-        for (const auto& s : sim_.imu().release())
-          imu_pub_->publish(imu_message(s, stamp_of(s.t), sim_.settings().imu));
+        publish_sensors();
         std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(sim_.time()));
-        std::lock_guard lock(mutex_);
-        if (pending_) {
-          sim_.command(pending_->collective_thrust_n(),
-                       Vec3(pending_->body_rates().x(), pending_->body_rates().y(), pending_->body_rates().z()),
-                       pending_->arm());
-          ++stats_.commands;
-          pending_.reset();
-        }
+        apply_pending_command();
       }
     }
     ++stats_.ticks;

@@ -55,7 +55,9 @@ class SimNode {
   SimRunStats run(const std::atomic<bool>& stop);
 
  private:
-  void publish_outputs(int64_t stamp_ns);
+  void publish_outputs(int64_t stamp_ns);  // everything due at this tick
+  void publish_sensors();                  // mocap and IMU samples released by now
+  void apply_pending_command();            // the newest accepted command, to the FC
   void on_command(const aeroact_msgs::msg::ControlCommand& msg);
   int64_t stamp_of(double sim_t) const;
   bool command_matched() const;
