@@ -137,7 +137,8 @@ int main(int argc, char** argv) {
         std::cout << "  " << (closed_loop ? "closed loop" : "open loop  ") << "  " << std::setw(5) << latency << "    "
                   << (compensate ? "yes" : "no ") << "          " << std::setw(7) << r.rmse << "  " << std::setw(7)
                   << r.max_error << "  " << std::setw(9) << r.peak_accel_jump << "        " << std::setw(9)
-                  << r.peak_jerk_jump << (r.refused ? "   (" + std::to_string(r.refused) + " refused)" : "")
+                  << r.peak_jerk_jump
+                  << (r.refused ? "   (" + std::to_string(r.refused) + " refused, first: " + r.first_refusal + ")" : "")
                   << (r.collided ? "   CRASHED" : "") << "\n";
       }
     }
