@@ -35,5 +35,6 @@ enable_testing()
 
 add_subdirectory(services)
 add_subdirectory(onboard)
+add_subdirectory(offboard)
 add_subdirectory(tools)
 add_subdirectory(tests)

@@ -90,3 +90,28 @@ target_compile_definitions(tracker_process_tests PRIVATE AEROACT_SIM_BIN="$<TARG
   AEROACT_OPERATOR_BIN="$<TARGET_FILE:aeroact-operator>" AEROACT_TRACKER_BIN="$<TARGET_FILE:aeroact-tracker>")
 add_dependencies(tracker_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-operator aeroact-tracker)
 gtest_discover_tests(tracker_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+
+# Offboard: sampler, observation history, model workers, the inference service.
+set(AEROACT_TEST_OPENCV ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY})
+add_executable(offboard_tests offboard/sampler_test.cpp offboard/history_test.cpp)
+target_include_directories(offboard_tests SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(offboard_tests PRIVATE aeroact_sampler aeroact_observation ${AEROACT_TEST_OPENCV}
+  GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(offboard_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(worker_tests offboard/worker_test.cpp)
+target_link_libraries(worker_tests PRIVATE aeroact_worker_client aeroact_model aeroact_process GTest::gtest_main
+  aeroact_warnings)
+target_compile_definitions(worker_tests PRIVATE AEROACT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python"
+  AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
+add_dependencies(worker_tests aeroact_worker_python)
+gtest_discover_tests(worker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+add_executable(inference_process_tests offboard/inference_process_test.cpp)
+target_include_directories(inference_process_tests SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(inference_process_tests PRIVATE aeroact_transport aeroact_messages aeroact_process
+  aeroact_model aeroact_trajectory aeroact_time ${AEROACT_TEST_OPENCV} GTest::gtest_main aeroact_warnings)
+target_compile_definitions(inference_process_tests PRIVATE AEROACT_INFERENCE_BIN="$<TARGET_FILE:aeroact-inference>"
+  AEROACT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python" AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
+add_dependencies(inference_process_tests aeroact-inference aeroact_worker_python)
+gtest_discover_tests(inference_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

@@ -270,3 +270,39 @@ tracker:
     chunk: policy/action_chunk   # aeroact_msgs/ActionChunk (subscribed; from the inference service)
     reference: tracker/reference # aeroact_msgs/TrajectoryReference (the next second, for monitoring)
     # The tracker's command and status topics are the safety monitor's (safety.topics).
+
+inference:
+  # The offboard inference service (aeroact-inference). One process serves every vehicle listed;
+  # its topics are /<namespace>/<topic> with the topics of the onboard side (sim.topics.camera,
+  # estimator.topics.state, safety.topics.instruction, tracker.topics.chunk,
+  # safety.topics.offboard_heartbeat).
+  vehicles:
+    - {id: 0, namespace: drone0}
+  rate_hz: 2.0                   # per vehicle; the paper evaluates 1, 2 and 5 Hz; 0: back to back
+  history:
+    frames: 9                    # h (the paper compares 1 and 9)
+    stride: 3                    # Delta, in actions (t_data each): 9 x 3 x 0.1 s = 2.4 s of context
+  image:
+    width: 320                   # frames of another size are refused
+    height: 240
+    max_future_s: 0.5            # capture stamps this far ahead of our clock are refused
+    max_age_s: 1.0               # frames older than this on arrival are refused (stale)
+  state_tolerance_s: 0.1         # the state snapshot used must be this close to the newest frame
+  sampler:
+    steps: 4                     # Euler steps (sigma 0 = noise -> 1 = data; offboard/sampler/.../flow.hpp)
+    rtc_beta: 5.0                # RTC guidance weight cap
+    seed: 1
+  guidance:
+    mode: self                   # none | self (the paper's) | rtc (needs the model's VJP) | rtc_hard
+    # t_infer in the guidance index arithmetic: 0 = the measured duration of the previous
+    # inference (the paper's t_infer); > 0 a fixed value, e.g. the end-to-end latency 0.8.
+    latency_s: 0.0
+  model:
+    kind: hover                  # hover (built in: brakes to a hover) | worker
+    emulated_latency_s: 0.0      # SITL: each inference takes at least this long (0.184, 0.8 in the paper)
+    worker:
+      endpoint: tcp://127.0.0.1:5555
+      call_timeout_s: 1.0        # hello / velocity / vjp
+      encode_timeout_s: 5.0      # the observation encoder
+  heartbeat_hz: 5.0
+  use_sim_time: false            # run on /clock (lockstep SITL); --sim-time

@@ -31,6 +31,8 @@ enum Domain : uint32_t {
   kSafetyProcess = 154,
   kOperatorNoAnswer = 155,
   kTrackerProcess = 156,
+  kInferenceProcess = 157,
+  kInferenceWorkerProcess = 158,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

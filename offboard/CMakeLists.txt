@@ -1,0 +1,83 @@
+# Offboard: the inference service and what it is built from.
+#   sampler/      flow-matching sampler, guidance (self, RTC), analytic mixture fields
+#   observation/  strided frame history, JPEG decoding, the observation a model sees
+#   model/        the model interface and in-process models
+#   worker/       the ZeroMQ + Protobuf model-worker protocol: C++ client, Python worker package
+#   inference/    the service (engine, DDS node, aeroact-inference)
+
+# OpenCV: Debian's libopencv-{core,imgproc,imgcodecs}-dev ship no CMake package without the
+# whole libopencv-dev, so the three libraries are found directly.
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_path(OPENCV_INCLUDE_DIR opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(lib core imgproc imgcodecs)
+  find_library(OPENCV_${lib}_LIBRARY opencv_${lib} REQUIRED)
+endforeach()
+find_package(Protobuf REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+find_path(CPPZMQ_INCLUDE_DIR zmq.hpp REQUIRED)
+
+add_library(aeroact_sampler STATIC sampler/src/flow.cpp sampler/src/mixture.cpp)
+target_include_directories(aeroact_sampler PUBLIC sampler/include)
+target_link_libraries(aeroact_sampler PUBLIC Eigen3::Eigen PRIVATE aeroact_warnings)
+
+add_library(aeroact_observation STATIC observation/src/history.cpp observation/src/decode.cpp)
+target_include_directories(aeroact_observation PUBLIC observation/include)
+target_include_directories(aeroact_observation SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(aeroact_observation PUBLIC Eigen3::Eigen
+  PRIVATE ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY} aeroact_warnings)
+
+add_library(aeroact_model STATIC model/src/model.cpp model/src/builtin.cpp)
+target_include_directories(aeroact_model PUBLIC model/include)
+target_link_libraries(aeroact_model PUBLIC aeroact_sampler aeroact_observation aeroact_trajectory PRIVATE aeroact_warnings)
+
+# Worker protocol: C++ code generated into the build tree, used by client.cpp only.
+set(AEROACT_WORKER_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/worker/proto/aeroact_worker.proto)
+set(AEROACT_WORKER_GEN ${CMAKE_BINARY_DIR}/generated/worker)
+file(MAKE_DIRECTORY ${AEROACT_WORKER_GEN})
+add_custom_command(
+  OUTPUT ${AEROACT_WORKER_GEN}/aeroact_worker.pb.cc ${AEROACT_WORKER_GEN}/aeroact_worker.pb.h
+  COMMAND protobuf::protoc --cpp_out=${AEROACT_WORKER_GEN} -I ${CMAKE_CURRENT_SOURCE_DIR}/worker/proto ${AEROACT_WORKER_PROTO}
+  DEPENDS ${AEROACT_WORKER_PROTO}
+  COMMENT "Generating the worker protocol (C++)")
+add_library(aeroact_worker_client STATIC worker/src/client.cpp ${AEROACT_WORKER_GEN}/aeroact_worker.pb.cc)
+target_include_directories(aeroact_worker_client PUBLIC worker/include PRIVATE ${AEROACT_WORKER_GEN} ${CPPZMQ_INCLUDE_DIR})
+target_link_libraries(aeroact_worker_client PUBLIC aeroact_model PRIVATE protobuf::libprotobuf PkgConfig::ZMQ)
+target_compile_options(aeroact_worker_client PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra>)
+
+# The Python worker package, with its generated protocol module, in build/python (PYTHONPATH).
+# It runs on Debian's interpreter (its numpy, zmq and protobuf are Debian packages), not on
+# whatever python3 comes first in PATH (pyenv, conda).
+find_program(AEROACT_WORKER_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT AEROACT_WORKER_PYTHON)
+  set(AEROACT_WORKER_PYTHON ${Python3_EXECUTABLE})
+endif()
+set(AEROACT_WORKER_PYTHON ${AEROACT_WORKER_PYTHON} PARENT_SCOPE)
+set(AEROACT_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
+file(GLOB AEROACT_WORKER_PY CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/worker/python/aeroact_worker/*.py)
+set(AEROACT_WORKER_PY_OUT)
+foreach(py ${AEROACT_WORKER_PY})
+  get_filename_component(name ${py} NAME)
+  list(APPEND AEROACT_WORKER_PY_OUT ${AEROACT_PYTHON_DIR}/aeroact_worker/${name})
+  add_custom_command(OUTPUT ${AEROACT_PYTHON_DIR}/aeroact_worker/${name}
+    COMMAND ${CMAKE_COMMAND} -E copy ${py} ${AEROACT_PYTHON_DIR}/aeroact_worker/${name} DEPENDS ${py})
+endforeach()
+add_custom_command(
+  OUTPUT ${AEROACT_PYTHON_DIR}/aeroact_worker/aeroact_worker_pb2.py
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${AEROACT_PYTHON_DIR}/aeroact_worker
+  COMMAND protobuf::protoc --python_out=${AEROACT_PYTHON_DIR}/aeroact_worker -I ${CMAKE_CURRENT_SOURCE_DIR}/worker/proto
+          ${AEROACT_WORKER_PROTO}
+  DEPENDS ${AEROACT_WORKER_PROTO}
+  COMMENT "Generating the worker protocol (Python)")
+add_custom_target(aeroact_worker_python ALL DEPENDS ${AEROACT_WORKER_PY_OUT} ${AEROACT_PYTHON_DIR}/aeroact_worker/aeroact_worker_pb2.py)
+
+add_library(aeroact_inference STATIC inference/src/engine.cpp)
+target_include_directories(aeroact_inference PUBLIC inference/include)
+target_link_libraries(aeroact_inference PUBLIC aeroact_model aeroact_time PRIVATE aeroact_config aeroact_warnings)
+
+add_library(aeroact_inference_node STATIC inference/src/node.cpp)
+target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_transport aeroact_messages
+  PRIVATE aeroact_config aeroact_log aeroact_warnings)
+
+add_executable(aeroact-inference inference/src/inference_main.cpp)
+target_link_libraries(aeroact-inference PRIVATE aeroact_inference_node aeroact_worker_client aeroact_cli aeroact_config aeroact_warnings)

@@ -1,0 +1,135 @@
+#pragma once
+// The inference service without DDS: per-vehicle observation state (strided frame history,
+// recent state snapshots, the instruction, the previous chunk) and one inference step
+// (observation -> model context -> guided flow-matching sample -> chunk with its stamps).
+// The DDS node (node.hpp) feeds it and publishes what it returns; the tests drive it directly.
+#include <deque>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "aeroact/model/model.hpp"
+#include "aeroact/observation/history.hpp"
+#include "aeroact/sampler/flow.hpp"
+#include "aeroact/time/time.hpp"
+
+namespace aeroact::config {
+class Config;
+}
+
+namespace aeroact::inference {
+
+struct VehicleEntry {
+  uint32_t id = 0;
+  std::string ns;  // ROS namespace of its topics, e.g. drone0
+};
+
+struct InferenceSettings {
+  std::vector<VehicleEntry> vehicles;
+  double rate_hz = 2.0;  // inference frequency per vehicle; 0: back to back (as soon as a new frame)
+  observation::HistorySettings history;
+  double state_tolerance_s = 0.1;  // the state used must be this close to the newest frame
+  sampler::SamplerSettings sampler;
+  uint64_t seed = 1;
+  sampler::GuidanceMode guidance = sampler::GuidanceMode::Self;
+  // t_infer of the guidance index arithmetic: > 0 a fixed value (e.g. the end-to-end latency),
+  // 0: the measured duration of the vehicle's previous inference (the paper's t_infer).
+  double guidance_latency_s = 0;
+  double emulated_latency_s = 0;  // SITL: an inference takes at least this long on the node's clock
+  int num_actions = 24, action_dim = 9;
+  double t_data = 0.1, segment_duration = 2.0;
+  std::string model_kind = "hover";  // hover | worker
+  std::string worker_endpoint;
+  double worker_call_timeout_s = 1.0, worker_encode_timeout_s = 5.0;
+  double heartbeat_hz = 5.0;
+  bool use_sim_time = false;
+  static InferenceSettings from_config(const config::Config& cfg);  // `inference`, `trajectory`
+};
+
+struct ChunkResult {
+  uint64_t sequence = 0;
+  std::string model_id;
+  sampler::Chunk actions;
+  int64_t t_obs_ns = 0;
+  observation::VehicleState state;
+  int64_t start_ns = 0, end_ns = 0;  // on the node's clock
+  sampler::GuidanceMode guidance = sampler::GuidanceMode::None;
+  int guided_prefix = 0;
+  int padded_frames = 0, gap_frames = 0;
+};
+
+// One inference's inputs, copied out of the channel so that the model runs without its lock.
+struct Job {
+  observation::Observation obs;
+  std::optional<sampler::Chunk> previous;  // the vehicle's previous clean chunk
+  int64_t previous_t_obs_ns = 0;
+  double previous_inference_s = 0;
+};
+
+// Everything the service knows about one vehicle.
+class VehicleChannel {
+ public:
+  VehicleChannel(VehicleEntry entry, const InferenceSettings& settings);
+  const VehicleEntry& entry() const { return entry_; }
+
+  // Each returns "" when accepted, else the reason it was refused (nothing changed).
+  std::string on_frame(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data, int64_t now_ns);
+  std::string on_state(const observation::VehicleState& state);
+  std::string on_instruction(const std::string& text, uint8_t task_kind);
+
+  // What is missing before an inference can run ("" when ready): frames, state, instruction.
+  std::string not_ready() const;
+  bool has_new_frame() const { return history_.newest_stamp_ns() > last_t_obs_ns_; }
+  // The observation for the newest frame, or the reason there is none.
+  std::variant<observation::Observation, std::string> observation() const;
+  std::variant<Job, std::string> prepare() const;
+  // Records a published chunk: the next inference is guided by it; returns its sequence number.
+  uint64_t commit(const ChunkResult& r);
+  std::mt19937_64& rng() { return rng_; }  // the scheduler thread's only
+
+  const observation::StridedHistory& history() const { return history_; }
+  uint64_t frames_refused() const { return frames_refused_; }
+  const std::string& last_refusal() const { return last_refusal_; }
+
+ private:
+  friend class InferenceEngine;
+  VehicleEntry entry_;
+  double state_tolerance_s_;
+  observation::StridedHistory history_;
+  std::deque<observation::VehicleState> states_;  // increasing stamps, a few seconds
+  std::string instruction_;
+  uint8_t task_kind_ = 0;
+  bool has_instruction_ = false;
+  // Previous chunk (clean) for guidance.
+  std::optional<sampler::Chunk> last_chunk_;
+  int64_t last_t_obs_ns_ = 0;
+  double last_inference_s_ = 0;
+  uint64_t sequence_ = 0;
+  uint64_t frames_refused_ = 0;
+  std::string last_refusal_;
+  std::mt19937_64 rng_;
+};
+
+class InferenceEngine {
+ public:
+  // Not thread-safe: one thread runs inferences (the model is called from it only).
+  InferenceEngine(InferenceSettings settings, model::ActionModel& model, time::Clock& clock);
+  // One inference on the vehicle's newest observation. Returns the chunk, or why there is none
+  // (not ready, model error, non-finite output): the channel's previous chunk is kept then.
+  std::variant<ChunkResult, std::string> infer(VehicleChannel& channel);
+  // The same in steps, for callers that hold a lock around prepare and commit only.
+  std::variant<ChunkResult, std::string> run(const Job& job, std::mt19937_64& rng);
+  const InferenceSettings& settings() const { return settings_; }
+  // Waits on the engine's clock (wall or simulation time).
+  void wait_until(int64_t t_ns) const;
+
+ private:
+  InferenceSettings settings_;
+  model::ActionModel& model_;
+  time::Clock& clock_;
+};
+
+}  // namespace aeroact::inference

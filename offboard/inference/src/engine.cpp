@@ -1,0 +1,217 @@
+#include "aeroact/inference/engine.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "aeroact/config/checked.hpp"
+#include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/settings.hpp"
+
+namespace aeroact::inference {
+namespace {
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", s);
+  return buf;
+}
+
+}  // namespace
+
+InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
+  using config::Bound;
+  InferenceSettings s;
+  const std::string b = "inference.";
+  const YAML::Node vehicles = cfg.get<YAML::Node>(b + "vehicles");
+  if (!vehicles.IsSequence() || vehicles.size() == 0)
+    throw config::ConfigError("config key 'inference.vehicles': a list of {id, namespace}, at least one");
+  for (size_t i = 0; i < vehicles.size(); ++i) {
+    const auto v = vehicles[i];
+    if (!v.IsMap() || !v["id"] || !v["namespace"])
+      throw config::ConfigError("config key 'inference.vehicles[" + std::to_string(i) + "]': needs id and namespace");
+    VehicleEntry e{v["id"].as<uint32_t>(), v["namespace"].as<std::string>()};
+    for (const auto& other : s.vehicles)
+      if (other.id == e.id || other.ns == e.ns)
+        throw config::ConfigError("config key 'inference.vehicles': id " + std::to_string(e.id) + " / namespace '" +
+                                  e.ns + "' listed twice");
+    s.vehicles.push_back(e);
+  }
+  s.rate_hz = config::get_number(cfg, b + "rate_hz", Bound::NonNegative);
+  const auto traj = trajectory::TrajectorySettings::from_config(cfg);
+  s.num_actions = static_cast<int>(traj.spec.num_actions);
+  s.t_data = traj.spec.t_data;
+  s.segment_duration = traj.spec.segment_duration;
+  s.history.frames = static_cast<int>(config::get_number(cfg, b + "history.frames", Bound::Positive));
+  s.history.stride = static_cast<int>(config::get_number(cfg, b + "history.stride", Bound::Positive));
+  s.history.t_data = s.t_data;
+  s.history.width = static_cast<int>(config::get_number(cfg, b + "image.width", Bound::Positive));
+  s.history.height = static_cast<int>(config::get_number(cfg, b + "image.height", Bound::Positive));
+  s.history.max_future_s = config::get_number(cfg, b + "image.max_future_s", Bound::NonNegative);
+  s.history.max_age_s = config::get_number(cfg, b + "image.max_age_s", Bound::Positive);
+  s.state_tolerance_s = config::get_number(cfg, b + "state_tolerance_s", Bound::Positive);
+  s.sampler.steps = static_cast<int>(config::get_number(cfg, b + "sampler.steps", Bound::Positive));
+  s.sampler.rtc_beta = config::get_number(cfg, b + "sampler.rtc_beta", Bound::Positive);
+  s.seed = cfg.get<uint64_t>(b + "sampler.seed");
+  const auto mode = cfg.get<std::string>(b + "guidance.mode");
+  if (!sampler::parse_guidance(mode, s.guidance))
+    throw config::ConfigError("config key 'inference.guidance.mode': '" + mode + "' is not none | self | rtc | rtc_hard");
+  s.guidance_latency_s = config::get_number(cfg, b + "guidance.latency_s", Bound::NonNegative);
+  s.emulated_latency_s = config::get_number(cfg, b + "model.emulated_latency_s", Bound::NonNegative);
+  s.model_kind = cfg.get<std::string>(b + "model.kind");
+  if (s.model_kind != "hover" && s.model_kind != "worker")
+    throw config::ConfigError("config key 'inference.model.kind': '" + s.model_kind + "' is not hover | worker");
+  s.worker_endpoint = cfg.get<std::string>(b + "model.worker.endpoint");
+  s.worker_call_timeout_s = config::get_number(cfg, b + "model.worker.call_timeout_s", Bound::Positive);
+  s.worker_encode_timeout_s = config::get_number(cfg, b + "model.worker.encode_timeout_s", Bound::Positive);
+  s.heartbeat_hz = config::get_number(cfg, b + "heartbeat_hz", Bound::Positive);
+  s.use_sim_time = cfg.get<bool>(b + "use_sim_time");
+  return s;
+}
+
+VehicleChannel::VehicleChannel(VehicleEntry entry, const InferenceSettings& settings)
+    : entry_(std::move(entry)),
+      state_tolerance_s_(settings.state_tolerance_s),
+      history_(settings.history),
+      rng_(settings.seed * 1000003ULL + entry_.id) {}
+
+std::string VehicleChannel::on_frame(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data,
+                                     int64_t now_ns) {
+  auto reason = history_.push(stamp_ns, format, std::move(data), now_ns);
+  if (!reason.empty()) {
+    ++frames_refused_;
+    last_refusal_ = "frame refused: " + reason;
+  }
+  return reason;
+}
+
+std::string VehicleChannel::on_state(const observation::VehicleState& s) {
+  if (s.stamp_ns <= 0) return "state stamp is zero";
+  if (!s.position.allFinite() || !s.velocity.allFinite() || !s.acceleration.allFinite() ||
+      !s.orientation.coeffs().allFinite())
+    return "state is not finite";
+  for (double v : s.proprioception)
+    if (!std::isfinite(v)) return "proprioception is not finite";
+  if (!states_.empty() && s.stamp_ns <= states_.back().stamp_ns) return "state stamp is not increasing";
+  states_.push_back(s);
+  while (states_.size() > 2 && states_.front().stamp_ns < s.stamp_ns - 5'000'000'000LL) states_.pop_front();
+  return "";
+}
+
+std::string VehicleChannel::on_instruction(const std::string& text, uint8_t task_kind) {
+  if (text.empty()) return "instruction text is empty";
+  instruction_ = text;
+  task_kind_ = task_kind;
+  has_instruction_ = true;
+  return "";
+}
+
+std::string VehicleChannel::not_ready() const {
+  if (history_.empty()) return "no camera frame yet";
+  if (states_.empty()) return "no state yet";
+  if (!has_instruction_) return "no instruction yet";
+  return "";
+}
+
+std::variant<observation::Observation, std::string> VehicleChannel::observation() const {
+  if (auto r = not_ready(); !r.empty()) return r;
+  observation::Observation o;
+  o.vehicle_id = entry_.id;
+  const auto sel = history_.select();
+  o.t_obs_ns = sel.t_newest_ns;
+  o.frames = sel.frames;
+  o.padded = sel.padded;
+  // The state nearest the newest frame's capture time.
+  const observation::VehicleState* best = nullptr;
+  for (const auto& s : states_)
+    if (!best || std::llabs(s.stamp_ns - o.t_obs_ns) < std::llabs(best->stamp_ns - o.t_obs_ns)) best = &s;
+  const double dt = static_cast<double>(best->stamp_ns - o.t_obs_ns) * 1e-9;
+  if (std::abs(dt) > state_tolerance_s_)
+    return "no state within " + seconds(state_tolerance_s_) + " of the newest frame (nearest is " + seconds(dt) +
+           " from it)";
+  o.state = *best;
+  o.instruction = instruction_;
+  o.task_kind = task_kind_;
+  return o;
+}
+
+InferenceEngine::InferenceEngine(InferenceSettings settings, model::ActionModel& model, time::Clock& clock)
+    : settings_(std::move(settings)), model_(model), clock_(clock) {}
+
+void InferenceEngine::wait_until(int64_t t_ns) const {
+  if (auto* sim = dynamic_cast<time::SimClock*>(&clock_)) {
+    while (sim->now_ns() < t_ns && !sim->wait_until(t_ns, std::chrono::milliseconds(100))) {
+    }
+    return;
+  }
+  const int64_t now = clock_.now_ns();
+  if (t_ns > now) std::this_thread::sleep_for(std::chrono::nanoseconds(t_ns - now));
+}
+
+std::variant<Job, std::string> VehicleChannel::prepare() const {
+  auto obs = observation();
+  if (auto* why = std::get_if<std::string>(&obs)) return *why;
+  Job j;
+  j.obs = std::move(std::get<observation::Observation>(obs));
+  j.previous = last_chunk_;
+  j.previous_t_obs_ns = last_t_obs_ns_;
+  j.previous_inference_s = last_inference_s_;
+  return j;
+}
+
+uint64_t VehicleChannel::commit(const ChunkResult& r) {
+  last_chunk_ = r.actions;
+  last_t_obs_ns_ = r.t_obs_ns;
+  last_inference_s_ = static_cast<double>(r.end_ns - r.start_ns) * 1e-9;
+  return ++sequence_;
+}
+
+std::variant<ChunkResult, std::string> InferenceEngine::infer(VehicleChannel& ch) {
+  auto job = ch.prepare();
+  if (auto* why = std::get_if<std::string>(&job)) return *why;
+  auto out = run(std::get<Job>(job), ch.rng());
+  if (auto* r = std::get_if<ChunkResult>(&out)) r->sequence = ch.commit(*r);
+  return out;
+}
+
+std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std::mt19937_64& rng) {
+  const auto& obs = job.obs;
+  ChunkResult r;
+  r.start_ns = clock_.now_ns();
+  r.t_obs_ns = obs.t_obs_ns;
+  r.state = obs.state;
+  r.padded_frames = obs.padded;
+  try {
+    const auto info = model_.info();
+    r.model_id = info.id;
+    // Guidance from the previous chunk of this vehicle, by the shared index arithmetic.
+    sampler::Guidance g;
+    g.mode = settings_.guidance;
+    if (g.mode == sampler::GuidanceMode::Rtc && !info.supports_vjp)
+      return "guidance rtc needs a VJP and model '" + info.id + "' has none (use rtc_hard)";
+    if (job.previous && g.mode != sampler::GuidanceMode::None) {
+      const double interval = static_cast<double>(obs.t_obs_ns - job.previous_t_obs_ns) * 1e-9;
+      const double t_infer = settings_.guidance_latency_s > 0 ? settings_.guidance_latency_s : job.previous_inference_s;
+      g.previous = &*job.previous;
+      g.overlap = g.mode == sampler::GuidanceMode::Self
+                      ? sampler::self_guidance_overlap(t_infer, interval, settings_.t_data, settings_.num_actions)
+                      : sampler::rtc_overlap(t_infer, interval, settings_.t_data, settings_.num_actions);
+    }
+    auto ctx = model_.encode(obs);
+    const auto field = model::bind(model_, *ctx, g.mode == sampler::GuidanceMode::Rtc);
+    const auto x0 = sampler::gaussian_noise(settings_.num_actions, settings_.action_dim, rng);
+    auto s = sampler::sample(field, x0, g, settings_.sampler);
+    r.actions = std::move(s.chunk);
+    r.guidance = s.applied;
+    r.guided_prefix = s.guided_prefix;
+  } catch (const model::ModelError& e) {
+    return std::string("model error: ") + e.what();
+  } catch (const sampler::SamplerError& e) {
+    return std::string("sampler refused the model's output: ") + e.what();
+  }
+  if (settings_.emulated_latency_s > 0) wait_until(r.start_ns + time::from_seconds(settings_.emulated_latency_s));
+  r.end_ns = clock_.now_ns();
+  return r;
+}
+
+}  // namespace aeroact::inference

@@ -1,0 +1,226 @@
+#include "aeroact/inference/node.hpp"
+
+#include <chrono>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/log/log.hpp"
+#include "aeroact/msg/eigen.hpp"
+
+namespace aeroact::inference {
+namespace {
+
+constexpr const char* kLog = "inference";
+constexpr uint32_t kHeartbeatNodeId = 1;  // (vehicle_id, node_id) keys the heartbeat instance
+
+}  // namespace
+
+InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
+  InferenceTopics t;
+  t.camera = cfg.get<std::string>("sim.topics.camera");
+  t.state = cfg.get<std::string>("estimator.topics.state");
+  t.instruction = cfg.get<std::string>("safety.topics.instruction");
+  t.chunk = cfg.get<std::string>("tracker.topics.chunk");
+  t.heartbeat = cfg.get<std::string>("safety.topics.offboard_heartbeat");
+  return t;
+}
+
+struct InferenceNode::Vehicle {
+  explicit Vehicle(VehicleEntry e, const InferenceSettings& s) : channel(std::move(e), s) {}
+  mutable std::mutex mutex;  // guards channel and stats (callbacks vs the scheduler)
+  VehicleChannel channel;
+  VehicleStats stats;
+  std::string waiting;     // what the vehicle waits for ("" when ready)
+  int64_t next_due_ns = 0;  // rate mode
+  uint64_t heartbeat_seq = 0;
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ActionChunk>> chunk_pub;
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::Heartbeat>> heartbeat_pub;
+  std::shared_ptr<transport::Subscription<sensor_msgs::msg::CompressedImage>> camera_sub;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::StateSnapshot>> state_sub;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Instruction>> instruction_sub;
+};
+
+InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics, model::ActionModel& model,
+                             transport::Node& node)
+    : settings_(std::move(settings)), topics_(std::move(topics)) {
+  using transport::Qos;
+  using transport::SampleInfo;
+  time::Clock& clock = settings_.use_sim_time ? static_cast<time::Clock&>(sim_clock_) : system_clock_;
+  engine_ = std::make_unique<InferenceEngine>(settings_, model, clock);
+  if (settings_.use_sim_time)
+    clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
+        "/clock", Qos::sensor(1),
+        [this](const rosgraph_msgs::msg::Clock& m, const SampleInfo&) { sim_clock_.set(time::to_ns(m.clock())); });
+  for (const auto& entry : settings_.vehicles) {
+    auto v = std::make_unique<Vehicle>(entry, settings_);
+    Vehicle* vp = v.get();
+    const std::string base = "/" + entry.ns + "/";
+    v->chunk_pub = node.create_publisher<aeroact_msgs::msg::ActionChunk>(base + topics_.chunk, Qos::control());
+    v->heartbeat_pub = node.create_publisher<aeroact_msgs::msg::Heartbeat>(base + topics_.heartbeat, Qos::control());
+    v->camera_sub = node.create_subscription<sensor_msgs::msg::CompressedImage>(
+        base + topics_.camera, Qos::sensor(2), [this, vp](const sensor_msgs::msg::CompressedImage& m, const SampleInfo&) {
+          const int64_t now = now_ns();
+          std::lock_guard lock(vp->mutex);
+          const auto why = vp->channel.on_frame(time::to_ns(m.header().stamp()), m.format(), m.data(), now);
+          if (!why.empty()) {
+            ++vp->stats.frames_refused;
+            log::warn(kLog, vp->channel.entry().ns, ": camera frame refused: ", why);
+          }
+        });
+    v->state_sub = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
+        base + topics_.state, Qos::control(), [vp](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) {
+          observation::VehicleState s;
+          s.stamp_ns = time::to_ns(m.stamp());
+          s.position = msg::from_msg(m.position());
+          s.orientation = msg::from_msg(m.orientation());
+          s.velocity = msg::from_msg(m.velocity());
+          s.acceleration = msg::from_msg(m.acceleration());
+          for (size_t i = 0; i < 9; ++i) s.proprioception[i] = m.proprioception()[i];
+          std::lock_guard lock(vp->mutex);
+          if (const auto why = vp->channel.on_state(s); !why.empty())
+            log::warn(kLog, vp->channel.entry().ns, ": state refused: ", why);
+        });
+    v->instruction_sub = node.create_subscription<aeroact_msgs::msg::Instruction>(
+        base + topics_.instruction, Qos::latched(), [vp](const aeroact_msgs::msg::Instruction& m, const SampleInfo&) {
+          std::lock_guard lock(vp->mutex);
+          if (const auto why = vp->channel.on_instruction(m.text(), m.task_kind()); !why.empty())
+            log::warn(kLog, vp->channel.entry().ns, ": instruction refused: ", why);
+          else
+            log::info(kLog, vp->channel.entry().ns, ": instruction \"", m.text(), "\"");
+        });
+    vehicles_.push_back(std::move(v));
+  }
+  scheduler_ = std::thread([this] { schedule_loop(); });
+  heartbeat_ = std::thread([this] { heartbeat_loop(); });
+}
+
+InferenceNode::~InferenceNode() {
+  stop_ = true;
+  if (scheduler_.joinable()) scheduler_.join();
+  if (heartbeat_.joinable()) heartbeat_.join();
+  for (auto& v : vehicles_) v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset();
+  clock_sub_.reset();
+}
+
+int64_t InferenceNode::now_ns() const {
+  return settings_.use_sim_time ? sim_clock_.now_ns() : system_clock_.now_ns();
+}
+
+VehicleStats InferenceNode::stats(uint32_t vehicle_id) const {
+  for (const auto& v : vehicles_)
+    if (v->channel.entry().id == vehicle_id) {
+      std::lock_guard lock(v->mutex);
+      return v->stats;
+    }
+  return {};
+}
+
+bool InferenceNode::run_one(Vehicle& v) {
+  // The model runs without the vehicle's lock: callbacks keep filling the history meanwhile.
+  std::variant<Job, std::string> job;
+  {
+    std::lock_guard lock(v.mutex);
+    v.waiting = v.channel.not_ready();
+    if (!v.waiting.empty() || !v.channel.has_new_frame()) return false;
+    job = v.channel.prepare();
+    if (auto* why = std::get_if<std::string>(&job)) {
+      v.waiting = *why;  // e.g. no state near the newest frame: waiting, not failing
+      return false;
+    }
+  }
+  auto out = engine_->run(std::get<Job>(job), v.channel.rng());
+  std::lock_guard lock(v.mutex);
+  if (auto* why = std::get_if<std::string>(&out)) {
+    ++v.stats.failures;
+    if (v.stats.last_error != *why) log::error(kLog, v.channel.entry().ns, ": no chunk: ", *why);
+    v.stats.last_error = *why;
+    return false;
+  }
+  auto& result = std::get<ChunkResult>(out);
+  result.sequence = v.channel.commit(result);
+  const auto& r = std::get<ChunkResult>(out);
+  if (!v.stats.last_error.empty()) log::info(kLog, v.channel.entry().ns, ": model answers again");
+  v.stats.last_error.clear();
+  aeroact_msgs::msg::ActionChunk c;
+  c.header().stamp(time::from_ns(now_ns()));
+  c.header().frame_id("local");
+  c.vehicle_id(v.channel.entry().id);
+  c.sequence_number(r.sequence);
+  c.model_id(r.model_id);
+  c.t_obs(time::from_ns(r.t_obs_ns));
+  auto& st = c.state();
+  st.stamp(time::from_ns(r.state.stamp_ns));
+  st.position(msg::to_point(r.state.position));
+  st.orientation(msg::to_quaternion(r.state.orientation));
+  st.velocity(msg::to_vector3(r.state.velocity));
+  st.acceleration(msg::to_vector3(r.state.acceleration));
+  for (size_t i = 0; i < 9; ++i) st.proprioception()[i] = r.state.proprioception[i];
+  c.inference_start(time::from_ns(r.start_ns));
+  c.inference_end(time::from_ns(r.end_ns));
+  c.guidance_mode(static_cast<uint8_t>(r.guidance));
+  c.guided_prefix(static_cast<uint16_t>(r.guided_prefix));
+  c.t_data(static_cast<float>(settings_.t_data));
+  c.segment_duration(static_cast<float>(settings_.segment_duration));
+  for (int k = 0; k < settings_.num_actions; ++k)
+    for (int d = 0; d < settings_.action_dim; ++d)
+      c.actions()[static_cast<size_t>(k * settings_.action_dim + d)] = static_cast<float>(r.actions(k, d));
+  v.chunk_pub->publish(c);
+  ++v.stats.chunks;
+  return true;
+}
+
+void InferenceNode::schedule_loop() {
+  const int64_t period = settings_.rate_hz > 0 ? time::from_seconds(1.0 / settings_.rate_hz) : 0;
+  while (!stop_) {
+    bool ran = false;
+    for (auto& v : vehicles_) {
+      if (stop_) break;
+      const int64_t now = now_ns();
+      if (period > 0 && now < v->next_due_ns) continue;
+      const uint64_t failures_before = v->stats.failures;
+      if (run_one(*v)) {
+        ran = true;
+        // The next one is due a period after this one was (not after it finished); a late
+        // start does not pile up.
+        v->next_due_ns = std::max(v->next_due_ns + period, now_ns() - period / 2);
+        if (v->next_due_ns < now) v->next_due_ns = now + period;
+      } else if (v->stats.failures != failures_before) {
+        v->next_due_ns = now + std::max<int64_t>(period, 100'000'000);  // a failing model is retried calmly
+      }
+    }
+    if (!ran) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+void InferenceNode::heartbeat_loop() {
+  const auto period = std::chrono::duration<double>(1.0 / settings_.heartbeat_hz);
+  auto next = std::chrono::steady_clock::now();
+  while (!stop_) {
+    for (auto& v : vehicles_) {
+      aeroact_msgs::msg::Heartbeat hb;
+      {
+        std::lock_guard lock(v->mutex);
+        hb.vehicle_id(v->channel.entry().id);
+        hb.node_id(kHeartbeatNodeId);
+        hb.node_name("aeroact_inference");
+        hb.sequence_number(++v->heartbeat_seq);
+        namespace C = aeroact_msgs::msg::Heartbeat_Constants;
+        if (!v->stats.last_error.empty()) {
+          hb.health(C::HEALTH_ERROR);
+          hb.detail(v->stats.last_error);
+        } else if (!v->waiting.empty()) {
+          hb.health(C::HEALTH_DEGRADED);
+          hb.detail("waiting: " + v->waiting);
+        } else {
+          hb.health(C::HEALTH_OK);
+          hb.detail(std::to_string(v->stats.chunks) + " chunks");
+        }
+      }
+      hb.header().stamp(time::from_ns(now_ns()));
+      v->heartbeat_pub->publish(hb);
+    }
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    while (!stop_ && std::chrono::steady_clock::now() < next) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+}  // namespace aeroact::inference

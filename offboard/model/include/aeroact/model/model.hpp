@@ -1,0 +1,49 @@
+#pragma once
+// What a policy model provides to the inference service: a context encoding of one observation
+// and a velocity field over the p x 9 chunk (optionally its vector-Jacobian product). The
+// sampler, guidance and time convention are the service's (aeroact/sampler/flow.hpp).
+// In-process models implement this directly; WorkerModel (aeroact/worker/client.hpp) forwards
+// every call to a model worker process over ZeroMQ.
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "aeroact/observation/observation.hpp"
+#include "aeroact/sampler/flow.hpp"
+
+namespace aeroact::model {
+
+using sampler::Chunk;
+
+// A model that cannot answer (worker absent, timed out, garbage, version mismatch, bad output).
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ModelInfo {
+  std::string id;             // e.g. "hover-builtin", "wam-1.3b@worker tcp://gpu:5555"
+  bool supports_vjp = false;  // needed by guidance rtc
+  int num_actions = 24, action_dim = 9;
+};
+
+// One observation's encoding, owned by the service for the duration of one sample.
+class ModelContext {
+ public:
+  virtual ~ModelContext() = default;
+};
+
+class ActionModel {
+ public:
+  virtual ~ActionModel() = default;
+  virtual ModelInfo info() = 0;  // may contact a worker (and throw ModelError)
+  virtual std::unique_ptr<ModelContext> encode(const observation::Observation& obs) = 0;
+  virtual Chunk velocity(ModelContext& ctx, const Chunk& x, double sigma) = 0;
+  // (dv/dx)^T cotangent; models without one throw ModelError (info().supports_vjp is false).
+  virtual Chunk vjp(ModelContext& ctx, const Chunk& x, double sigma, const Chunk& cotangent);
+};
+
+// The sampler's view of a model for one context.
+sampler::FlowField bind(ActionModel& model, ModelContext& ctx, bool with_vjp);
+
+}  // namespace aeroact::model

@@ -1,0 +1,39 @@
+#pragma once
+// WorkerModel: an ActionModel whose calls go to a model worker process over ZeroMQ (REQ/REP)
+// with the Protobuf messages of offboard/worker/proto/aeroact_worker.proto. Every call has a
+// timeout; a worker that does not answer, answers garbage, answers another call's id or speaks
+// another protocol version raises ModelError naming what happened, and the socket is rebuilt so
+// the next call starts clean (the service keeps running and reports it).
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "aeroact/model/model.hpp"
+
+namespace aeroact::worker {
+
+struct WorkerSettings {
+  std::string endpoint = "tcp://127.0.0.1:5555";
+  std::chrono::milliseconds call_timeout{1000};    // hello / velocity / vjp
+  std::chrono::milliseconds encode_timeout{5000};  // encode may run the heavy encoder
+  int num_actions = 24, action_dim = 9;            // what the service expects
+};
+
+class WorkerModel : public model::ActionModel {
+ public:
+  explicit WorkerModel(WorkerSettings settings);
+  ~WorkerModel() override;
+  model::ModelInfo info() override;  // handshake on first use (and after every failure)
+  std::unique_ptr<model::ModelContext> encode(const observation::Observation& obs) override;
+  model::Chunk velocity(model::ModelContext& ctx, const model::Chunk& x, double sigma) override;
+  model::Chunk vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) override;
+  const WorkerSettings& settings() const { return settings_; }
+  static uint32_t protocol_version();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  WorkerSettings settings_;
+};
+
+}  // namespace aeroact::worker

@@ -1,0 +1,46 @@
+"""The model interface a worker serves, and the observation it receives."""
+from dataclasses import dataclass, field
+from typing import Any, List
+
+import numpy as np
+
+
+@dataclass
+class Frame:
+    stamp_ns: int
+    width: int
+    height: int
+    jpeg: bytes  # decode with e.g. cv2.imdecode or PIL when the model needs pixels
+
+
+@dataclass
+class Observation:
+    vehicle_id: int
+    t_obs_ns: int
+    frames: List[Frame]            # h frames, oldest first
+    padded: int                    # leading frames repeated while the history fills
+    proprioception: np.ndarray     # (9,) s = [v, a, u_z], yaw-aligned local frame
+    position: np.ndarray           # (3,) world
+    orientation: np.ndarray        # (4,) w x y z, world
+    velocity: np.ndarray           # (3,) world
+    acceleration: np.ndarray       # (3,) world
+    instruction: str = ""
+    task_kind: int = 0
+
+
+class Model:
+    """Subclass and override encode() and velocity() (and vjp() with supports_vjp = True)."""
+
+    model_id = "unnamed-model"
+    supports_vjp = False
+    num_actions = 24
+    action_dim = 9
+
+    def encode(self, obs: Observation) -> Any:
+        raise NotImplementedError
+
+    def velocity(self, context: Any, x: np.ndarray, sigma: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def vjp(self, context: Any, x: np.ndarray, sigma: float, cotangent: np.ndarray) -> np.ndarray:
+        raise NotImplementedError("this model provides no vector-Jacobian product")

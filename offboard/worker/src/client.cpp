@@ -1,0 +1,204 @@
+// Generated Protobuf code and zmq.hpp stay in this file.
+#include "aeroact/worker/client.hpp"
+
+#include <cmath>
+#include <zmq.hpp>
+
+#include "aeroact_worker.pb.h"
+
+namespace aeroact::worker {
+namespace pb = aeroact::worker;
+
+struct WorkerModel::Impl {
+  zmq::context_t context{1};
+  std::unique_ptr<zmq::socket_t> socket;
+  bool greeted = false;
+  model::ModelInfo info;
+  uint64_t next_id = 1;
+
+  void reset() {
+    socket.reset();
+    greeted = false;
+  }
+};
+
+namespace {
+
+// The worker keeps the contexts it handed out for the last few calls (it bounds how many), so
+// the service needs no release call.
+struct WorkerContext : model::ModelContext {
+  explicit WorkerContext(uint64_t i) : id(i) {}
+  uint64_t id;
+};
+
+const char* call_name(pb::Request::CallCase c) {
+  switch (c) {
+    case pb::Request::kHello: return "hello";
+    case pb::Request::kEncode: return "encode";
+    case pb::Request::kVelocity: return "velocity";
+    case pb::Request::kVjp: return "vjp";
+    default: return "?";
+  }
+}
+
+}  // namespace
+
+uint32_t WorkerModel::protocol_version() {
+  return pb::PROTOCOL_VERSION;
+}
+
+WorkerModel::WorkerModel(WorkerSettings settings) : impl_(std::make_unique<Impl>()), settings_(std::move(settings)) {}
+WorkerModel::~WorkerModel() = default;
+
+namespace {
+
+// One request/reply with a timeout; on any failure the socket is dropped (REQ cannot recover from
+// a lost reply) and ModelError names the endpoint and the call.
+pb::Reply exchange(zmq::context_t& context, std::unique_ptr<zmq::socket_t>& socket, const std::string& endpoint,
+                   pb::Request& request, uint64_t id, std::chrono::milliseconds timeout) {
+  const std::string what = std::string("worker at ") + endpoint + ", call " + call_name(request.call_case());
+  if (!socket) {
+    socket = std::make_unique<zmq::socket_t>(context, zmq::socket_type::req);
+    socket->set(zmq::sockopt::linger, 0);
+    socket->connect(endpoint);
+  }
+  request.set_id(id);
+  const std::string bytes = request.SerializeAsString();
+  auto fail = [&](const std::string& why) -> pb::Reply {
+    socket.reset();
+    throw model::ModelError(what + ": " + why);
+  };
+  zmq::pollitem_t out{socket->handle(), 0, ZMQ_POLLOUT, 0};
+  if (zmq::poll(&out, 1, timeout) == 0) return fail("cannot send (no worker connected?)");
+  socket->send(zmq::buffer(bytes), zmq::send_flags::none);
+  zmq::pollitem_t in{socket->handle(), 0, ZMQ_POLLIN, 0};
+  if (zmq::poll(&in, 1, timeout) == 0)
+    return fail("no answer within " + std::to_string(timeout.count()) + " ms (worker absent, dead or too slow)");
+  zmq::message_t msg;
+  if (!socket->recv(msg, zmq::recv_flags::none)) return fail("receive failed");
+  pb::Reply reply;
+  if (!reply.ParseFromArray(msg.data(), static_cast<int>(msg.size())))
+    return fail("answered " + std::to_string(msg.size()) + " bytes that are not an aeroact.worker.Reply");
+  if (socket->get(zmq::sockopt::rcvmore)) return fail("answered a multi-part message");
+  if (reply.id() != id)
+    return fail("answered id " + std::to_string(reply.id()) + " to request " + std::to_string(id));
+  if (!reply.error().empty()) throw model::ModelError(what + ": the worker reports: " + reply.error());
+  return reply;
+}
+
+void put_chunk(google::protobuf::RepeatedField<double>* out, const model::Chunk& x) {
+  out->Reserve(static_cast<int>(x.size()));
+  for (Eigen::Index r = 0; r < x.rows(); ++r)
+    for (Eigen::Index c = 0; c < x.cols(); ++c) out->Add(x(r, c));
+}
+
+}  // namespace
+
+model::ModelInfo WorkerModel::info() {
+  if (impl_->greeted) return impl_->info;
+  pb::Request req;
+  req.mutable_hello()->set_protocol_version(pb::PROTOCOL_VERSION);
+  const auto reply =
+      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout);
+  if (!reply.has_hello()) throw model::ModelError("worker at " + settings_.endpoint + ": hello answered without a HelloReply");
+  const auto& h = reply.hello();
+  if (h.protocol_version() != pb::PROTOCOL_VERSION) {
+    impl_->reset();
+    throw model::ModelError("worker at " + settings_.endpoint + " speaks protocol " +
+                            std::to_string(h.protocol_version()) + ", this service speaks " +
+                            std::to_string(static_cast<int>(pb::PROTOCOL_VERSION)));
+  }
+  if (static_cast<int>(h.num_actions()) != settings_.num_actions ||
+      static_cast<int>(h.action_dim()) != settings_.action_dim) {
+    impl_->reset();
+    throw model::ModelError("worker at " + settings_.endpoint + " model '" + h.model_id() + "' predicts " +
+                            std::to_string(h.num_actions()) + "x" + std::to_string(h.action_dim()) +
+                            " chunks, the action space is " + std::to_string(settings_.num_actions) + "x" +
+                            std::to_string(settings_.action_dim));
+  }
+  impl_->info.id = h.model_id();
+  impl_->info.supports_vjp = h.supports_vjp();
+  impl_->info.num_actions = settings_.num_actions;
+  impl_->info.action_dim = settings_.action_dim;
+  impl_->greeted = true;
+  return impl_->info;
+}
+
+std::unique_ptr<model::ModelContext> WorkerModel::encode(const observation::Observation& obs) {
+  (void)info();
+  pb::Request req;
+  auto* e = req.mutable_encode();
+  e->set_vehicle_id(obs.vehicle_id);
+  e->set_t_obs_ns(obs.t_obs_ns);
+  for (const auto& f : obs.frames) {
+    auto* pf = e->add_frames();
+    pf->set_stamp_ns(f->stamp_ns);
+    pf->set_width(static_cast<uint32_t>(f->width));
+    pf->set_height(static_cast<uint32_t>(f->height));
+    pf->set_jpeg(f->jpeg.data(), f->jpeg.size());
+  }
+  e->set_padded(static_cast<uint32_t>(obs.padded));
+  for (double v : obs.state.proprioception) e->add_proprioception(v);
+  const auto& s = obs.state;
+  for (int i = 0; i < 3; ++i) {
+    e->add_position(s.position[i]);
+    e->add_velocity(s.velocity[i]);
+    e->add_acceleration(s.acceleration[i]);
+  }
+  for (double q : {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()}) e->add_orientation(q);
+  e->set_instruction(obs.instruction);
+  e->set_task_kind(obs.task_kind);
+  const auto reply =
+      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.encode_timeout);
+  if (!reply.has_encode()) throw model::ModelError("worker at " + settings_.endpoint + ": encode answered without a context");
+  return std::make_unique<WorkerContext>(reply.encode().context_id());
+}
+
+namespace {
+
+model::Chunk take_array(const pb::Reply& reply, const WorkerSettings& s, const char* call) {
+  const std::string where = "worker at " + s.endpoint + ", call " + call;
+  if (!reply.has_array()) throw model::ModelError(where + ": answered without an array");
+  const auto& v = reply.array().values();
+  if (v.size() != s.num_actions * s.action_dim)
+    throw model::ModelError(where + ": answered " + std::to_string(v.size()) + " values, expected " +
+                            std::to_string(s.num_actions * s.action_dim));
+  model::Chunk out(s.num_actions, s.action_dim);
+  for (int r = 0; r < s.num_actions; ++r)
+    for (int c = 0; c < s.action_dim; ++c) {
+      const double x = v[r * s.action_dim + c];
+      if (!std::isfinite(x))
+        throw model::ModelError(where + ": value for action " + std::to_string(r) + ", dimension " +
+                                std::to_string(c) + " is not finite");
+      out(r, c) = x;
+    }
+  return out;
+}
+
+}  // namespace
+
+model::Chunk WorkerModel::velocity(model::ModelContext& ctx, const model::Chunk& x, double sigma) {
+  pb::Request req;
+  auto* v = req.mutable_velocity();
+  v->set_context_id(static_cast<WorkerContext&>(ctx).id);
+  v->set_sigma(sigma);
+  put_chunk(v->mutable_x(), x);
+  return take_array(
+      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout),
+      settings_, "velocity");
+}
+
+model::Chunk WorkerModel::vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) {
+  if (!info().supports_vjp) throw model::ModelError("worker model '" + impl_->info.id + "' provides no VJP");
+  pb::Request req;
+  auto* v = req.mutable_vjp();
+  v->set_context_id(static_cast<WorkerContext&>(ctx).id);
+  v->set_sigma(sigma);
+  put_chunk(v->mutable_x(), x);
+  put_chunk(v->mutable_cotangent(), e);
+  return take_array(
+      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout),
+      settings_, "vjp");
+}
+
+}  // namespace aeroact::worker
