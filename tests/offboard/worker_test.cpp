@@ -127,6 +127,13 @@ TEST(Worker, AbsentAndDeadWorkersAreReportedAndARestartedOneIsUsedAgain) {
   }
   auto fresh = w.encode(some_observation());
   EXPECT_NO_THROW(w.velocity(*fresh, x, 0.5));
+
+  // Replaced between two calls, unnoticed by the client: the new worker does not hold the frames
+  // the client sent the old one, says so, and the client sends them again in the same call.
+  again->stop(milliseconds(500));
+  auto third = start_example(endpoint, dir / "worker3.log");
+  auto resent = w.encode(some_observation());
+  EXPECT_NO_THROW(w.velocity(*resent, x, 0.5));
 }
 
 TEST(Worker, GarbageWrongIdsAndOtherVersionsAreRefusedWithTheReason) {

@@ -197,10 +197,26 @@ std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std:
                       ? sampler::self_guidance_overlap(t_infer, interval, settings_.t_data, settings_.num_actions)
                       : sampler::rtc_overlap(t_infer, interval, settings_.t_data, settings_.num_actions);
     }
-    auto ctx = model_.encode(obs);
-    const auto field = model::bind(model_, *ctx, g.mode == sampler::GuidanceMode::Rtc);
+    // Model time: what a worker reports computing, or the calls timed here for in-process models.
+    const double remote_before = model_.remote_compute_s();
+    double local_s = 0;
+    auto timed = [&local_s](auto&& call) {
+      const auto t0 = std::chrono::steady_clock::now();
+      auto out = call();
+      local_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return out;
+    };
+    auto ctx = timed([&] { return model_.encode(obs); });
+    const auto bound = model::bind(model_, *ctx, g.mode == sampler::GuidanceMode::Rtc);
+    sampler::FlowField field;
+    field.velocity = [&](const sampler::Chunk& x, double sigma) { return timed([&] { return bound.velocity(x, sigma); }); };
+    if (bound.vjp)
+      field.vjp = [&](const sampler::Chunk& x, double sigma, const sampler::Chunk& e) {
+        return timed([&] { return bound.vjp(x, sigma, e); });
+      };
     const auto x0 = sampler::gaussian_noise(settings_.num_actions, settings_.action_dim, rng);
     auto s = sampler::sample(field, x0, g, settings_.sampler);
+    r.model_s = remote_before >= 0 ? model_.remote_compute_s() - remote_before : local_s;
     r.actions = std::move(s.chunk);
     r.guidance = s.applied;
     r.guided_prefix = s.guided_prefix;
@@ -209,7 +225,11 @@ std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std:
   } catch (const sampler::SamplerError& e) {
     return std::string("sampler refused the model's output: ") + e.what();
   }
-  if (settings_.emulated_latency_s > 0) wait_until(r.start_ns + time::from_seconds(settings_.emulated_latency_s));
+  if (settings_.emulated_latency_s > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    wait_until(r.start_ns + time::from_seconds(settings_.emulated_latency_s));
+    r.emulated_wait_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   r.end_ns = clock_.now_ns();
   return r;
 }

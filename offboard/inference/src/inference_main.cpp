@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
     }
     return false;
   });
+  inference::keep_frame_buffers_in_heap();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {

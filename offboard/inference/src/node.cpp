@@ -1,6 +1,10 @@
 #include "aeroact/inference/node.hpp"
 
+#include <malloc.h>
+
+#include <algorithm>
 #include <chrono>
+#include <deque>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
@@ -13,6 +17,11 @@ constexpr const char* kLog = "inference";
 constexpr uint32_t kHeartbeatNodeId = 1;  // (vehicle_id, node_id) keys the heartbeat instance
 
 }  // namespace
+
+void keep_frame_buffers_in_heap() {
+  mallopt(M_MMAP_THRESHOLD, 16 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+}
 
 InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
   InferenceTopics t;
@@ -29,6 +38,8 @@ struct InferenceNode::Vehicle {
   mutable std::mutex mutex;  // guards channel and stats (callbacks vs the scheduler)
   VehicleChannel channel;
   VehicleStats stats;
+  std::vector<ChunkTiming> timings;
+  std::deque<std::pair<int64_t, std::chrono::steady_clock::time_point>> arrivals;  // frame stamp -> arrival
   std::string waiting;     // what the vehicle waits for ("" when ready)
   int64_t next_due_ns = 0;  // rate mode
   uint64_t heartbeat_seq = 0;
@@ -58,13 +69,25 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
     v->heartbeat_pub = node.create_publisher<aeroact_msgs::msg::Heartbeat>(base + topics_.heartbeat, Qos::control());
     v->camera_sub = node.create_subscription<sensor_msgs::msg::CompressedImage>(
         base + topics_.camera, Qos::sensor(2), [this, vp](const sensor_msgs::msg::CompressedImage& m, const SampleInfo&) {
+          const auto arrival = std::chrono::steady_clock::now();
           const int64_t now = now_ns();
-          std::lock_guard lock(vp->mutex);
-          const auto why = vp->channel.on_frame(time::to_ns(m.header().stamp()), m.format(), m.data(), now);
-          if (!why.empty()) {
-            ++vp->stats.frames_refused;
-            log::warn(kLog, vp->channel.entry().ns, ": camera frame refused: ", why);
+          {
+            std::lock_guard lock(vp->mutex);
+            const int64_t stamp = time::to_ns(m.header().stamp());
+            const auto why = vp->channel.on_frame(stamp, m.format(), m.data(), now);
+            if (!why.empty()) {
+              ++vp->stats.frames_refused;
+              log::warn(kLog, vp->channel.entry().ns, ": camera frame refused: ", why);
+              return;
+            }
+            vp->arrivals.emplace_back(stamp, arrival);
+            if (vp->arrivals.size() > 64) vp->arrivals.pop_front();
           }
+          {
+            std::lock_guard wake_lock(wake_mutex_);
+            frame_pending_ = true;
+          }
+          wake_.notify_one();
         });
     v->state_sub = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
         base + topics_.state, Qos::control(), [vp](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) {
@@ -105,6 +128,15 @@ int64_t InferenceNode::now_ns() const {
   return settings_.use_sim_time ? sim_clock_.now_ns() : system_clock_.now_ns();
 }
 
+std::vector<ChunkTiming> InferenceNode::timings(uint32_t vehicle_id) const {
+  for (const auto& v : vehicles_)
+    if (v->channel.entry().id == vehicle_id) {
+      std::lock_guard lock(v->mutex);
+      return v->timings;
+    }
+  return {};
+}
+
 VehicleStats InferenceNode::stats(uint32_t vehicle_id) const {
   for (const auto& v : vehicles_)
     if (v->channel.entry().id == vehicle_id) {
@@ -127,6 +159,7 @@ bool InferenceNode::run_one(Vehicle& v) {
       return false;
     }
   }
+  const auto started = std::chrono::steady_clock::now();
   auto out = engine_->run(std::get<Job>(job), v.channel.rng());
   std::lock_guard lock(v.mutex);
   if (auto* why = std::get_if<std::string>(&out)) {
@@ -165,6 +198,16 @@ bool InferenceNode::run_one(Vehicle& v) {
       c.actions()[static_cast<size_t>(k * settings_.action_dim + d)] = static_cast<float>(r.actions(k, d));
   v.chunk_pub->publish(c);
   ++v.stats.chunks;
+  const auto published = std::chrono::steady_clock::now();
+  ChunkTiming timing;
+  timing.start_to_publish_s = std::chrono::duration<double>(published - started).count();
+  timing.receive_to_publish_s = timing.start_to_publish_s;
+  for (const auto& [stamp, arrival] : v.arrivals)
+    if (stamp == r.t_obs_ns) timing.receive_to_publish_s = std::chrono::duration<double>(published - arrival).count();
+  timing.model_s = r.model_s;
+  timing.emulated_wait_s = r.emulated_wait_s;
+  if (v.timings.size() >= 10000) v.timings.erase(v.timings.begin());
+  v.timings.push_back(timing);
   return true;
 }
 
@@ -187,7 +230,20 @@ void InferenceNode::schedule_loop() {
         v->next_due_ns = now + std::max<int64_t>(period, 100'000'000);  // a failing model is retried calmly
       }
     }
-    if (!ran) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (!ran) {
+      // Until a frame arrives (back to back) or the next vehicle is due (rate mode; on
+      // simulation time the wall wait is short, /clock decides).
+      auto wait = std::chrono::milliseconds(settings_.use_sim_time ? 2 : 20);
+      if (period > 0 && !settings_.use_sim_time) {
+        int64_t soonest = INT64_MAX;
+        for (const auto& v : vehicles_) soonest = std::min(soonest, v->next_due_ns);
+        const int64_t until = soonest - now_ns();
+        wait = std::clamp(std::chrono::milliseconds(until / 1'000'000), std::chrono::milliseconds(0), wait);
+      }
+      std::unique_lock lock(wake_mutex_);
+      wake_.wait_for(lock, wait, [this] { return frame_pending_ || stop_.load(); });
+      frame_pending_ = false;
+    }
   }
 }
 

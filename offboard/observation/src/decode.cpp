@@ -1,6 +1,5 @@
 // OpenCV stays in this file: the history's header does not include it.
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "aeroact/observation/history.hpp"
 
@@ -16,11 +15,16 @@ std::string decode_jpeg(const std::vector<uint8_t>& data, Frame& frame) {
     return std::string("JPEG does not decode: ") + e.what();
   }
   if (bgr.empty() || bgr.type() != CV_8UC3) return "JPEG does not decode (" + std::to_string(data.size()) + " bytes)";
-  cv::Mat rgb;
-  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  frame.width = rgb.cols;
-  frame.height = rgb.rows;
-  frame.rgb.assign(rgb.data, rgb.data + rgb.total() * rgb.elemSize());
+  // BGR -> RGB while copying into the frame, in one pass: cv::cvtColor costs ~0.5 ms here right
+  // after a decode (its parallel dispatch), the loop ~0.05 ms.
+  frame.width = bgr.cols;
+  frame.height = bgr.rows;
+  frame.rgb.resize(static_cast<size_t>(bgr.cols) * bgr.rows * 3);
+  uint8_t* out = frame.rgb.data();
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uint8_t* in = bgr.ptr<uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x, in += 3, out += 3) out[0] = in[2], out[1] = in[1], out[2] = in[0];
+  }
   return "";
 }
 

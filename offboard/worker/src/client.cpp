@@ -2,6 +2,8 @@
 #include "aeroact/worker/client.hpp"
 
 #include <cmath>
+#include <map>
+#include <set>
 #include <zmq.hpp>
 
 #include "aeroact_worker.pb.h"
@@ -15,10 +17,14 @@ struct WorkerModel::Impl {
   bool greeted = false;
   model::ModelInfo info;
   uint64_t next_id = 1;
+  double compute_s = 0;  // cumulative, as the worker reports it
+  // Frames the worker holds, per vehicle (each frame travels once per connection).
+  std::map<uint32_t, std::set<int64_t>> sent_frames;
 
   void reset() {
     socket.reset();
     greeted = false;
+    sent_frames.clear();
   }
 };
 
@@ -50,12 +56,16 @@ uint32_t WorkerModel::protocol_version() {
 WorkerModel::WorkerModel(WorkerSettings settings) : impl_(std::make_unique<Impl>()), settings_(std::move(settings)) {}
 WorkerModel::~WorkerModel() = default;
 
+double WorkerModel::remote_compute_s() const {
+  return impl_->compute_s;
+}
+
 namespace {
 
 // One request/reply with a timeout; on any failure the socket is dropped (REQ cannot recover from
 // a lost reply) and ModelError names the endpoint and the call.
 pb::Reply exchange(zmq::context_t& context, std::unique_ptr<zmq::socket_t>& socket, const std::string& endpoint,
-                   pb::Request& request, uint64_t id, std::chrono::milliseconds timeout) {
+                   pb::Request& request, uint64_t id, std::chrono::milliseconds timeout, double& compute_s) {
   const std::string what = std::string("worker at ") + endpoint + ", call " + call_name(request.call_case());
   if (!socket) {
     socket = std::make_unique<zmq::socket_t>(context, zmq::socket_type::req);
@@ -82,6 +92,7 @@ pb::Reply exchange(zmq::context_t& context, std::unique_ptr<zmq::socket_t>& sock
   if (socket->get(zmq::sockopt::rcvmore)) return fail("answered a multi-part message");
   if (reply.id() != id)
     return fail("answered id " + std::to_string(reply.id()) + " to request " + std::to_string(id));
+  if (std::isfinite(reply.compute_s()) && reply.compute_s() > 0) compute_s += reply.compute_s();
   if (!reply.error().empty()) throw model::ModelError(what + ": the worker reports: " + reply.error());
   return reply;
 }
@@ -99,7 +110,7 @@ model::ModelInfo WorkerModel::info() {
   pb::Request req;
   req.mutable_hello()->set_protocol_version(pb::PROTOCOL_VERSION);
   const auto reply =
-      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout);
+      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout, impl_->compute_s);
   if (!reply.has_hello()) throw model::ModelError("worker at " + settings_.endpoint + ": hello answered without a HelloReply");
   const auto& h = reply.hello();
   if (h.protocol_version() != pb::PROTOCOL_VERSION) {
@@ -126,32 +137,49 @@ model::ModelInfo WorkerModel::info() {
 
 std::unique_ptr<model::ModelContext> WorkerModel::encode(const observation::Observation& obs) {
   (void)info();
-  pb::Request req;
-  auto* e = req.mutable_encode();
-  e->set_vehicle_id(obs.vehicle_id);
-  e->set_t_obs_ns(obs.t_obs_ns);
-  for (const auto& f : obs.frames) {
-    auto* pf = e->add_frames();
-    pf->set_stamp_ns(f->stamp_ns);
-    pf->set_width(static_cast<uint32_t>(f->width));
-    pf->set_height(static_cast<uint32_t>(f->height));
-    pf->set_jpeg(f->jpeg.data(), f->jpeg.size());
+  for (int attempt = 0;; ++attempt) {
+    auto& sent = impl_->sent_frames[obs.vehicle_id];
+    pb::Request req;
+    auto* e = req.mutable_encode();
+    e->set_vehicle_id(obs.vehicle_id);
+    e->set_t_obs_ns(obs.t_obs_ns);
+    std::set<int64_t> in_request;
+    for (const auto& f : obs.frames) {
+      e->add_history_ns(f->stamp_ns);
+      if (sent.count(f->stamp_ns) || !in_request.insert(f->stamp_ns).second) continue;
+      auto* pf = e->add_frames();
+      pf->set_stamp_ns(f->stamp_ns);
+      pf->set_width(static_cast<uint32_t>(f->width));
+      pf->set_height(static_cast<uint32_t>(f->height));
+      pf->set_jpeg(f->jpeg.data(), f->jpeg.size());
+    }
+    e->set_padded(static_cast<uint32_t>(obs.padded));
+    for (double v : obs.state.proprioception) e->add_proprioception(v);
+    const auto& s = obs.state;
+    for (int i = 0; i < 3; ++i) {
+      e->add_position(s.position[i]);
+      e->add_velocity(s.velocity[i]);
+      e->add_acceleration(s.acceleration[i]);
+    }
+    for (double q : {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()}) e->add_orientation(q);
+    e->set_instruction(obs.instruction);
+    e->set_task_kind(obs.task_kind);
+    try {
+      const auto reply = exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
+                                  settings_.encode_timeout, impl_->compute_s);
+      if (!reply.has_encode())
+        throw model::ModelError("worker at " + settings_.endpoint + ": encode answered without a context");
+      // What the worker now holds: the frames of this history (older ones it has dropped).
+      sent.clear();
+      for (const auto& f : obs.frames) sent.insert(f->stamp_ns);
+      return std::make_unique<WorkerContext>(reply.encode().context_id());
+    } catch (const model::ModelError& err) {
+      // A worker that lost its frames (restarted behind the same endpoint): send them all once more.
+      impl_->sent_frames[obs.vehicle_id].clear();
+      if (attempt == 0 && std::string(err.what()).find("not cached") != std::string::npos) continue;
+      throw;
+    }
   }
-  e->set_padded(static_cast<uint32_t>(obs.padded));
-  for (double v : obs.state.proprioception) e->add_proprioception(v);
-  const auto& s = obs.state;
-  for (int i = 0; i < 3; ++i) {
-    e->add_position(s.position[i]);
-    e->add_velocity(s.velocity[i]);
-    e->add_acceleration(s.acceleration[i]);
-  }
-  for (double q : {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()}) e->add_orientation(q);
-  e->set_instruction(obs.instruction);
-  e->set_task_kind(obs.task_kind);
-  const auto reply =
-      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.encode_timeout);
-  if (!reply.has_encode()) throw model::ModelError("worker at " + settings_.endpoint + ": encode answered without a context");
-  return std::make_unique<WorkerContext>(reply.encode().context_id());
 }
 
 namespace {
@@ -184,7 +212,7 @@ model::Chunk WorkerModel::velocity(model::ModelContext& ctx, const model::Chunk&
   v->set_sigma(sigma);
   put_chunk(v->mutable_x(), x);
   return take_array(
-      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout),
+      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout, impl_->compute_s),
       settings_, "velocity");
 }
 
@@ -197,7 +225,7 @@ model::Chunk WorkerModel::vjp(model::ModelContext& ctx, const model::Chunk& x, d
   put_chunk(v->mutable_x(), x);
   put_chunk(v->mutable_cotangent(), e);
   return take_array(
-      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout),
+      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout, impl_->compute_s),
       settings_, "vjp");
 }
 

@@ -21,10 +21,31 @@ def _chunk(values, model):
     return x.reshape(model.num_actions, model.action_dim)
 
 
-def _observation(e):
+class _FrameCache:
+    """Each vehicle's frames by capture stamp, as the service sent them (each once)."""
+
+    def __init__(self):
+        self.frames = {}  # vehicle -> {stamp: Frame}
+
+    def resolve(self, e):
+        held = self.frames.setdefault(e.vehicle_id, {})
+        for f in e.frames:
+            held[f.stamp_ns] = Frame(f.stamp_ns, f.width, f.height, bytes(f.jpeg))
+        missing = [s for s in e.history_ns if s not in held]
+        if missing:
+            raise KeyError(f"frame {missing[0]} not cached (send it again)")
+        out = [held[s] for s in e.history_ns]
+        if e.history_ns:  # drop what the history has moved past
+            oldest = min(e.history_ns)
+            for s in [s for s in held if s < oldest]:
+                del held[s]
+        return out
+
+
+def _observation(e, frames):
     return Observation(
         vehicle_id=e.vehicle_id, t_obs_ns=e.t_obs_ns,
-        frames=[Frame(f.stamp_ns, f.width, f.height, bytes(f.jpeg)) for f in e.frames],
+        frames=frames,
         padded=e.padded, proprioception=np.asarray(e.proprioception), position=np.asarray(e.position),
         orientation=np.asarray(e.orientation), velocity=np.asarray(e.velocity),
         acceleration=np.asarray(e.acceleration), instruction=e.instruction, task_kind=e.task_kind)
@@ -36,10 +57,12 @@ class _Handler:
         self.delay_s = delay_s  # emulated encoder latency (SITL)
         self.contexts = collections.OrderedDict()
         self.next_context = 1
+        self.frames = _FrameCache()
 
     def handle(self, request):
         reply = pb.Reply(id=request.id)
         kind = request.WhichOneof("call")
+        started = time.perf_counter()
         try:
             if kind == "hello":
                 reply.hello.protocol_version = PROTOCOL_VERSION
@@ -49,8 +72,9 @@ class _Handler:
                 reply.hello.action_dim = self.model.action_dim
             elif kind == "encode":
                 if self.delay_s > 0:
-                    time.sleep(self.delay_s)
-                ctx = self.model.encode(_observation(request.encode))
+                    time.sleep(self.delay_s)  # counted as compute: it emulates the encoder
+                obs = _observation(request.encode, self.frames.resolve(request.encode))
+                ctx = self.model.encode(obs)
                 cid = self.next_context
                 self.next_context += 1
                 self.contexts[cid] = ctx
@@ -76,6 +100,7 @@ class _Handler:
         except Exception as exc:  # the service sees why; the worker keeps serving
             reply.ClearField("result")
             reply.error = f"{type(exc).__name__}: {exc}"
+        reply.compute_s = time.perf_counter() - started
         return reply
 
 

@@ -59,6 +59,8 @@ struct ChunkResult {
   sampler::GuidanceMode guidance = sampler::GuidanceMode::None;
   int guided_prefix = 0;
   int padded_frames = 0, gap_frames = 0;
+  double model_s = 0;          // spent in the model (its own report for a worker, else timed here)
+  double emulated_wait_s = 0;  // spent waiting for inference.model.emulated_latency_s
 };
 
 // One inference's inputs, copied out of the channel so that the model runs without its lock.

@@ -6,6 +6,7 @@
 // inputs / error while the model fails, with the reason). Inference runs on its own thread at
 // inference.rate_hz per vehicle (or back to back), never inside a DDS callback.
 #include <atomic>
+#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -28,11 +29,28 @@ struct VehicleStats {
   std::string last_error;
 };
 
+// Where the time of one published chunk went (wall clock, seconds).
+struct ChunkTiming {
+  double receive_to_publish_s = 0;  // the newest frame's arrival -> the chunk's publish
+  double start_to_publish_s = 0;    // inference start -> publish
+  double model_s = 0;               // of which in the model
+  double emulated_wait_s = 0;       // of which emulated model latency
+  // The service's own share: receive -> publish minus model and emulated time.
+  double overhead_s() const { return receive_to_publish_s - model_s - emulated_wait_s; }
+};
+
+// Keeps freed frame-sized buffers (~230 KB per 320x240 frame, twice per decode) in the heap
+// instead of returning them to the kernel: glibc maps allocations that large afresh each time,
+// and the page faults of touching them cost ~1 ms per frame on a small VM (measured with
+// aeroact-bench-inference). Process-wide; called by aeroact-inference at start.
+void keep_frame_buffers_in_heap();
+
 class InferenceNode {
  public:
   InferenceNode(InferenceSettings settings, InferenceTopics topics, model::ActionModel& model, transport::Node& node);
   ~InferenceNode();  // stops the inference and heartbeat threads
   VehicleStats stats(uint32_t vehicle_id) const;
+  std::vector<ChunkTiming> timings(uint32_t vehicle_id) const;  // the last 10000 chunks
 
  private:
   struct Vehicle;
@@ -49,6 +67,9 @@ class InferenceNode {
   std::vector<std::unique_ptr<Vehicle>> vehicles_;
   std::shared_ptr<transport::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
   std::atomic<bool> stop_{false};
+  std::mutex wake_mutex_;
+  std::condition_variable wake_;  // a frame arrived (back-to-back mode starts on it)
+  bool frame_pending_ = false;    // guarded by wake_mutex_
   std::thread scheduler_, heartbeat_;
 };
 

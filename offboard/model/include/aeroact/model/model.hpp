@@ -41,6 +41,10 @@ class ActionModel {
   virtual Chunk velocity(ModelContext& ctx, const Chunk& x, double sigma) = 0;
   // (dv/dx)^T cotangent; models without one throw ModelError (info().supports_vjp is false).
   virtual Chunk vjp(ModelContext& ctx, const Chunk& x, double sigma, const Chunk& cotangent);
+  // Seconds the model has spent computing in another process so far (cumulative), as that
+  // process reports it; negative for in-process models (the service times their calls itself).
+  // Lets the service tell its own overhead (transport, serialisation) from model compute.
+  virtual double remote_compute_s() const { return -1; }
 };
 
 // The sampler's view of a model for one context.

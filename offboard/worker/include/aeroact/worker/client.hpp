@@ -27,6 +27,7 @@ class WorkerModel : public model::ActionModel {
   std::unique_ptr<model::ModelContext> encode(const observation::Observation& obs) override;
   model::Chunk velocity(model::ModelContext& ctx, const model::Chunk& x, double sigma) override;
   model::Chunk vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) override;
+  double remote_compute_s() const override;
   const WorkerSettings& settings() const { return settings_; }
   static uint32_t protocol_version();
 

@@ -1,0 +1,187 @@
+// aeroact-bench-inference: the inference service's own overhead (newest frame received ->
+// chunk published, minus model compute) with an in-process model and with a Python model
+// worker, over real DDS on loopback, 320x240 JPEG frames, h = 9 history, 4 steps.
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/inference/node.hpp"
+#include "aeroact/model/builtin.hpp"
+#include "aeroact/msg/eigen.hpp"
+#include "aeroact/process/child_process.hpp"
+#include "aeroact/worker/client.hpp"
+
+namespace {
+
+using namespace aeroact;
+using Clock = std::chrono::steady_clock;
+
+const char* kUsage = R"(usage: aeroact-bench-inference [--frames N] [--no-worker]
+
+Runs aeroact's inference service in this process (back to back: each frame starts an inference)
+and feeds it 320x240 JPEG frames at 20 Hz and states at 100 Hz over DDS (loopback, domain 91).
+Prints, per configuration, p50 / p99 of the service overhead (newest frame received -> chunk
+published, minus the time in the model; target p99 <= 2 ms), the model time, and the end-to-end
+frame publish -> chunk received latency. Configurations: in-process model (guidance self), Python
+worker over ZeroMQ ipc (self), Python worker with RTC (VJP calls).
+  --frames N   frames per configuration (default 200)
+  --no-worker  skip the worker configurations
+)";
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+std::vector<uint8_t> test_jpeg(int seed) {
+  cv::Mat img(240, 320, CV_8UC3);
+  cv::randu(img, cv::Scalar(0, 0, 0), cv::Scalar(255, 255, 255));
+  cv::Mat smooth;
+  cv::resize(img(cv::Rect(0, 0, 40 + seed % 7, 30)), smooth, cv::Size(320, 240));  // camera-like, ~10 KB
+  std::vector<uint8_t> out;
+  cv::imencode(".jpg", smooth, out, {cv::IMWRITE_JPEG_QUALITY, 85});
+  return out;
+}
+
+struct Figures {
+  std::vector<double> overhead_ms, model_ms, end_to_end_ms;
+  size_t chunks = 0;
+};
+
+Figures run(const std::string& label, model::ActionModel& model, sampler::GuidanceMode guidance, int frames) {
+  auto cfg = config::Config::defaults();
+  cfg.set("inference.rate_hz=0");
+  auto settings = inference::InferenceSettings::from_config(cfg);
+  settings.guidance = guidance;
+  settings.guidance_latency_s = 0.3;  // guide 3 actions, as a real 0.3 s inference would
+  const auto topics = inference::InferenceTopics::from_config(cfg);
+  transport::NodeOptions o;
+  o.name = "bench_inference";
+  o.ns = "drone0";
+  o.domain_id = 91;
+  o.network = transport::NetworkMode::Loopback;
+  transport::Node service_node(o);
+  inference::InferenceNode service(settings, topics, model, service_node);
+  o.name = "bench_vehicle";
+  transport::Node vehicle(o);
+  using transport::Qos;
+  auto camera = vehicle.create_publisher<sensor_msgs::msg::CompressedImage>("camera/image/compressed", Qos::sensor(2));
+  auto state = vehicle.create_publisher<aeroact_msgs::msg::StateSnapshot>("estimator/state", Qos::control());
+  auto instruction = vehicle.create_publisher<aeroact_msgs::msg::Instruction>("instruction", Qos::latched());
+  std::mutex mutex;
+  std::map<int64_t, Clock::time_point> sent;
+  Figures f;
+  auto chunks = vehicle.create_subscription<aeroact_msgs::msg::ActionChunk>(
+      "policy/action_chunk", Qos::control(50), [&](const aeroact_msgs::msg::ActionChunk& c, const transport::SampleInfo&) {
+        const auto now = Clock::now();
+        std::lock_guard lock(mutex);
+        if (auto it = sent.find(time::to_ns(c.t_obs())); it != sent.end())
+          f.end_to_end_ms.push_back(std::chrono::duration<double, std::milli>(now - it->second).count());
+      });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // discovery
+  aeroact_msgs::msg::Instruction in;
+  in.text("fly to the yellow foam mat");
+  instruction->publish(in);
+  std::vector<std::vector<uint8_t>> jpegs;
+  for (int i = 0; i < 8; ++i) jpegs.push_back(test_jpeg(i));
+  std::cout << label << ": " << frames << " frames (" << jpegs[0].size() << " B JPEG) ..." << std::flush;
+  time::SystemClock wall;
+  for (int k = 0; k < frames * 5; ++k) {
+    const int64_t t = wall.now_ns();
+    aeroact_msgs::msg::StateSnapshot s;
+    s.stamp(time::from_ns(t));
+    s.position(msg::to_point(Eigen::Vector3d(0, 0, 1.5)));
+    s.orientation(msg::to_quaternion(Eigen::Quaterniond::Identity()));
+    s.velocity(msg::to_vector3(Eigen::Vector3d(0.5, 0, 0)));
+    state->publish(s);
+    if (k % 5 == 0) {
+      sensor_msgs::msg::CompressedImage img;
+      img.header().stamp(time::from_ns(t));
+      img.format("jpeg");
+      img.data(jpegs[static_cast<size_t>(k / 5) % jpegs.size()]);
+      {
+        std::lock_guard lock(mutex);
+        sent[t] = Clock::now();
+      }
+      camera->publish(img);
+      if (k / 5 % 50 == 0) std::cout << "." << std::flush;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(10'000));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  chunks.reset();
+  for (const auto& t : service.timings(0)) {
+    f.overhead_ms.push_back(t.overhead_s() * 1e3);
+    f.model_ms.push_back(t.model_s * 1e3);
+  }
+  f.chunks = f.overhead_ms.size();
+  std::cout << " " << f.chunks << " chunks\n"
+            << "  service overhead (receive -> publish - model): p50 " << percentile(f.overhead_ms, 0.5)
+            << " ms  p99 " << percentile(f.overhead_ms, 0.99) << " ms  (target p99 <= 2 ms)\n"
+            << "  model compute:                               p50 " << percentile(f.model_ms, 0.5) << " ms  p99 "
+            << percentile(f.model_ms, 0.99) << " ms\n"
+            << "  frame publish -> chunk received (end to end): p50 " << percentile(f.end_to_end_ms, 0.5)
+            << " ms  p99 " << percentile(f.end_to_end_ms, 0.99) << " ms\n";
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 200;
+  bool with_worker = true;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--frames" && i + 1 < argc) {
+      frames = std::atoi(argv[++i]);
+    } else if (a == "--no-worker") {
+      with_worker = false;
+    } else {
+      std::cerr << "aeroact-bench-inference: unknown argument '" << a << "'\n" << kUsage;
+      return 2;
+    }
+  }
+  if (frames < 10) {
+    std::cerr << "aeroact-bench-inference: --frames must be at least 10\n";
+    return 2;
+  }
+  std::cout << std::fixed << std::setprecision(3);
+  if (!std::getenv("AEROACT_BENCH_DEFAULT_MALLOC")) inference::keep_frame_buffers_in_heap();  // as aeroact-inference does
+  try {
+    model::HoverModel hover(trajectory::ChunkSpec{});
+    run("in-process model (hover), guidance self", hover, sampler::GuidanceMode::Self, frames);
+    if (with_worker) {
+      const auto dir = std::filesystem::temp_directory_path() / ("aeroact-bench-inference-" + std::to_string(getpid()));
+      std::filesystem::create_directories(dir);
+      const std::string endpoint = "ipc://" + (dir / "w.sock").string();
+      process::ChildProcess worker({AEROACT_WORKER_PYTHON, "-m", "aeroact_worker.example", "--endpoint", endpoint},
+                                   {{"PYTHONPATH", AEROACT_PYTHON_DIR}}, (dir / "worker.log").string());
+      if (!process::wait_for_text((dir / "worker.log").string(), "serving", std::chrono::seconds(10))) {
+        std::cerr << "aeroact-bench-inference: the Python worker did not start (see " << (dir / "worker.log") << ")\n";
+        return 1;
+      }
+      worker::WorkerSettings ws;
+      ws.endpoint = endpoint;
+      worker::WorkerModel w(ws);
+      run("Python worker (example two-way, ipc), guidance self", w, sampler::GuidanceMode::Self, frames);
+      run("Python worker (example two-way, ipc), guidance rtc (VJP)", w, sampler::GuidanceMode::Rtc, frames);
+      worker.stop();
+      std::filesystem::remove_all(dir);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "aeroact-bench-inference: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
