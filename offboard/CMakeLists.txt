@@ -81,3 +81,15 @@ target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_tr
 
 add_executable(aeroact-inference inference/src/inference_main.cpp)
 target_link_libraries(aeroact-inference PRIVATE aeroact_inference_node aeroact_worker_client aeroact_cli aeroact_config aeroact_warnings)
+
+# The privileged SITL expert (knows the simulator's episode; plans with OMPL). OMPL's headers
+# stay in planner.cpp.
+# Debian's omplConfig.cmake also lists Boost libraries libompl-dev does not install; libompl.so
+# carries its own dependencies, so it is found directly.
+find_path(OMPL_INCLUDE_DIR ompl/geometric/SimpleSetup.h PATH_SUFFIXES ompl-1.5 REQUIRED)
+find_library(OMPL_LIBRARY ompl REQUIRED)
+add_library(aeroact_expert STATIC expert/src/expert.cpp expert/src/planner.cpp)
+target_include_directories(aeroact_expert PUBLIC expert/include)
+target_include_directories(aeroact_expert SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
+target_link_libraries(aeroact_expert PUBLIC aeroact_model PRIVATE aeroact_sim aeroact_config ${OMPL_LIBRARY} aeroact_warnings)
+target_link_libraries(aeroact-inference PRIVATE aeroact_expert)

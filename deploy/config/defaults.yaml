@@ -298,7 +298,7 @@ inference:
     # inference (the paper's t_infer); > 0 a fixed value, e.g. the end-to-end latency 0.8.
     latency_s: 0.0
   model:
-    kind: hover                  # hover (built in: brakes to a hover) | worker
+    kind: hover                  # hover (built in: brakes to a hover) | worker | expert (SITL, see `expert`)
     emulated_latency_s: 0.0      # SITL: each inference takes at least this long (0.184, 0.8 in the paper)
     worker:
       endpoint: tcp://127.0.0.1:5555
@@ -306,3 +306,19 @@ inference:
       encode_timeout_s: 5.0      # the observation encoder
   heartbeat_hz: 5.0
   use_sim_time: false            # run on /clock (lockstep SITL); --sim-time
+
+expert:
+  # The privileged SITL expert (inference.model.kind: expert; offboard/expert): plans candidate
+  # chunks with ground truth of the simulator's episode and serves their mixture as the model.
+  scenario: ""                   # the scenario file the simulator runs (its seed comes from sim/status)
+  cruise_speed: 1.2              # m/s along the planned path
+  search_standoff: 1.5           # m, horizontal distance kept from the searched object's centre
+  search_altitude: 1.2           # m
+  track_standoff: 2.5            # m behind the target, along its path
+  track_lateral: 0.4             # m, lateral offset of the side candidates (tracking)
+  clearance: 0.45                # m from obstacles (vehicle radius + margin)
+  candidates: 3                  # OMPL runs per observation (plus the straight line when free)
+  planning_time_s: 0.05          # per run
+  chunk_std: 0.03                # per action element, of each mixture component
+  length_temperature_m: 1.0      # candidate weight exp(-(length - shortest) / this)
+  planner_seed: 1

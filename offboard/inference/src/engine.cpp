@@ -6,6 +6,7 @@
 
 #include "aeroact/config/checked.hpp"
 #include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/action.hpp"
 #include "aeroact/trajectory/settings.hpp"
 
 namespace aeroact::inference {
@@ -59,13 +60,15 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
   s.guidance_latency_s = config::get_number(cfg, b + "guidance.latency_s", Bound::NonNegative);
   s.emulated_latency_s = config::get_number(cfg, b + "model.emulated_latency_s", Bound::NonNegative);
   s.model_kind = cfg.get<std::string>(b + "model.kind");
-  if (s.model_kind != "hover" && s.model_kind != "worker")
-    throw config::ConfigError("config key 'inference.model.kind': '" + s.model_kind + "' is not hover | worker");
+  if (s.model_kind != "hover" && s.model_kind != "worker" && s.model_kind != "expert")
+    throw config::ConfigError("config key 'inference.model.kind': '" + s.model_kind +
+                              "' is not hover | worker | expert");
   s.worker_endpoint = cfg.get<std::string>(b + "model.worker.endpoint");
   s.worker_call_timeout_s = config::get_number(cfg, b + "model.worker.call_timeout_s", Bound::Positive);
   s.worker_encode_timeout_s = config::get_number(cfg, b + "model.worker.encode_timeout_s", Bound::Positive);
   s.heartbeat_hz = config::get_number(cfg, b + "heartbeat_hz", Bound::Positive);
   s.use_sim_time = cfg.get<bool>(b + "use_sim_time");
+  s.privileged = s.model_kind == "expert";
   return s;
 }
 
@@ -106,6 +109,11 @@ std::string VehicleChannel::on_instruction(const std::string& text, uint8_t task
   return "";
 }
 
+void VehicleChannel::on_privileged(int64_t stamp_ns, const observation::Privileged& p) {
+  privileged_ = p;
+  privileged_stamp_ns_ = stamp_ns;
+}
+
 std::string VehicleChannel::not_ready() const {
   if (history_.empty()) return "no camera frame yet";
   if (states_.empty()) return "no state yet";
@@ -130,6 +138,10 @@ std::variant<observation::Observation, std::string> VehicleChannel::observation(
     return "no state within " + seconds(state_tolerance_s_) + " of the newest frame (nearest is " + seconds(dt) +
            " from it)";
   o.state = *best;
+  if (privileged_.valid) {
+    o.privileged = privileged_;  // advanced to t_obs (the simulator's clock runs with the stamps)
+    o.privileged.episode_time_s += static_cast<double>(o.t_obs_ns - privileged_stamp_ns_) * 1e-9;
+  }
   o.instruction = instruction_;
   o.task_kind = task_kind_;
   return o;
@@ -218,6 +230,12 @@ std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std:
     auto s = sampler::sample(field, x0, g, settings_.sampler);
     r.model_s = remote_before >= 0 ? model_.remote_compute_s() - remote_before : local_s;
     r.actions = std::move(s.chunk);
+    // Actions in their canonical ranges (same endpoints): the onboard checks refuse e.g. psi = 3.145.
+    for (Eigen::Index k = 0; k < r.actions.rows(); ++k) {
+      trajectory::Vec9 a = r.actions.row(k).transpose();
+      if (!a.allFinite()) continue;  // left for the onboard check to refuse, with the action named
+      r.actions.row(k) = trajectory::Action::from_vector(a).canonical().to_vector().transpose();
+    }
     r.guidance = s.applied;
     r.guided_prefix = s.guided_prefix;
   } catch (const model::ModelError& e) {

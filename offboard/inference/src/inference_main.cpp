@@ -7,6 +7,7 @@
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/inference/node.hpp"
+#include "aeroact/expert/expert.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/worker/client.hpp"
 
@@ -33,6 +34,8 @@ options:
   --rate HZ              inference frequency per vehicle (0: back to back)
   --guidance MODE        none | self | rtc | rtc_hard
   --sim-time             run on /clock (lockstep SITL)
+  --expert SCENARIO      serve the privileged SITL expert for the simulator's episode of SCENARIO
+                         (same as --set inference.model.kind=expert --set expert.scenario=SCENARIO)
 )";
 const char* kExitCodes =
     "\nexit codes: 0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error\n";
@@ -55,6 +58,12 @@ int main(int argc, char** argv) {
     }
     if (a == "--guidance") {
       args.set("inference.guidance.mode=" + args.value());
+      return true;
+    }
+    if (a == "--expert") {
+      const std::string scenario = args.value();
+      args.set("inference.model.kind=expert");
+      args.set("expert.scenario=" + scenario);
       return true;
     }
     if (a == "--sim-time") {
@@ -91,6 +100,8 @@ int main(int argc, char** argv) {
       } catch (const model::ModelError& e) {
         std::cerr << "aeroact-inference: " << e.what() << " (will keep trying)\n";
       }
+    } else if (settings.model_kind == "expert") {
+      model = std::make_unique<expert::ExpertModel>(expert::ExpertSettings::from_config(cfg));
     } else {
       model = std::make_unique<model::HoverModel>(spec);
     }

@@ -30,6 +30,7 @@ InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
   t.instruction = cfg.get<std::string>("safety.topics.instruction");
   t.chunk = cfg.get<std::string>("tracker.topics.chunk");
   t.heartbeat = cfg.get<std::string>("safety.topics.offboard_heartbeat");
+  t.sim_status = cfg.get<std::string>("sim.topics.status");
   return t;
 }
 
@@ -48,6 +49,7 @@ struct InferenceNode::Vehicle {
   std::shared_ptr<transport::Subscription<sensor_msgs::msg::CompressedImage>> camera_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::StateSnapshot>> state_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Instruction>> instruction_sub;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::SimStatus>> sim_status_sub;
 };
 
 InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics, model::ActionModel& model,
@@ -110,6 +112,18 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
           else
             log::info(kLog, vp->channel.entry().ns, ": instruction \"", m.text(), "\"");
         });
+    if (settings_.privileged)
+      v->sim_status_sub = node.create_subscription<aeroact_msgs::msg::SimStatus>(
+          base + topics_.sim_status, Qos::control(), [vp](const aeroact_msgs::msg::SimStatus& m, const SampleInfo&) {
+            observation::Privileged p;
+            p.valid = true;
+            p.scenario = m.scenario();
+            p.seed = m.seed();
+            p.episode_time_s = m.episode_time_s();
+            p.target_position = msg::from_msg(m.target_position());
+            std::lock_guard lock(vp->mutex);
+            vp->channel.on_privileged(time::to_ns(m.header().stamp()), p);
+          });
     vehicles_.push_back(std::move(v));
   }
   scheduler_ = std::thread([this] { schedule_loop(); });
@@ -120,7 +134,8 @@ InferenceNode::~InferenceNode() {
   stop_ = true;
   if (scheduler_.joinable()) scheduler_.join();
   if (heartbeat_.joinable()) heartbeat_.join();
-  for (auto& v : vehicles_) v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset();
+  for (auto& v : vehicles_)
+    v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->sim_status_sub.reset();
   clock_sub_.reset();
 }
 

@@ -26,7 +26,7 @@ options:
   --scenario FILE        scenario YAML (default: config sim.scenario)
   --seed N               episode seed (default: config sim.seed)
   --mode MODE            realtime | lockstep (default: config sim.clock.mode)
-  --duration S           cut the episode to S seconds
+  --duration S           run the episode for S seconds (default: the scenario's duration)
   --no-camera            do not render or publish images
   --on-ground            start the episode on the floor, disarmed (default: as the scenario says)
   --results FILE         write the episode's metrics as JSON
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     const auto scenario = sim::Scenario::load(
         sim::cli::find_data_file(scenario_file.empty() ? cfg.get<std::string>("sim.scenario") : scenario_file));
     auto episode = scenario.make_episode(settings.seed);
-    if (duration > 0) episode.duration_s = std::min(episode.duration_s, duration);
+    if (duration > 0) episode.duration_s = duration;
     if (on_ground) episode.airborne = false;
     node_settings.episode = static_cast<uint32_t>(settings.seed);
     if (!path_file.empty()) {

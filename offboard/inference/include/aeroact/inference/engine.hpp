@@ -46,6 +46,7 @@ struct InferenceSettings {
   double worker_call_timeout_s = 1.0, worker_encode_timeout_s = 5.0;
   double heartbeat_hz = 5.0;
   bool use_sim_time = false;
+  bool privileged = false;  // subscribe the simulator's status (SITL expert only)
   static InferenceSettings from_config(const config::Config& cfg);  // `inference`, `trajectory`
 };
 
@@ -81,6 +82,8 @@ class VehicleChannel {
   std::string on_frame(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data, int64_t now_ns);
   std::string on_state(const observation::VehicleState& state);
   std::string on_instruction(const std::string& text, uint8_t task_kind);
+  // The simulator's ground truth at `stamp_ns` (privileged models only).
+  void on_privileged(int64_t stamp_ns, const observation::Privileged& p);
 
   // What is missing before an inference can run ("" when ready): frames, state, instruction.
   std::string not_ready() const;
@@ -104,6 +107,8 @@ class VehicleChannel {
   std::deque<observation::VehicleState> states_;  // increasing stamps, a few seconds
   std::string instruction_;
   uint8_t task_kind_ = 0;
+  observation::Privileged privileged_;
+  int64_t privileged_stamp_ns_ = 0;
   bool has_instruction_ = false;
   // Previous chunk (clean) for guidance.
   std::optional<sampler::Chunk> last_chunk_;

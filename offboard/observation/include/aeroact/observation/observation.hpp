@@ -27,6 +27,15 @@ struct VehicleState {
   std::array<double, 9> proprioception{};  // s = [v, a, u_z] in the yaw-aligned local frame
 };
 
+// Simulator ground truth for privileged models (the SITL expert); never set in flight.
+struct Privileged {
+  bool valid = false;
+  std::string scenario;
+  uint64_t seed = 0;
+  double episode_time_s = 0;  // at t_obs
+  Eigen::Vector3d target_position = Eigen::Vector3d::Zero();
+};
+
 struct Observation {
   uint32_t vehicle_id = 0;
   int64_t t_obs_ns = 0;                             // capture time of the newest frame
@@ -35,6 +44,7 @@ struct Observation {
   VehicleState state;
   std::string instruction;
   uint8_t task_kind = 0;
+  Privileged privileged;
 };
 
 }  // namespace aeroact::observation

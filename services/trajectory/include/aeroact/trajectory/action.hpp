@@ -20,6 +20,9 @@ struct Action {
   Vec3 endpoint() const;  // local frame
   // Inverse of endpoint(): r >= 0, theta in [-pi/2, pi/2], psi in (-pi, pi]; r = 0 gives 0 angles.
   static Action from_endpoint(const Vec3& p_end_local, const Vec3& v_end_local, const Vec3& a_end_local);
+  // The same segment with r >= 0, theta in [-pi/2, pi/2], psi in (-pi, pi]: a sampled action just
+  // past a range end (psi = 3.145, r = -0.003 near rest) names the endpoint it would anyway.
+  Action canonical() const { return from_endpoint(endpoint(), v_end, a_end); }
 };
 
 // Where a segment starts: a world-frame state and the yaw that fixes its local frame.
