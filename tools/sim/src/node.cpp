@@ -38,6 +38,7 @@ SimNodeSettings SimNodeSettings::from_config(const config::Config& cfg) {
   t.status = cfg.get<std::string>("sim.topics.status");
   t.command = cfg.get<std::string>("sim.topics.command");
   t.instruction = cfg.get<std::string>("sim.topics.instruction");
+  t.mission = cfg.get<std::string>("safety.topics.instruction");
   return s;
 }
 
@@ -69,10 +70,19 @@ SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim
   command_sub_ = node_.create_subscription<aeroact_msgs::msg::ControlCommand>(
       t.command, Qos::control(),
       [this](const aeroact_msgs::msg::ControlCommand& msg, const transport::SampleInfo&) { on_command(msg); });
+  if (settings_.start_on_mission) {
+    sim_.wait_for_mission();
+    mission_sub_ = node_.create_subscription<aeroact_msgs::msg::Instruction>(
+        t.mission, Qos::latched(), [this](const aeroact_msgs::msg::Instruction& m, const transport::SampleInfo&) {
+          if (!mission_started_.exchange(true))
+            log::info(kLog, "mission \"", m.text(), "\": the episode starts now");
+        });
+  }
 }
 
 SimNode::~SimNode() {
   command_sub_.reset();
+  mission_sub_.reset();
 }
 
 void SimNode::on_command(const aeroact_msgs::msg::ControlCommand& msg) {
@@ -173,7 +183,21 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
 
   long k = 0;
   bool warned_unmatched = false;
-  while (!stop && !sim_.finished()) {
+  // A mission flies on after its episode, unscored, until the vehicle is disarmed on the floor
+  // (the operator lands it) or for at most 60 s.
+  double over_at = -1;
+  auto done = [&] {
+    if (!sim_.finished()) return false;
+    if (!settings_.start_on_mission || sim_.events().terminated) return true;
+    if (over_at < 0) {
+      over_at = sim_.time();
+      sim_.stop_scoring();
+      log::info(kLog, "episode over (scored); flying on until the vehicle is landed and disarmed");
+    }
+    return sim_.fc().state() == FlightController::State::Disarmed || sim_.time() - over_at > 60;
+  };
+  while (!stop && !done()) {
+    if (mission_started_ && sim_.waiting_for_mission()) sim_.start_mission();
     const int64_t tick_stamp = stamp_of(sim_.time());
     if (lockstep) {
       rosgraph_msgs::msg::Clock clock;

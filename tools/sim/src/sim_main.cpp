@@ -29,6 +29,8 @@ options:
   --duration S           run the episode for S seconds (default: the scenario's duration)
   --no-camera            do not render or publish images
   --on-ground            start the episode on the floor, disarmed (default: as the scenario says)
+  --start-on-mission     fly a mission: start on the floor and begin the episode (target motion,
+                         scoring, duration) when the safety monitor starts the mission
   --results FILE         write the episode's metrics as JSON
   --snapshot FILE        render the episode's first camera frame to FILE (JPEG) and exit
   --save-target-path F   write the episode's target path (CSV, tracking) and exit
@@ -41,7 +43,7 @@ int main(int argc, char** argv) {
   std::string scenario_file, mode, results_file, snapshot_file, path_file;
   long seed = -1;
   double duration = -1;
-  bool camera = true, on_ground = false;
+  bool camera = true, on_ground = false, start_on_mission = false;
   const std::string usage = std::string(kUsage) + aeroact::cli::kCommonHelp +
                             "\nexit codes: 0 episode flown to its end, 1 interrupted, 2 usage, 3 "
                             "configuration/scenario/DDS error\n";
@@ -59,6 +61,8 @@ int main(int argc, char** argv) {
       camera = false;
     else if (a == "--on-ground")
       on_ground = true;
+    else if (a == "--start-on-mission")
+      on_ground = start_on_mission = true;
     else if (a == "--results")
       results_file = args.value();
     else if (a == "--snapshot")
@@ -84,6 +88,7 @@ int main(int argc, char** argv) {
     if (duration > 0) episode.duration_s = duration;
     if (on_ground) episode.airborne = false;
     node_settings.episode = static_cast<uint32_t>(settings.seed);
+    node_settings.start_on_mission = start_on_mission;
     if (!path_file.empty()) {
       std::ofstream(path_file) << episode.target_path.to_csv();
       std::cout << "target path (" << episode.target_path.t.size() << " samples) written to " << path_file << "\n";

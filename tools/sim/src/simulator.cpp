@@ -81,7 +81,8 @@ void Simulator::step() {
   vehicle_.step(motors, dt_, disturbance_force_, disturbance_torque_);
   t_ += dt_;
   ++step_count_;
-  if (target_index_ < scene_.objects.size()) scene_.objects[target_index_].shape.centre = episode_.target_position(t_);
+  if (target_index_ < scene_.objects.size())
+    scene_.objects[target_index_].shape.centre = episode_.target_position(episode_time());
   handle_contacts(previous);
   mocap_.update(t_, vehicle_.state());
   // Resting on the floor, the contact force cancels gravity: the accelerometer reads +g up.
@@ -90,7 +91,15 @@ void Simulator::step() {
                         : vehicle_.specific_force_body();
   touchdown_velocity_.setZero();
   imu_.update(t_, specific_force, vehicle_.state().w);
-  if (step_count_ % metric_every_ == 0) sample_metrics();
+  if (step_count_ % metric_every_ == 0 && !waiting_for_mission_ && scoring_) sample_metrics();
+}
+
+void Simulator::start_mission() {
+  if (!waiting_for_mission_) return;
+  waiting_for_mission_ = false;
+  episode_start_ = t_;
+  samples_.clear();  // scored from here
+  sample_metrics();
 }
 
 void Simulator::advance_to(double t) {
@@ -136,7 +145,7 @@ void Simulator::handle_contacts(const Vec3& previous_position) {
 
 void Simulator::sample_metrics() {
   MetricSample m;
-  m.t = t_;
+  m.t = episode_time();
   const Vec3 g = target_position();
   m.distance = (truth().p - g).norm();
   const auto proj = target_projection();

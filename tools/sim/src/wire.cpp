@@ -70,7 +70,7 @@ aeroact_msgs::msg::SimStatus status_message(const Simulator& sim, int64_t stamp_
   m.episode(episode);
   m.scenario(sim.episode().scenario);
   m.seed(sim.episode().seed);
-  m.episode_time_s(sim.time());
+  m.episode_time_s(sim.episode_time());
   switch (sim.fc().state()) {
     case FlightController::State::Disarmed:
       m.fc_state(aeroact_msgs::msg::SimStatus_Constants::FC_DISARMED);

@@ -33,7 +33,11 @@ struct SimNodeSettings {
   uint32_t episode = 0;
   struct Topics {
     std::string mocap, imu, ground_truth, camera, camera_info, status, command, instruction;
+    std::string mission;  // the safety monitor's Instruction (mission start)
   } topics;
+  // The episode starts when the mission does (the first Instruction on topics.mission): a flight
+  // with take-off, scored from the mission start (the vehicle starts on the floor).
+  bool start_on_mission = false;
   static SimNodeSettings from_config(const config::Config& cfg);  // `sim.clock`, `sim.topics`
 };
 
@@ -78,6 +82,8 @@ class SimNode {
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::Instruction>> instruction_pub_;
   std::shared_ptr<transport::Publisher<rosgraph_msgs::msg::Clock>> clock_pub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ControlCommand>> command_sub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Instruction>> mission_sub_;
+  std::atomic<bool> mission_started_{false};
 
   std::mutex mutex_;
   std::condition_variable cv_;

@@ -59,6 +59,7 @@ class Simulator {
 
   double time() const { return t_; }
   double dt() const { return dt_; }
+  double episode_start() const { return episode_start_; }
   const RigidState& truth() const { return vehicle_.state(); }
   Vec3 acceleration() const { return events_.on_ground ? Vec3::Zero() : vehicle_.acceleration(); }
   const Quadrotor& vehicle() const { return vehicle_; }
@@ -69,9 +70,19 @@ class Simulator {
   const SimSettings& settings() const { return settings_; }
   MocapModel& mocap() { return mocap_; }
   ImuModel& imu() { return imu_; }
-  Vec3 target_position() const { return episode_.target_position(t_); }
+  Vec3 target_position() const { return episode_.target_position(episode_time()); }
   CameraModel::Projection target_projection() const;
-  bool finished() const { return events_.terminated || t_ >= episode_.duration_s - 1e-9; }
+  bool finished() const {
+    return events_.terminated || (!waiting_for_mission_ && episode_time() >= episode_.duration_s - 1e-9);
+  }
+  // A flown mission (take-off first, then the task): the episode - target motion, scoring and
+  // duration - starts when start_mission() is called, not at time 0.
+  void wait_for_mission() { waiting_for_mission_ = true; }
+  void start_mission();
+  bool waiting_for_mission() const { return waiting_for_mission_; }
+  // After the episode: the vehicle flies on (to land) but nothing more is scored.
+  void stop_scoring() { scoring_ = false; }
+  double episode_time() const { return waiting_for_mission_ ? 0.0 : t_ - episode_start_; }
 
   // Metric samples taken every 1 / metrics.sample_rate_hz of simulation time.
   const std::vector<MetricSample>& metric_samples() const { return samples_; }
@@ -90,6 +101,9 @@ class Simulator {
   MocapModel mocap_;
   ImuModel imu_;
   double t_ = 0, dt_;
+  double episode_start_ = 0;
+  bool waiting_for_mission_ = false;
+  bool scoring_ = true;
   long step_count_ = 0;
   int metric_every_ = 1;
   SimEvents events_;
