@@ -115,3 +115,18 @@ target_compile_definitions(inference_process_tests PRIVATE AEROACT_INFERENCE_BIN
   AEROACT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python" AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
 add_dependencies(inference_process_tests aeroact-inference aeroact_worker_python)
 gtest_discover_tests(inference_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
+
+# The full mission: the expert, and the distributed stack flying it.
+add_executable(expert_tests mission/expert_test.cpp)
+target_link_libraries(expert_tests PRIVATE aeroact_expert aeroact_sim aeroact_config aeroact_trajectory GTest::gtest_main
+  aeroact_warnings)
+target_compile_definitions(expert_tests PRIVATE AEROACT_SCENARIOS="${CMAKE_SOURCE_DIR}/deploy/scenarios")
+gtest_discover_tests(expert_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(mission_process_tests mission/mission_process_test.cpp)
+target_link_libraries(mission_process_tests PRIVATE aeroact_process aeroact_transport GTest::gtest_main aeroact_warnings)
+target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference
+  aeroact-operator)
+gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200)

@@ -33,6 +33,7 @@ enum Domain : uint32_t {
   kTrackerProcess = 156,
   kInferenceProcess = 157,
   kInferenceWorkerProcess = 158,
+  kMissionProcess = 159,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -320,8 +320,17 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
   return out;
 }
 
+std::vector<Candidate> ExpertModel::last_candidates() const {
+  std::lock_guard lock(mutex_);
+  return last_;
+}
+
 std::unique_ptr<model::ModelContext> ExpertModel::encode(const observation::Observation& obs) {
   auto cands = candidates(obs);
+  {
+    std::lock_guard lock(mutex_);
+    last_ = cands;
+  }
   std::vector<sampler::MixtureComponent> comps;
   if (cands.empty()) {
     // Nothing valid: brake to a hover where we are (one component, the safe choice).

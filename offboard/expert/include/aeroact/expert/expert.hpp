@@ -71,12 +71,15 @@ class ExpertModel : public model::ActionModel {
   model::Chunk vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) override;
   // The candidates for one observation (what encode builds the mixture from).
   std::vector<Candidate> candidates(const observation::Observation& obs);
+  // The candidates the last encode() built its mixture from (for monitoring and tests).
+  std::vector<Candidate> last_candidates() const;
 
  private:
   const sim::Episode& episode_for(const observation::Observation& obs);
   ExpertSettings settings_;
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::unique_ptr<sim::Episode> episode_;
+  std::vector<Candidate> last_;
 };
 
 }  // namespace aeroact::expert
