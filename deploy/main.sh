@@ -28,9 +28,9 @@ echo "== 1/4 transport demo: every message type, Fast DDS <-> Cyclone DDS"
 "$BUILD/tools/dds_demo/aeroact-dds-demo"
 
 echo "== 2/4 the mission: sim + estimator + safety + tracker + inference (expert) as processes, real time"
-"$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/search_yellow_mat.yaml" 1 25 2 "$OUT/mission"
-"$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/track_corridor.yaml" 1 25 2 "$OUT/mission"
-/usr/bin/python3 - "$OUT/mission/search_yellow_mat.json" "$OUT/mission/track_corridor.json" <<'PY' | tee "$OUT/mission/metrics.md"
+"$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/search_yellow_mat.yaml" 1 25 2 "$OUT/mission-search"
+"$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/track_corridor.yaml" 1 25 2 "$OUT/mission-track"
+/usr/bin/python3 - "$OUT/mission-search/result.json" "$OUT/mission-track/result.json" <<'PY' | tee "$OUT/mission-metrics.md"
 import json, sys
 rows = [json.load(open(p))["episodes"][0] for p in sys.argv[1:]]
 print("| task | scenario | seed | success | collision | in-view % | centered % | final distance m |")

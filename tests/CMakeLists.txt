@@ -130,3 +130,7 @@ target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${C
 add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference
   aeroact-operator)
 gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200)
+
+add_executable(launch_tests launch/launcher_test.cpp)
+target_link_libraries(launch_tests PRIVATE aeroact_launch GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)

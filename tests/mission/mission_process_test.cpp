@@ -23,15 +23,15 @@ TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
       (dir / "mission.log").string());
   const auto code = mission.wait(std::chrono::seconds(150));
   ASSERT_TRUE(code.has_value()) << test::read_file(dir / "mission.log");
-  ASSERT_EQ(*code, 0) << test::read_file(dir / "mission.log") << test::read_file(dir / "search_yellow_mat.sim.log");
-  const std::string results = test::read_file(dir / "search_yellow_mat.json");
+  ASSERT_EQ(*code, 0) << test::read_file(dir / "mission.log") << test::read_file(dir / "launch.log");
+  const std::string results = test::read_file(dir / "result.json");
   EXPECT_NE(results.find("\"success\": true"), std::string::npos) << results;
   EXPECT_NE(results.find("\"collided\": false"), std::string::npos) << results;
-  const std::string safety = test::read_file(dir / "search_yellow_mat.safety.log");
+  const std::string safety = test::read_file(dir / "safety.log");
   EXPECT_NE(safety.find("hover -> policy"), std::string::npos) << safety;
   EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << "a failsafe interrupted the mission:\n" << safety;
   EXPECT_NE(safety.find("land -> disarmed"), std::string::npos) << safety;
-  const std::string inference = test::read_file(dir / "search_yellow_mat.inference.log");
+  const std::string inference = test::read_file(dir / "inference.log");
   EXPECT_NE(inference.find("0 failures"), std::string::npos) << inference;
 }
 

@@ -1,0 +1,53 @@
+# One SITL mission of the full stack, every component its own process (aeroact-launch format:
+# deploy/launch/README.md). deploy/fly_mission.sh runs it; override variables with --var.
+name: sitl-mission
+variables:
+  scenario: deploy/scenarios/search_yellow_mat.yaml
+  instruction: fly to the yellow foam mat
+  seed: "1"
+  duration: "25"            # s of episode after the mission start
+  rate: "2"                 # inference Hz
+  out: build/launch/sitl-mission
+  inference_args: ""        # extra aeroact-inference arguments, e.g. "--guidance rtc" (words)
+log_dir: ${out}
+processes:
+  - name: sim
+    group: sim
+    program: aeroact-sim
+    implementation: fastdds
+    args: [--network, loopback, --scenario, "${scenario}", --seed, "${seed}", --duration, "${duration}",
+           --start-on-mission, --results, "${out}/result.json"]
+    on_exit: stop_all       # the episode is over (or the simulator died): the launch ends
+    ready_text: aeroact-sim ready
+  - name: estimator
+    group: onboard
+    program: aeroact-estimator
+    implementation: cyclonedds
+    args: [--network, loopback]
+    on_exit: restart
+  - name: safety
+    group: onboard
+    program: aeroact-safety
+    implementation: cyclonedds
+    args: [--network, loopback]
+    on_exit: stop_all       # no flight without the safety monitor
+    ready_text: ready
+  - name: tracker
+    group: onboard
+    program: aeroact-tracker
+    implementation: cyclonedds
+    args: [--network, loopback]
+    on_exit: restart
+    ready_text: ready
+  - name: inference
+    group: offboard
+    program: aeroact-inference
+    implementation: fastdds
+    args: [--network, loopback, --expert, "${scenario}", --rate, "${rate}", {split: "${inference_args}"}]
+    on_exit: restart
+    ready_text: ready
+  - name: operator
+    group: tools
+    program: deploy/operator_mission.sh
+    args: ["${instruction}", "${out}/sim.log"]
+    on_exit: stop_on_failure  # a refused step ends the launch; success: the simulator ends it

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The operator's part of a SITL mission (run by deploy/launch/sitl_mission.yaml): arm, take off,
+# start the mission with INSTRUCTION, wait until the simulator logs the episode's end in SIM_LOG,
+# land. Exit 0 when the vehicle landed, 1 when a step was refused or timed out, 2 usage.
+set -uo pipefail
+if [[ $# -ne 2 || "$1" == "-h" || "$1" == "--help" ]]; then
+  sed -n '2,4p' "$0" | sed 's/^# \{0,1\}//'
+  [[ $# -ne 2 ]] && exit 2 || exit 0
+fi
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+OP="${AEROACT_BUILD_DIR:-$ROOT/build}/tools/operator/aeroact-operator"
+op() { "$OP" --network loopback "$@"; }
+op arm && op takeoff && op wait hover --timeout 30 && op mission "$1" || exit 1
+for _ in $(seq 1 3000); do grep -q "episode over" "$2" 2>/dev/null && break; sleep 0.1; done
+grep -q "episode over" "$2" || { echo "the episode did not end (see $2)"; exit 1; }
+op land && op wait disarmed --timeout 30

@@ -1,0 +1,121 @@
+// aeroact-launch's policies on real child processes (/bin/sh scripts): stop everything when one
+// ends, restart up to the limit and then fail, stop only on failure, wait for ready lines, and
+// refuse malformed launch files naming the key. Every started process is stopped by pid.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "../support/test_files.hpp"
+#include "aeroact/launch/launcher.hpp"
+
+namespace {
+
+using namespace aeroact;
+namespace fs = std::filesystem;
+
+launch::LaunchFile file_with(const fs::path& dir, const std::string& processes) {
+  return launch::LaunchFile::parse("name: t\nlog_dir: " + dir.string() + "\nprocesses:\n" + processes, "test.yaml");
+}
+
+bool alive(int pid) {
+  return pid > 0 && kill(pid, 0) == 0;
+}
+
+TEST(Launcher, OneEndingStopsEverythingAndItsExitCodeDecides) {
+  const fs::path dir = test::temp_dir("launch_stop");
+  launch::Launcher l(file_with(dir, R"(
+  - {name: long, program: /bin/sh, args: [-c, "sleep 30"], on_exit: ignore}
+  - {name: short, program: /bin/sh, args: [-c, "sleep 0.3; exit 3"]}
+)"),
+                     {});
+  std::atomic<bool> stop{false};
+  const auto r = l.run(stop);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.reason.find("short exited with 3"), std::string::npos) << r.reason;
+  const auto st = l.status();
+  EXPECT_EQ(st[0].state, "stopped");
+  EXPECT_FALSE(alive(st[0].pid));
+  EXPECT_EQ(st[1].exit_code, 3);
+  const auto table = test::read_file(dir / "status.txt");
+  EXPECT_NE(table.find("long"), std::string::npos);
+  EXPECT_NE(table.find("exited 3"), std::string::npos) << table;
+}
+
+TEST(Launcher, RestartsUpToTheLimitKeepsLogsThenFails) {
+  const fs::path dir = test::temp_dir("launch_restart");
+  const auto runs = dir / "runs.txt";
+  launch::Launcher l(file_with(dir, R"(
+  - {name: keeper, program: /bin/sh, args: [-c, "sleep 30"], on_exit: ignore}
+  - {name: flaky, program: /bin/sh, args: [-c, "echo run >> )" + runs.string() + R"(; echo attempt; exit 1"], on_exit: restart, max_restarts: 2}
+)"),
+                     {});
+  std::atomic<bool> stop{false};
+  const auto r = l.run(stop);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.reason.find("kept failing (2 restarts)"), std::string::npos) << r.reason;
+  const auto text = test::read_file(runs);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3) << text;  // first run + 2 restarts
+  EXPECT_TRUE(fs::exists(dir / "flaky.log.1"));
+  EXPECT_TRUE(fs::exists(dir / "flaky.log.2"));
+  EXPECT_FALSE(alive(l.status()[0].pid));
+  EXPECT_EQ(l.status()[1].state, "failed");
+}
+
+TEST(Launcher, StopOnFailureIgnoresSuccessAndAllEndingIsSuccess) {
+  const fs::path dir = test::temp_dir("launch_ok");
+  launch::Launcher l(file_with(dir, R"(
+  - {name: a, program: /bin/sh, args: [-c, "sleep 0.2"], on_exit: stop_on_failure}
+  - {name: b, program: /bin/sh, args: [-c, "sleep 0.5"], on_exit: ignore}
+)"),
+                     {});
+  std::atomic<bool> stop{false};
+  const auto r = l.run(stop);
+  EXPECT_EQ(r.exit_code, 0) << r.reason;
+  EXPECT_EQ(r.reason, "every process ended");
+  EXPECT_EQ(l.status()[1].exit_code, 0);  // b was not stopped when a ended
+}
+
+TEST(Launcher, WaitsForReadyLinesAndSubstitutesVariables) {
+  const fs::path dir = test::temp_dir("launch_ready");
+  const auto order = dir / "order.txt";
+  auto f = launch::LaunchFile::parse(
+      "name: t\nlog_dir: " + dir.string() + "\nvariables: {word: hello, extra: ''}\nenvironment: {GREETING: '${word}'}\n" +
+          R"(processes:
+  - {name: slow, program: /bin/sh, args: [-c, "sleep 0.5; echo late >> )" + order.string() + R"(; echo ready now; sleep 30"], ready_text: ready now, on_exit: ignore}
+  - {name: next, program: /bin/sh, args: [-c, "echo $GREETING-${word} >> )" + order.string() + R"(", {split: "${extra}"}], on_exit: stop_all}
+)",
+      "test.yaml", {{"word", "bonjour"}});
+  ASSERT_EQ(f.processes[1].args.size(), 2u);  // the empty split added nothing
+  launch::Launcher l(f, {});
+  std::atomic<bool> stop{false};
+  EXPECT_EQ(l.run(stop).exit_code, 0);
+  EXPECT_EQ(test::read_file(order), "late\nbonjour-bonjour\n");
+}
+
+TEST(Launcher, RefusesMalformedFilesNamingTheKey) {
+  auto refused = [](const std::string& yaml, const std::string& expect) {
+    try {
+      launch::LaunchFile::parse(yaml, "bad.yaml");
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const launch::LaunchError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  refused("processes: [{name: a, program: x}]\n", "missing key 'name'");
+  refused("name: t\n", "'processes' must list");
+  refused("name: t\nprocesses: [{name: a}]\n", "processes[0]: missing key 'program'");
+  refused("name: t\nprocesses: [{name: a, program: x, on_exit: sometimes}]\n", "on_exit: 'sometimes'");
+  refused("name: t\nprocesses: [{name: a, program: x, colour: red}]\n", "unknown key 'colour'");
+  refused("name: t\nprocesses: [{name: a, program: x}, {name: a, program: y}]\n", "used twice");
+  refused("name: t\nprocesses: [{name: a, program: x, args: ['${nope}']}]\n", "unknown variable ${nope}");
+  refused("name: t\nprocesses: [{name: a, program: x, implementation: zenoh}]\n", "'zenoh' is not");
+  EXPECT_THROW(launch::LaunchFile::parse("name: t\nprocesses: [{name: a, program: x}]\n", "f.yaml", {{"seed", "2"}}),
+               launch::LaunchError);
+  // An unknown program is refused before anything starts.
+  const fs::path dir = test::temp_dir("launch_missing");
+  EXPECT_THROW(launch::Launcher(file_with(dir, "  - {name: a, program: no-such-program-xyz}\n"), {}), launch::LaunchError);
+}
+
+}  // namespace

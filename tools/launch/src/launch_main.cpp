@@ -1,0 +1,90 @@
+// aeroact-launch: starts, watches and stops the process set of a launch file.
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "aeroact/launch/launcher.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) {
+  g_stop = true;
+}
+
+const char* kUsage = R"(usage: aeroact-launch FILE [--var NAME=VALUE]...
+       aeroact-launch --status LOG_DIR
+
+Starts the processes of the launch file FILE in order (each after the previous one printed its
+ready_text, when it has one), with their DDS implementation and config files, and watches them:
+a process that ends is restarted, stops everything or is ignored, as its on_exit says. Logs go to
+<log_dir>/<process>.log (a restarted process's previous log is kept as .log.N); <log_dir>/status.txt
+shows every process's group, pid, state and restarts. SIGINT/SIGTERM stop everything (last
+started first). Bare program names are looked up in the build tree, then in PATH.
+Format: deploy/launch/README.md; examples: deploy/launch/*.yaml.
+
+  --var NAME=VALUE   override a variable the file declares (${NAME} in its args)
+  --status LOG_DIR   print the status table of a launch (running or finished) and exit
+
+exit codes: 0 every process that ended on its own exited 0 (or stopped by a signal),
+            1 a process failed, kept failing or never got ready, 2 usage, 3 bad launch file
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace aeroact;
+  std::string file, status_dir;
+  std::map<std::string, std::string> vars;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--var" && i + 1 < argc) {
+      const std::string kv = argv[++i];
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        std::cerr << "aeroact-launch: --var expects NAME=VALUE, got '" << kv << "'\n";
+        return 2;
+      }
+      vars[kv.substr(0, eq)] = kv.substr(eq + 1);
+    } else if (a == "--status" && i + 1 < argc) {
+      status_dir = argv[++i];
+    } else if (!a.empty() && a[0] != '-' && file.empty()) {
+      file = a;
+    } else {
+      std::cerr << "aeroact-launch: unexpected argument '" << a << "'\n" << kUsage;
+      return 2;
+    }
+  }
+  if (!status_dir.empty()) {
+    std::ifstream in(std::filesystem::path(status_dir) / "status.txt");
+    if (!in) {
+      std::cerr << "aeroact-launch: no status.txt in " << status_dir << "\n";
+      return 2;
+    }
+    std::cout << in.rdbuf();
+    return 0;
+  }
+  if (file.empty()) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    auto launch = launch::LaunchFile::load(file, vars);
+    const auto build_root = std::filesystem::path(process::executable_dir()).parent_path().parent_path();
+    launch::Launcher launcher(launch, {build_root.string()});
+    std::cout << "aeroact-launch: " << launch.name << ", " << launch.processes.size() << " processes, logs in "
+              << launch.log_dir << std::endl;
+    const auto result = launcher.run(g_stop);
+    std::cout << launch::format_status(launcher.status()) << "aeroact-launch: " << result.reason << std::endl;
+    return result.exit_code;
+  } catch (const launch::LaunchError& e) {
+    std::cerr << "aeroact-launch: " << e.what() << "\n";
+    return 3;
+  }
+}

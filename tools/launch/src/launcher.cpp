@@ -1,0 +1,352 @@
+#include "aeroact/launch/launcher.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+namespace aeroact::launch {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::string substitute(const std::string& text, const std::map<std::string, std::string>& vars,
+                       const std::string& where) {
+  std::string out;
+  size_t i = 0;
+  while (i < text.size()) {
+    const size_t open = text.find("${", i);
+    if (open == std::string::npos) {
+      out += text.substr(i);
+      break;
+    }
+    const size_t close = text.find('}', open);
+    if (close == std::string::npos) throw LaunchError(where + ": unterminated ${ in '" + text + "'");
+    const std::string key = text.substr(open + 2, close - open - 2);
+    const auto it = vars.find(key);
+    if (it == vars.end()) throw LaunchError(where + ": unknown variable ${" + key + "}");
+    out += text.substr(i, open - i) + it->second;
+    i = close + 1;
+  }
+  return out;
+}
+
+void allow(const YAML::Node& node, const std::vector<std::string>& keys, const std::string& where) {
+  for (const auto& kv : node) {
+    const auto k = kv.first.as<std::string>();
+    if (std::find(keys.begin(), keys.end(), k) == keys.end()) throw LaunchError(where + ": unknown key '" + k + "'");
+  }
+}
+
+std::string now_text() {
+  const auto t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::ostringstream s;
+  s << std::put_time(std::localtime(&t), "%H:%M:%S");
+  return s.str();
+}
+
+}  // namespace
+
+LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
+                             const std::map<std::string, std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw LaunchError(origin + ": not YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw LaunchError(origin + ": expected a mapping with name and processes");
+  allow(root, {"name", "log_dir", "variables", "environment", "processes"}, origin);
+  LaunchFile f;
+  auto req = [&](const YAML::Node& n, const std::string& key, const std::string& where) {
+    if (!n[key]) throw LaunchError(where + ": missing key '" + key + "'");
+    try {
+      return n[key].as<std::string>();
+    } catch (const YAML::Exception&) {
+      throw LaunchError(where + ": key '" + key + "' must be a string");
+    }
+  };
+  f.name = req(root, "name", origin);
+  std::map<std::string, std::string> vars;
+  if (root["variables"])
+    for (const auto& kv : root["variables"]) vars[kv.first.as<std::string>()] = kv.second.as<std::string>();
+  for (const auto& [k, v] : overrides) {
+    if (!vars.count(k)) throw LaunchError(origin + ": --var " + k + ": the file declares no variable '" + k + "'");
+    vars[k] = v;
+  }
+  f.log_dir = root["log_dir"] ? substitute(root["log_dir"].as<std::string>(), vars, origin + ": log_dir") : "";
+  if (f.log_dir.empty()) f.log_dir = "build/launch/" + f.name;
+  if (root["environment"])
+    for (const auto& kv : root["environment"])
+      f.environment[kv.first.as<std::string>()] = substitute(kv.second.as<std::string>(), vars, origin + ": environment");
+  if (!root["processes"] || !root["processes"].IsSequence() || root["processes"].size() == 0)
+    throw LaunchError(origin + ": key 'processes' must list at least one process");
+  for (size_t i = 0; i < root["processes"].size(); ++i) {
+    const auto p = root["processes"][i];
+    const std::string where = origin + ": processes[" + std::to_string(i) + "]";
+    if (!p.IsMap()) throw LaunchError(where + ": expected a mapping");
+    allow(p, {"name", "group", "program", "args", "implementation", "config", "on_exit", "max_restarts", "ready_text",
+              "ready_timeout_s", "start_delay_s"},
+          where);
+    ProcessSpec s;
+    s.name = req(p, "name", where);
+    for (const auto& other : f.processes)
+      if (other.name == s.name) throw LaunchError(where + ": name '" + s.name + "' used twice");
+    s.group = p["group"] ? p["group"].as<std::string>() : "default";
+    s.program = substitute(req(p, "program", where), vars, where + ".program");
+    if (p["args"])
+      for (const auto& a : p["args"]) {
+        if (a.IsMap()) {
+          // {split: TEXT}: TEXT's whitespace-separated words, none when it is empty.
+          if (!a["split"] || a.size() != 1) throw LaunchError(where + ".args: a mapping item must be {split: TEXT}");
+          std::stringstream words(substitute(a["split"].as<std::string>(), vars, where + ".args"));
+          for (std::string w; words >> w;) s.args.push_back(w);
+        } else {
+          s.args.push_back(substitute(a.as<std::string>(), vars, where + ".args"));
+        }
+      }
+    if (p["implementation"]) {
+      s.implementation = p["implementation"].as<std::string>();
+      if (s.implementation != "fastdds" && s.implementation != "cyclonedds")
+        throw LaunchError(where + ".implementation: '" + s.implementation + "' is not fastdds | cyclonedds");
+    }
+    if (p["config"])
+      for (const auto& c : p["config"]) s.configs.push_back(substitute(c.as<std::string>(), vars, where + ".config"));
+    if (p["on_exit"]) {
+      const auto v = p["on_exit"].as<std::string>();
+      if (v == "stop_all")
+        s.on_exit = OnExit::StopAll;
+      else if (v == "restart")
+        s.on_exit = OnExit::Restart;
+      else if (v == "stop_on_failure")
+        s.on_exit = OnExit::StopOnFailure;
+      else if (v == "ignore")
+        s.on_exit = OnExit::Ignore;
+      else
+        throw LaunchError(where + ".on_exit: '" + v + "' is not stop_all | restart | stop_on_failure | ignore");
+    }
+    try {
+      if (p["max_restarts"]) s.max_restarts = p["max_restarts"].as<int>();
+      if (p["ready_timeout_s"]) s.ready_timeout_s = p["ready_timeout_s"].as<double>();
+      if (p["start_delay_s"]) s.start_delay_s = p["start_delay_s"].as<double>();
+    } catch (const YAML::Exception&) {
+      throw LaunchError(where + ": max_restarts / ready_timeout_s / start_delay_s must be numbers");
+    }
+    if (p["ready_text"]) s.ready_text = p["ready_text"].as<std::string>();
+    f.processes.push_back(std::move(s));
+  }
+  return f;
+}
+
+LaunchFile LaunchFile::load(const std::string& path, const std::map<std::string, std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw LaunchError(path + ": cannot open");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse(text.str(), path, overrides);
+}
+
+struct Launcher::Running {
+  ProcessSpec spec;
+  std::unique_ptr<process::ChildProcess> child;
+  std::string log;
+  std::string state = "waiting";
+  int restarts = 0;
+  std::optional<int> exit_code;
+  bool ended = false;  // on its own, finally (no restart pending)
+};
+
+Launcher::Launcher(LaunchFile file, std::vector<std::string> program_dirs)
+    : file_(std::move(file)), program_dirs_(std::move(program_dirs)) {
+  fs::create_directories(file_.log_dir);
+  for (const auto& s : file_.processes) {
+    auto r = std::make_unique<Running>();
+    r->spec = s;
+    r->log = (fs::path(file_.log_dir) / (s.name + ".log")).string();
+    procs_.push_back(std::move(r));
+  }
+  for (const auto& r : procs_) (void)resolve(r->spec.program);  // refuse unknown programs before starting any
+}
+
+Launcher::~Launcher() {
+  stop_all("launcher exits");
+}
+
+std::string Launcher::resolve(const std::string& program) const {
+  if (program.find('/') != std::string::npos) {
+    if (access(program.c_str(), X_OK) != 0) throw LaunchError("program '" + program + "' is not an executable file");
+    return program;
+  }
+  for (const auto& dir : program_dirs_) {
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
+         it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (ec) break;
+      if (it->is_directory() && (it->path().filename() == "CMakeFiles" || it.depth() > 3)) {
+        it.disable_recursion_pending();
+        continue;
+      }
+      if (it->path().filename() == program && it->is_regular_file() && access(it->path().c_str(), X_OK) == 0)
+        return it->path().string();
+    }
+  }
+  if (const char* path = std::getenv("PATH")) {
+    std::stringstream dirs(path);
+    std::string d;
+    while (std::getline(dirs, d, ':'))
+      if (!d.empty() && access((fs::path(d) / program).c_str(), X_OK) == 0) return (fs::path(d) / program).string();
+  }
+  throw LaunchError("program '" + program + "' not found in the build tree or PATH");
+}
+
+void Launcher::start(Running& r) {
+  std::vector<std::string> argv = {resolve(r.spec.program)};
+  for (const auto& c : r.spec.configs) argv.insert(argv.end(), {"--config", c});
+  if (!r.spec.implementation.empty()) argv.insert(argv.end(), {"--implementation", r.spec.implementation});
+  argv.insert(argv.end(), r.spec.args.begin(), r.spec.args.end());
+  if (r.restarts > 0 && fs::exists(r.log))  // keep the log of the run that ended
+    fs::rename(r.log, r.log + "." + std::to_string(r.restarts));
+  r.child = std::make_unique<process::ChildProcess>(argv, file_.environment, r.log);
+  r.state = "running";
+  r.exit_code.reset();
+  std::cout << now_text() << " launch: started " << r.spec.name << " [" << r.spec.group << "] pid " << r.child->pid()
+            << (r.restarts ? " (restart " + std::to_string(r.restarts) + ")" : "") << ", log " << r.log << std::endl;
+}
+
+void Launcher::stop_all(const std::string& why) {
+  bool any = false;
+  for (auto it = procs_.rbegin(); it != procs_.rend(); ++it) {  // reverse start order
+    auto& r = **it;
+    if (r.child && r.child->running()) {
+      if (!any) std::cout << now_text() << " launch: stopping everything (" << why << ")" << std::endl;
+      any = true;
+      r.exit_code = r.child->stop(std::chrono::milliseconds(3000));
+      r.state = "stopped";
+    }
+  }
+  write_status();
+}
+
+LaunchResult Launcher::run(const std::atomic<bool>& stop) {
+  LaunchResult result;
+  try {
+    for (auto& rp : procs_) {
+      auto& r = *rp;
+      if (stop) break;
+      if (r.spec.start_delay_s > 0)
+        std::this_thread::sleep_for(std::chrono::duration<double>(r.spec.start_delay_s));
+      start(r);
+      write_status();
+      if (!r.spec.ready_text.empty()) {
+        const auto deadline = Clock::now() + std::chrono::duration<double>(r.spec.ready_timeout_s);
+        bool ready = false;
+        while (!stop && Clock::now() < deadline && r.child->running()) {
+          std::ifstream in(r.log);
+          std::stringstream s;
+          s << in.rdbuf();
+          if ((ready = s.str().find(r.spec.ready_text) != std::string::npos)) break;
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        if (!ready && !stop) {
+          result = {1, r.spec.name + " did not print '" + r.spec.ready_text + "' within " +
+                           std::to_string(r.spec.ready_timeout_s) + " s (see " + r.log + ")"};
+          stop_all(result.reason);
+          return result;
+        }
+      }
+    }
+  } catch (const std::exception& e) {
+    result = {1, std::string("cannot start: ") + e.what()};
+    stop_all(result.reason);
+    return result;
+  }
+  auto last_status = Clock::now();
+  while (!stop) {
+    bool all_ended = true;
+    for (auto& rp : procs_) {
+      auto& r = *rp;
+      if (r.ended) continue;
+      if (r.child->running()) {
+        all_ended = false;
+        continue;
+      }
+      const int code = r.child->wait(std::chrono::milliseconds(0)).value_or(-1);
+      r.exit_code = code;
+      r.state = "exited " + std::to_string(code);
+      std::cout << now_text() << " launch: " << r.spec.name << " exited with " << code << std::endl;
+      if (r.spec.on_exit == OnExit::Restart && r.restarts < r.spec.max_restarts) {
+        ++r.restarts;
+        start(r);
+        all_ended = false;
+        continue;
+      }
+      r.ended = true;
+      if (code != 0 && result.exit_code == 0) result = {1, r.spec.name + " exited with " + std::to_string(code)};
+      if (r.spec.on_exit == OnExit::Restart) {
+        result = {1, r.spec.name + " kept failing (" + std::to_string(r.restarts) + " restarts)"};
+        r.state = "failed";
+        stop_all(result.reason);
+        return result;
+      }
+      if (r.spec.on_exit == OnExit::StopAll || (r.spec.on_exit == OnExit::StopOnFailure && code != 0)) {
+        if (result.reason.empty()) result.reason = r.spec.name + " ended";
+        stop_all(r.spec.name + " ended with " + std::to_string(code));
+        return result;
+      }
+    }
+    if (all_ended) {
+      if (result.reason.empty()) result.reason = "every process ended";
+      break;
+    }
+    if (Clock::now() - last_status > std::chrono::seconds(1)) {
+      write_status();
+      last_status = Clock::now();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (stop) result = {0, "stopped by signal"};
+  stop_all(result.reason);
+  return result;
+}
+
+std::vector<ProcessStatus> Launcher::status() const {
+  std::vector<ProcessStatus> out;
+  for (const auto& rp : procs_) {
+    const auto& r = *rp;
+    ProcessStatus s;
+    s.name = r.spec.name, s.group = r.spec.group, s.state = r.state, s.restarts = r.restarts;
+    s.pid = r.child ? r.child->pid() : -1;
+    s.exit_code = r.exit_code;
+    s.log = r.log;
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string format_status(const std::vector<ProcessStatus>& status) {
+  std::ostringstream s;
+  s << std::left << std::setw(14) << "process" << std::setw(10) << "group" << std::setw(9) << "pid" << std::setw(12)
+    << "state" << std::setw(9) << "restarts"
+    << "log\n";
+  for (const auto& p : status)
+    s << std::left << std::setw(14) << p.name << std::setw(10) << p.group << std::setw(9)
+      << (p.pid > 0 ? std::to_string(p.pid) : "-") << std::setw(12) << p.state << std::setw(9) << p.restarts << p.log
+      << "\n";
+  return s.str();
+}
+
+void Launcher::write_status() const {
+  const auto path = fs::path(file_.log_dir) / "status.txt";
+  std::ofstream(path.string() + ".tmp") << "launch " << file_.name << " at " << now_text() << "\n"
+                                        << format_status(status());
+  std::error_code ec;
+  fs::rename(path.string() + ".tmp", path, ec);
+}
+
+}  // namespace aeroact::launch
