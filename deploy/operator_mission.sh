@@ -10,7 +10,11 @@ fi
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OP="${AEROACT_BUILD_DIR:-$ROOT/build}/tools/operator/aeroact-operator"
 op() { "$OP" --network loopback "$@"; }
-op arm && op takeoff && op wait hover --timeout 30 && op mission "$1" || exit 1
+# Arming waits for the safety monitor's first mocap poses (discovery takes a moment): retried.
+armed=0
+for _ in $(seq 1 30); do op arm && { armed=1; break; }; sleep 0.5; done
+((armed)) || exit 1
+op takeoff && op wait hover --timeout 30 && op mission "$1" || exit 1
 for _ in $(seq 1 3000); do grep -q "episode over" "$2" 2>/dev/null && break; sleep 0.1; done
 grep -q "episode over" "$2" || { echo "the episode did not end (see $2)"; exit 1; }
 op land && op wait disarmed --timeout 30
