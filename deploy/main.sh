@@ -8,7 +8,10 @@
 #                       through a corridor, land; the paper-style metrics table;
 #   3. simulator check - the simulator and its scripted pilot as processes in lockstep;
 #   4. batch tables   - 20 seeded episodes per task at 1/2/5 Hz with the scripted pilot, the
-#                       paper's table layout.
+#                       paper's table layout; then the flight stack's libraries (expert, sampler,
+#                       guidance, hand-off, OM-MPC) in batch over guidance none/self/rtc, latency
+#                       0.184/0.8 s, compensation on/off at 2 Hz (2 episodes per cell; the full
+#                       grid: build/tools/eval/aeroact-mission-eval --help).
 # Exit code 0 only if every stage succeeded.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -61,4 +64,7 @@ fly "$ROOT/deploy/scenarios/track_corridor.yaml" 1 5
 echo "== 4/4 batch evaluation (scripted pilot): 20 episodes per task and frequency"
 "$BUILD/tools/sim/aeroact-sim-eval" --episodes 20 --csv "$OUT/batch.csv" --json "$OUT/batch.json" \
   --markdown "$OUT/batch.md" 2> "$OUT/batch.log"
+echo "   the flight stack's libraries in batch (aeroact-mission-eval, 2 episodes per cell, 2 Hz):"
+"$BUILD/tools/eval/aeroact-mission-eval" --episodes 2 --rates 2 --csv "$OUT/mission-eval.csv" \
+  --markdown "$OUT/mission-eval.md" 2> "$OUT/mission-eval.log"
 echo "results in $OUT"

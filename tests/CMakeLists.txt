@@ -134,3 +134,11 @@ gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEO
 add_executable(launch_tests launch/launcher_test.cpp)
 target_link_libraries(launch_tests PRIVATE aeroact_launch GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
+add_executable(mission_eval_tests mission/eval_test.cpp)
+target_link_libraries(mission_eval_tests PRIVATE aeroact_mission_eval aeroact_process aeroact_config GTest::gtest_main
+  aeroact_warnings)
+target_compile_definitions(mission_eval_tests PRIVATE AEROACT_SCENARIOS="${CMAKE_SOURCE_DIR}/deploy/scenarios"
+  AEROACT_EVAL_BIN="$<TARGET_FILE:aeroact-mission-eval>")
+add_dependencies(mission_eval_tests aeroact-mission-eval)
+gtest_discover_tests(mission_eval_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -7,7 +7,7 @@
 
 #include "aeroact/sim/batch.hpp"
 #include "aeroact/sim/node.hpp"
-#include "cli.hpp"
+#include "aeroact/sim/data_files.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "aeroact/sim/pilot_node.hpp"
-#include "cli.hpp"
+#include "aeroact/sim/data_files.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include "aeroact/log/log.hpp"
 #include "aeroact/sim/node.hpp"
-#include "cli.hpp"
+#include "aeroact/sim/data_files.hpp"
 
 namespace {
 

@@ -1,6 +1,6 @@
 #pragma once
-// The simulator programs' own argument helper: data files named relative to the working
-// directory or the source tree. Everything else comes from the shared aeroact/cli/args.hpp.
+// Data files (scenarios, paths) for programs run from anywhere: relative to the working
+// directory, else to the source tree. The program defines AEROACT_SOURCE_DIR.
 #include <filesystem>
 #include <string>
 

@@ -1,0 +1,76 @@
+// The batch evaluation: a fixed seed reproduces the same per-episode numbers in a fresh process
+// (the CLI run twice), the summary's means equal the episodes' own figures, and the libraries
+// fly a search episode to the object without collision.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "../support/test_files.hpp"
+#include "aeroact/config/config.hpp"
+#include "aeroact/eval/mission_eval.hpp"
+#include "aeroact/process/child_process.hpp"
+
+namespace {
+
+using namespace aeroact;
+namespace fs = std::filesystem;
+
+TEST(MissionEval, AFixedSeedReproducesTheSameNumbersInAFreshProcess) {
+  const fs::path dir = test::temp_dir("mission_eval");
+  std::vector<std::string> csv;
+  for (int run = 0; run < 2; ++run) {
+    const auto out = dir / ("run" + std::to_string(run) + ".csv");
+    process::ChildProcess p({AEROACT_EVAL_BIN, "--episodes", "1", "--seed", "4", "--rates", "2", "--guidance", "rtc",
+                             "--latency", "0.184", "--compensation", "on", "--csv", out.string()},
+                            {}, (dir / ("run" + std::to_string(run) + ".log")).string());
+    ASSERT_EQ(p.wait(std::chrono::seconds(60)).value_or(-1), 0) << test::read_file(dir / "run0.log");
+    csv.push_back(test::read_file(out));
+  }
+  EXPECT_EQ(std::count(csv[0].begin(), csv[0].end(), '\n'), 3) << csv[0];  // header + search + track
+  EXPECT_EQ(csv[0], csv[1]);
+  const auto table = test::read_file(dir / "run0.log");
+  EXPECT_NE(table.find("rtc, 0.184 s, comp | 2 Hz | 1 |"), std::string::npos) << table;
+}
+
+TEST(MissionEval, SummaryMeansAreTheEpisodesMeans) {
+  eval::Cell cell;
+  cell.scenario_file = "x.yaml";
+  std::vector<std::pair<eval::Cell, eval::EpisodeOutcome>> outcomes(2, {cell, {}});
+  for (int i = 0; i < 2; ++i) {
+    auto& r = outcomes[static_cast<size_t>(i)].second.result;
+    r.task = sim::Task::Track;
+    r.frequency_hz = cell.rate_hz;
+    r.label = cell.label();
+    r.in_view_rate = i == 0 ? 0.9 : 0.5;
+    r.centered_rate = i == 0 ? 0.4 : 0.2;
+    r.view_success = i == 0;
+    r.final_distance = i == 0 ? 2.0 : 3.0;
+    outcomes[static_cast<size_t>(i)].second.peak_jerk_jump = i == 0 ? 10 : 30;
+    outcomes[static_cast<size_t>(i)].second.chunks_refused = i;
+  }
+  const auto s = eval::summarise(outcomes);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].row.episodes, 2);
+  EXPECT_NEAR(s[0].row.in_view, 70.0, 1e-9);
+  EXPECT_NEAR(s[0].row.centered, 30.0, 1e-9);
+  EXPECT_NEAR(s[0].row.view_success, 50.0, 1e-9);
+  EXPECT_NEAR(s[0].row.final_distance, 2.5, 1e-9);
+  EXPECT_NEAR(s[0].peak_jerk_jump, 20.0, 1e-9);
+  EXPECT_NEAR(s[0].refused_per_episode, 0.5, 1e-9);
+}
+
+TEST(MissionEval, TheLibrariesFlyASearchEpisodeToTheObject) {
+  eval::Cell cell;
+  cell.scenario_file = AEROACT_SCENARIOS "/search_yellow_mat.yaml";
+  cell.rate_hz = 2;
+  cell.guidance = sampler::GuidanceMode::Self;
+  cell.latency_s = 0.184;
+  const auto o = eval::run_episode(config::Config::defaults(), cell, 1);
+  EXPECT_TRUE(o.result.success);
+  EXPECT_FALSE(o.result.collided);
+  EXPECT_LT(o.result.final_distance, 2.0);
+  EXPECT_EQ(o.chunks_refused, 0) << o.first_refusal;
+  EXPECT_GT(o.chunks_accepted, 40);
+}
+
+}  // namespace

@@ -1,0 +1,126 @@
+// aeroact-mission-eval: the paper's tables for the flight stack's libraries in batch: tracking
+// and searching over N episodes per cell of (frequency x guidance x latency x compensation).
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "aeroact/cli/args.hpp"
+#include "aeroact/config/config.hpp"
+#include "aeroact/eval/mission_eval.hpp"
+#include "aeroact/sim/data_files.hpp"
+
+namespace {
+
+const char* kUsage = R"(usage: aeroact-mission-eval [options]
+
+Flies every cell of the grid below for N seeded episodes in this process (no DDS): the simulator,
+the inference engine with the privileged expert (its sampler and guidance), chunks delivered
+after the latency, the tracker (hand-off + OM-MPC) on ground-truth state. Prints the paper's
+tracking and searching tables, with the reference's mean peak jump in acceleration and jerk at
+chunk switches; progress on stderr.
+
+options:
+  --episodes N           episodes per cell (default 20)
+  --seed S               first episode seed (default 1)
+  --tasks LIST           search,track (default both)
+  --rates LIST           inference Hz (default 1,2,5)
+  --guidance LIST        none,self,rtc,rtc_hard (default none,self,rtc)
+  --latency LIST         seconds from observation to arrival (default 0.184,0.8)
+  --compensation LIST    on,off (default on,off)
+  --search-scenario F    (default deploy/scenarios/search_yellow_mat.yaml)
+  --track-scenario F     (default deploy/scenarios/track_corridor.yaml)
+  --csv FILE             per-episode results
+  --markdown FILE        the tables (also printed)
+)";
+const char* kExitCodes = "\nexit codes: 0 done, 2 usage, 3 configuration/scenario error\n";
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string x; std::getline(in, x, ',');)
+    if (!x.empty()) out.push_back(x);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace aeroact;
+  int episodes = 20;
+  uint64_t seed = 1;
+  std::vector<std::string> tasks = {"search", "track"}, rates = {"1", "2", "5"}, guidance = {"none", "self", "rtc"},
+                           latency = {"0.184", "0.8"}, compensation = {"on", "off"};
+  std::string search_file = "deploy/scenarios/search_yellow_mat.yaml", track_file = "deploy/scenarios/track_corridor.yaml";
+  std::string csv, markdown;
+  cli::Args args("aeroact-mission-eval", std::string(kUsage) + cli::kCommonHelp + kExitCodes, argc, argv);
+  args.parse([&](const std::string& a) {
+    if (a == "--episodes") episodes = static_cast<int>(args.number());
+    else if (a == "--seed") seed = static_cast<uint64_t>(args.number());
+    else if (a == "--tasks") tasks = split(args.value());
+    else if (a == "--rates") rates = split(args.value());
+    else if (a == "--guidance") guidance = split(args.value());
+    else if (a == "--latency") latency = split(args.value());
+    else if (a == "--compensation") compensation = split(args.value());
+    else if (a == "--search-scenario") search_file = args.value();
+    else if (a == "--track-scenario") track_file = args.value();
+    else if (a == "--csv") csv = args.value();
+    else if (a == "--markdown") markdown = args.value();
+    else return false;
+    return true;
+  });
+  try {
+    const auto cfg = args.load();
+    std::vector<eval::Cell> cells;
+    for (const auto& task : tasks) {
+      if (task != "search" && task != "track") args.usage_error("--tasks: '" + task + "' is not search | track");
+      for (const auto& r : rates)
+        for (const auto& g : guidance)
+          for (const auto& l : latency)
+            for (const auto& c : compensation) {
+              eval::Cell cell;
+              cell.scenario_file = sim::cli::find_data_file(task == "search" ? search_file : track_file);
+              cell.rate_hz = std::stod(r);
+              if (!(cell.rate_hz > 0)) args.usage_error("--rates: '" + r + "' is not a positive frequency");
+              if (!sampler::parse_guidance(g, cell.guidance)) args.usage_error("--guidance: '" + g + "' is unknown");
+              cell.latency_s = std::stod(l);
+              if (c != "on" && c != "off") args.usage_error("--compensation: '" + c + "' is not on | off");
+              cell.compensate = c == "on";
+              cells.push_back(cell);
+            }
+    }
+    if (episodes < 1) args.usage_error("--episodes must be at least 1");
+    std::vector<std::pair<eval::Cell, eval::EpisodeOutcome>> outcomes;
+    const size_t total = cells.size() * static_cast<size_t>(episodes);
+    const auto start = std::chrono::steady_clock::now();
+    size_t done = 0;
+    for (const auto& cell : cells) {
+      for (int e = 0; e < episodes; ++e) {
+        outcomes.emplace_back(cell, eval::run_episode(cfg, cell, seed + static_cast<uint64_t>(e)));
+        ++done;
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::cerr << "\r" << done << "/" << total << " episodes, " << static_cast<int>(wall) << " s, about "
+                  << static_cast<int>(wall / static_cast<double>(done) * static_cast<double>(total - done)) << " s left   "
+                  << std::flush;
+      }
+    }
+    std::cerr << "\n";
+    const auto summary = eval::summarise(outcomes);
+    eval::write_markdown(std::cout, summary);
+    if (!markdown.empty()) {
+      std::ofstream out(markdown);
+      eval::write_markdown(out, summary);
+    }
+    if (!csv.empty()) {
+      std::ofstream out(csv);
+      eval::write_csv(out, outcomes);
+    }
+    return 0;
+  } catch (const std::invalid_argument&) {
+    std::cerr << "aeroact-mission-eval: a list value is not a number\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "aeroact-mission-eval: " << e.what() << "\n";
+    return 3;
+  }
+}
