@@ -48,7 +48,8 @@ TEST(Launcher, RestartsUpToTheLimitKeepsLogsThenFails) {
   const auto runs = dir / "runs.txt";
   launch::Launcher l(file_with(dir, R"(
   - {name: keeper, program: /bin/sh, args: [-c, "sleep 30"], on_exit: ignore}
-  - {name: flaky, program: /bin/sh, args: [-c, "echo run >> )" + runs.string() + R"(; echo attempt; exit 1"], on_exit: restart, max_restarts: 2}
+  - {name: flaky, program: /bin/sh, args: [-c, "echo run >> )" +
+                                        runs.string() + R"(; echo attempt; exit 1"], on_exit: restart, max_restarts: 2}
 )"),
                      {});
   std::atomic<bool> stop{false};
@@ -80,13 +81,16 @@ TEST(Launcher, StopOnFailureIgnoresSuccessAndAllEndingIsSuccess) {
 TEST(Launcher, WaitsForReadyLinesAndSubstitutesVariables) {
   const fs::path dir = test::temp_dir("launch_ready");
   const auto order = dir / "order.txt";
-  auto f = launch::LaunchFile::parse(
-      "name: t\nlog_dir: " + dir.string() + "\nvariables: {word: hello, extra: ''}\nenvironment: {GREETING: '${word}'}\n" +
-          R"(processes:
-  - {name: slow, program: /bin/sh, args: [-c, "sleep 0.5; echo late >> )" + order.string() + R"(; echo ready now; sleep 30"], ready_text: ready now, on_exit: ignore}
-  - {name: next, program: /bin/sh, args: [-c, "echo $GREETING-${word} >> )" + order.string() + R"(", {split: "${extra}"}], on_exit: stop_all}
+  auto f = launch::LaunchFile::parse("name: t\nlog_dir: " + dir.string() +
+                                         "\nvariables: {word: hello, extra: ''}\nenvironment: {GREETING: '${word}'}\n" +
+                                         R"(processes:
+  - {name: slow, program: /bin/sh, args: [-c, "sleep 0.5; echo late >> )" +
+                                         order.string() +
+                                         R"(; echo ready now; sleep 30"], ready_text: ready now, on_exit: ignore}
+  - {name: next, program: /bin/sh, args: [-c, "echo $GREETING-${word} >> )" +
+                                         order.string() + R"(", {split: "${extra}"}], on_exit: stop_all}
 )",
-      "test.yaml", {{"word", "bonjour"}});
+                                     "test.yaml", {{"word", "bonjour"}});
   ASSERT_EQ(f.processes[1].args.size(), 2u);  // the empty split added nothing
   launch::Launcher l(f, {});
   std::atomic<bool> stop{false};
@@ -115,7 +119,8 @@ TEST(Launcher, RefusesMalformedFilesNamingTheKey) {
                launch::LaunchError);
   // An unknown program is refused before anything starts.
   const fs::path dir = test::temp_dir("launch_missing");
-  EXPECT_THROW(launch::Launcher(file_with(dir, "  - {name: a, program: no-such-program-xyz}\n"), {}), launch::LaunchError);
+  EXPECT_THROW(launch::Launcher(file_with(dir, "  - {name: a, program: no-such-program-xyz}\n"), {}),
+               launch::LaunchError);
 }
 
 }  // namespace

@@ -74,8 +74,8 @@ TEST(Expert, SearchCandidatesAreValidClearAndHeadForTheStandoff) {
     for (size_t i = 1; i < c.path.size(); ++i)
       EXPECT_FALSE(others.swept(c.path[i - 1], c.path[i], 0.5 * settings.clearance).touching);
     // The chunk's reference moves toward the target.
-    const auto ref = trajectory::ChunkReference::chained(
-        trajectory::actions_from_rows(rows), anchor, settings.spec, settings.yaw);
+    const auto ref =
+        trajectory::ChunkReference::chained(trajectory::actions_from_rows(rows), anchor, settings.spec, settings.yaw);
     const auto last = ref.sample(ref.horizon());
     EXPECT_LT((last.kin.p - target).norm(), (obs.state.position - target).norm() - 1.0);
   }
@@ -125,7 +125,8 @@ distractors: {count: 0, randomize_target: false}
   std::mt19937_64 rng(4);
   const auto s = sampler::sample(model::bind(expert, *ctx, false), sampler::gaussian_noise(24, 9, rng), {}, {64, 5.0});
   double nearest = INFINITY;
-  for (const auto& c : expert.last_candidates()) nearest = std::min(nearest, (s.chunk - c.chunk).norm() / std::sqrt(216.0));
+  for (const auto& c : expert.last_candidates())
+    nearest = std::min(nearest, (s.chunk - c.chunk).norm() / std::sqrt(216.0));
   EXPECT_LT(nearest, 3 * settings.chunk_std);
   std::filesystem::remove_all(dir);
 }
@@ -155,7 +156,8 @@ TEST(Expert, TrackingCandidatesFollowBehindTheTarget) {
   auto settings = settings_for(file);
   expert::ExpertModel expert(settings);
   const double t = 5.0;
-  const Eigen::Vector3d behind = ep.target_path.position(t - settings.track_standoff / ep.target_path.velocity(t).norm());
+  const Eigen::Vector3d behind =
+      ep.target_path.position(t - settings.track_standoff / ep.target_path.velocity(t).norm());
   const auto candidates = expert.candidates(observe(ep, behind, 0, t));
   ASSERT_FALSE(candidates.empty());
   for (const auto& c : candidates) {

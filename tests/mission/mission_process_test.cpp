@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
   const fs::path dir = test::temp_dir("mission");
   process::ChildProcess mission(
-      {"/bin/bash", AEROACT_SOURCE_DIR "/deploy/fly_mission.sh", AEROACT_SOURCE_DIR "/deploy/scenarios/search_yellow_mat.yaml",
-       "3", "20", "2", dir.string()},
+      {"/bin/bash", AEROACT_SOURCE_DIR "/deploy/fly_mission.sh",
+       AEROACT_SOURCE_DIR "/deploy/scenarios/search_yellow_mat.yaml", "3", "20", "2", dir.string()},
       {{"ROS_DOMAIN_ID", std::to_string(test::kMissionProcess)}, {"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR}},
       (dir / "mission.log").string());
   const auto code = mission.wait(std::chrono::seconds(150));

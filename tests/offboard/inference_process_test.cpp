@@ -101,14 +101,15 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
   const fs::path cfg = dir / "inference.yaml";
   std::ofstream(cfg) << "inference:\n  vehicles:\n    - {id: 0, namespace: drone0}\n"
                         "    - {id: 7, namespace: drone7}\n  rate_hz: 5.0\n  guidance: {mode: self, latency_s: 0.3}\n";
-  process::ChildProcess service({AEROACT_INFERENCE_BIN, "--config", cfg.string(), "--network", "loopback",
-                                 "--domain", std::to_string(domain)},
-                                {}, (dir / "inference.log").string());
+  process::ChildProcess service(
+      {AEROACT_INFERENCE_BIN, "--config", cfg.string(), "--network", "loopback", "--domain", std::to_string(domain)},
+      {}, (dir / "inference.log").string());
   ASSERT_TRUE(process::wait_for_text((dir / "inference.log").string(), "ready", milliseconds(10000)))
       << test::read_file(dir / "inference.log");
   auto opts = test::loopback_options("vehicles", transport::Implementation::CycloneDds, domain);
   transport::Node node(opts);
-  FakeVehicle a(node, "drone0", 0, {1.0, 2.0, 1.5}, {0.8, 0.0, 0.0}), b(node, "drone7", 7, {-3.0, 0.5, 2.0}, {0.0, -0.5, 0.2});
+  FakeVehicle a(node, "drone0", 0, {1.0, 2.0, 1.5}, {0.8, 0.0, 0.0}),
+      b(node, "drone7", 7, {-3.0, 0.5, 2.0}, {0.0, -0.5, 0.2});
 
   // Without an instruction the service waits and says so.
   stream({&a}, milliseconds(1500));
@@ -163,8 +164,7 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
       double worst = 0;
       for (int k = 0; k < 24; ++k)
         for (int d = 0; d < 9; ++d) {
-          const double expected =
-              (i > 0 && k < 3 && s + k < 24) ? got[i - 1].actions()[(s + k) * 9 + d] : target(k, d);
+          const double expected = (i > 0 && k < 3 && s + k < 24) ? got[i - 1].actions()[(s + k) * 9 + d] : target(k, d);
           worst = std::max(worst, std::abs(c.actions()[k * 9 + d] - expected));
         }
       EXPECT_LT(worst, 1e-5) << "chunk " << i << ", s " << s;
@@ -174,8 +174,8 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
       anchor.p = v->position;
       anchor.v = v->velocity;
       anchor.yaw = 0.3;
-      const auto verdict = trajectory::validate_chunk(
-          std::vector<float>(c.actions().begin(), c.actions().end()), anchor, spec, {}, {});
+      const auto verdict =
+          trajectory::validate_chunk(std::vector<float>(c.actions().begin(), c.actions().end()), anchor, spec, {}, {});
       EXPECT_TRUE(verdict.ok) << verdict.field << ": " << verdict.reason;
     }
     auto hb = v->latest_heartbeat();
@@ -200,10 +200,10 @@ TEST(InferenceProcess, ReportsAnAbsentWorkerAndUsesItOnceItIsUp) {
   const fs::path dir = test::temp_dir("inference_worker");
   const uint32_t domain = test::kInferenceWorkerProcess;
   const std::string endpoint = "ipc://" + (dir / "w.sock").string();
-  process::ChildProcess service({AEROACT_INFERENCE_BIN, "--worker", endpoint, "--rate", "5", "--set",
-                                 "inference.model.worker.call_timeout_s=0.3", "--network", "loopback", "--domain",
-                                 std::to_string(domain)},
-                                {}, (dir / "inference.log").string());
+  process::ChildProcess service(
+      {AEROACT_INFERENCE_BIN, "--worker", endpoint, "--rate", "5", "--set", "inference.model.worker.call_timeout_s=0.3",
+       "--network", "loopback", "--domain", std::to_string(domain)},
+      {}, (dir / "inference.log").string());
   ASSERT_TRUE(process::wait_for_text((dir / "inference.log").string(), "ready", milliseconds(10000)))
       << test::read_file(dir / "inference.log");
   auto opts = test::loopback_options("vehicle", transport::Implementation::FastDds, domain);
@@ -218,9 +218,9 @@ TEST(InferenceProcess, ReportsAnAbsentWorkerAndUsesItOnceItIsUp) {
   EXPECT_NE(hb->detail().find(endpoint), std::string::npos) << hb->detail();
   EXPECT_FALSE(v.chunks->take().has_value());
 
-  process::ChildProcess worker({AEROACT_PYTHON_EXE, "-m", "aeroact_worker.example", "--endpoint", endpoint, "--model", "hover"},
-                               {{"PYTHONPATH", AEROACT_PYTHON_DIR}, {"PYTHONUNBUFFERED", "1"}},
-                               (dir / "worker.log").string());
+  process::ChildProcess worker(
+      {AEROACT_PYTHON_EXE, "-m", "aeroact_worker.example", "--endpoint", endpoint, "--model", "hover"},
+      {{"PYTHONPATH", AEROACT_PYTHON_DIR}, {"PYTHONUNBUFFERED", "1"}}, (dir / "worker.log").string());
   ASSERT_TRUE(process::wait_for_text((dir / "worker.log").string(), "serving", milliseconds(10000)));
   stream({&v}, milliseconds(2500));
   std::optional<aeroact_msgs::msg::ActionChunk> chunk;

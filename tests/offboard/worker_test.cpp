@@ -155,7 +155,8 @@ TEST(Worker, GarbageWrongIdsAndOtherVersionsAreRefusedWithTheReason) {
        "import zmq,sys\nfrom aeroact_worker import aeroact_worker_pb2 as pb\n"
        "s=zmq.Context().socket(zmq.REP); s.bind(sys.argv[1]); print('serving', flush=True)\n"
        "while True:\n  r=pb.Request(); r.ParseFromString(s.recv()); rep=pb.Reply(id=r.id)\n"
-       "  rep.hello.protocol_version=99; rep.hello.model_id='future'; rep.hello.num_actions=24; rep.hello.action_dim=9\n"
+       "  rep.hello.protocol_version=99; rep.hello.model_id='future'; rep.hello.num_actions=24; "
+       "rep.hello.action_dim=9\n"
        "  s.send(rep.SerializeToString())\n",
        "speaks protocol 99"},
       {"shape",

@@ -80,7 +80,8 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
   std::map<int64_t, Clock::time_point> sent;
   Figures f;
   auto chunks = vehicle.create_subscription<aeroact_msgs::msg::ActionChunk>(
-      "policy/action_chunk", Qos::control(50), [&](const aeroact_msgs::msg::ActionChunk& c, const transport::SampleInfo&) {
+      "policy/action_chunk", Qos::control(50),
+      [&](const aeroact_msgs::msg::ActionChunk& c, const transport::SampleInfo&) {
         const auto now = Clock::now();
         std::lock_guard lock(mutex);
         if (auto it = sent.find(time::to_ns(c.t_obs())); it != sent.end())
@@ -124,12 +125,12 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
   }
   f.chunks = f.overhead_ms.size();
   std::cout << " " << f.chunks << " chunks\n"
-            << "  service overhead (receive -> publish - model): p50 " << percentile(f.overhead_ms, 0.5)
-            << " ms  p99 " << percentile(f.overhead_ms, 0.99) << " ms  (target p99 <= 2 ms)\n"
+            << "  service overhead (receive -> publish - model): p50 " << percentile(f.overhead_ms, 0.5) << " ms  p99 "
+            << percentile(f.overhead_ms, 0.99) << " ms  (target p99 <= 2 ms)\n"
             << "  model compute:                               p50 " << percentile(f.model_ms, 0.5) << " ms  p99 "
             << percentile(f.model_ms, 0.99) << " ms\n"
-            << "  frame publish -> chunk received (end to end): p50 " << percentile(f.end_to_end_ms, 0.5)
-            << " ms  p99 " << percentile(f.end_to_end_ms, 0.99) << " ms\n";
+            << "  frame publish -> chunk received (end to end): p50 " << percentile(f.end_to_end_ms, 0.5) << " ms  p99 "
+            << percentile(f.end_to_end_ms, 0.99) << " ms\n";
   return f;
 }
 
@@ -157,7 +158,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::cout << std::fixed << std::setprecision(3);
-  if (!std::getenv("AEROACT_BENCH_DEFAULT_MALLOC")) inference::keep_frame_buffers_in_heap();  // as aeroact-inference does
+  if (!std::getenv("AEROACT_BENCH_DEFAULT_MALLOC"))
+    inference::keep_frame_buffers_in_heap();  // as aeroact-inference does
   try {
     model::HoverModel hover(trajectory::ChunkSpec{});
     run("in-process model (hover), guidance self", hover, sampler::GuidanceMode::Self, frames);

@@ -180,7 +180,8 @@ const sim::SceneObject* pick_target(const std::string& instruction, const sim::S
 }
 
 ExpertModel::ExpertModel(ExpertSettings settings) : settings_(std::move(settings)) {
-  if (settings_.scenario.empty()) throw model::ModelError("config key 'expert.scenario': the episode's scenario file is not set");
+  if (settings_.scenario.empty())
+    throw model::ModelError("config key 'expert.scenario': the episode's scenario file is not set");
   (void)sim::Scenario::load(settings_.scenario);  // refuse a bad file at start, with its reason
   seed_planner(settings_.planner_seed);
 }
@@ -249,7 +250,8 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     bool found_goal = false;
     for (int k = 0; k < 12 && !found_goal; ++k) {  // the standoff on the vehicle's side, else around
       const double a = (k % 2 ? 1 : -1) * ((k + 1) / 2) * M_PI / 6;
-      const Vec3 dir(std::cos(a) * away.x() - std::sin(a) * away.y(), std::sin(a) * away.x() + std::cos(a) * away.y(), 0);
+      const Vec3 dir(std::cos(a) * away.x() - std::sin(a) * away.y(), std::sin(a) * away.x() + std::cos(a) * away.y(),
+                     0);
       req.goal = centre + settings_.search_standoff * dir;
       req.goal.z() = settings_.search_altitude;
       found_goal = !obstacles.touching(req.goal, settings_.clearance).touching;
@@ -337,8 +339,8 @@ std::unique_ptr<model::ModelContext> ExpertModel::encode(const observation::Obse
     const auto& s = obs.state;
     const double yaw0 = trajectory::heading_of(s.orientation.toRotationMatrix());
     const double T = 2.0;
-    const auto brake = trajectory::Quintic3D::from_boundary(s.position, s.velocity, s.acceleration,
-                                                            s.position + 0.5 * T * s.velocity, Vec3::Zero(), Vec3::Zero(), T);
+    const auto brake = trajectory::Quintic3D::from_boundary(
+        s.position, s.velocity, s.acceleration, s.position + 0.5 * T * s.velocity, Vec3::Zero(), Vec3::Zero(), T);
     const auto rows = trajectory::actions_to_rows(trajectory::label_chunk(
         [&](double t) {
           const auto k = brake.sample(std::min(t, T));
@@ -353,7 +355,8 @@ std::unique_ptr<model::ModelContext> ExpertModel::encode(const observation::Obse
     double shortest = INFINITY;
     for (const auto& c : cands) shortest = std::min(shortest, c.length);
     for (const auto& c : cands)
-      comps.push_back({c.chunk, settings_.chunk_std, std::exp(-(c.length - shortest) / settings_.length_temperature_m)});
+      comps.push_back(
+          {c.chunk, settings_.chunk_std, std::exp(-(c.length - shortest) / settings_.length_temperature_m)});
   }
   return std::make_unique<MixtureContext>(std::move(comps));
 }

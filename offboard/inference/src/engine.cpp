@@ -56,7 +56,8 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
   s.seed = cfg.get<uint64_t>(b + "sampler.seed");
   const auto mode = cfg.get<std::string>(b + "guidance.mode");
   if (!sampler::parse_guidance(mode, s.guidance))
-    throw config::ConfigError("config key 'inference.guidance.mode': '" + mode + "' is not none | self | rtc | rtc_hard");
+    throw config::ConfigError("config key 'inference.guidance.mode': '" + mode +
+                              "' is not none | self | rtc | rtc_hard");
   s.guidance_latency_s = config::get_number(cfg, b + "guidance.latency_s", Bound::NonNegative);
   s.emulated_latency_s = config::get_number(cfg, b + "model.emulated_latency_s", Bound::NonNegative);
   s.model_kind = cfg.get<std::string>(b + "model.kind");
@@ -221,7 +222,9 @@ std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std:
     auto ctx = timed([&] { return model_.encode(obs); });
     const auto bound = model::bind(model_, *ctx, g.mode == sampler::GuidanceMode::Rtc);
     sampler::FlowField field;
-    field.velocity = [&](const sampler::Chunk& x, double sigma) { return timed([&] { return bound.velocity(x, sigma); }); };
+    field.velocity = [&](const sampler::Chunk& x, double sigma) {
+      return timed([&] { return bound.velocity(x, sigma); });
+    };
     if (bound.vjp)
       field.vjp = [&](const sampler::Chunk& x, double sigma, const sampler::Chunk& e) {
         return timed([&] { return bound.vjp(x, sigma, e); });

@@ -6,8 +6,8 @@
 
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
-#include "aeroact/inference/node.hpp"
 #include "aeroact/expert/expert.hpp"
+#include "aeroact/inference/node.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/worker/client.hpp"
 
@@ -37,8 +37,7 @@ options:
   --expert SCENARIO      serve the privileged SITL expert for the simulator's episode of SCENARIO
                          (same as --set inference.model.kind=expert --set expert.scenario=SCENARIO)
 )";
-const char* kExitCodes =
-    "\nexit codes: 0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error\n";
+const char* kExitCodes = "\nexit codes: 0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error\n";
 
 }  // namespace
 
@@ -110,8 +109,8 @@ int main(int argc, char** argv) {
     inference::InferenceNode service(settings, topics, *model, node);
     std::cout << "aeroact-inference ready: " << settings.vehicles.size() << " vehicle(s), "
               << (settings.rate_hz > 0 ? std::to_string(settings.rate_hz) + " Hz" : std::string("back to back"))
-              << ", guidance " << sampler::to_string(settings.guidance) << ", " << settings.sampler.steps
-              << " steps" << std::endl;
+              << ", guidance " << sampler::to_string(settings.guidance) << ", " << settings.sampler.steps << " steps"
+              << std::endl;
     while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     for (const auto& v : settings.vehicles) {
       const auto s = service.stats(v.id);

@@ -41,7 +41,7 @@ struct InferenceNode::Vehicle {
   VehicleStats stats;
   std::vector<ChunkTiming> timings;
   std::deque<std::pair<int64_t, std::chrono::steady_clock::time_point>> arrivals;  // frame stamp -> arrival
-  std::string waiting;     // what the vehicle waits for ("" when ready)
+  std::string waiting;      // what the vehicle waits for ("" when ready)
   int64_t next_due_ns = 0;  // rate mode
   uint64_t heartbeat_seq = 0;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ActionChunk>> chunk_pub;
@@ -70,7 +70,8 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
     v->chunk_pub = node.create_publisher<aeroact_msgs::msg::ActionChunk>(base + topics_.chunk, Qos::control());
     v->heartbeat_pub = node.create_publisher<aeroact_msgs::msg::Heartbeat>(base + topics_.heartbeat, Qos::control());
     v->camera_sub = node.create_subscription<sensor_msgs::msg::CompressedImage>(
-        base + topics_.camera, Qos::sensor(2), [this, vp](const sensor_msgs::msg::CompressedImage& m, const SampleInfo&) {
+        base + topics_.camera, Qos::sensor(2),
+        [this, vp](const sensor_msgs::msg::CompressedImage& m, const SampleInfo&) {
           const auto arrival = std::chrono::steady_clock::now();
           const int64_t now = now_ns();
           {
@@ -290,7 +291,8 @@ void InferenceNode::heartbeat_loop() {
       v->heartbeat_pub->publish(hb);
     }
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
-    while (!stop_ && std::chrono::steady_clock::now() < next) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while (!stop_ && std::chrono::steady_clock::now() < next)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
 }
 

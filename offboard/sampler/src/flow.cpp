@@ -27,10 +27,14 @@ void check_field_output(const Chunk& out, const Chunk& x, const char* what, doub
 
 const char* to_string(GuidanceMode m) {
   switch (m) {
-    case GuidanceMode::None: return "none";
-    case GuidanceMode::Self: return "self";
-    case GuidanceMode::Rtc: return "rtc";
-    case GuidanceMode::RtcHard: return "rtc_hard";
+    case GuidanceMode::None:
+      return "none";
+    case GuidanceMode::Self:
+      return "self";
+    case GuidanceMode::Rtc:
+      return "rtc";
+    case GuidanceMode::RtcHard:
+      return "rtc_hard";
   }
   return "?";
 }
@@ -94,7 +98,8 @@ Chunk gaussian_noise(int rows, int cols, std::mt19937_64& rng) {
   return x;
 }
 
-SampleResult sample(const FlowField& field, const Chunk& x0, const Guidance& guidance, const SamplerSettings& settings) {
+SampleResult sample(const FlowField& field, const Chunk& x0, const Guidance& guidance,
+                    const SamplerSettings& settings) {
   if (settings.steps < 1) throw SamplerError("sampler steps must be at least 1, got " + std::to_string(settings.steps));
   if (!field.velocity) throw SamplerError("no velocity field");
   const int H = static_cast<int>(x0.rows());

@@ -11,7 +11,8 @@ MixtureField::MixtureField(std::vector<MixtureComponent> components) : component
     if (c.mean.rows() != components_[0].mean.rows() || c.mean.cols() != components_[0].mean.cols())
       throw SamplerError("mixture component " + std::to_string(k) + " has a different shape");
     if (!c.mean.allFinite() || !(c.std >= 0) || !(c.weight > 0) || !std::isfinite(c.weight))
-      throw SamplerError("mixture component " + std::to_string(k) + " has a non-finite mean, negative std or weight <= 0");
+      throw SamplerError("mixture component " + std::to_string(k) +
+                         " has a non-finite mean, negative std or weight <= 0");
   }
 }
 

@@ -39,11 +39,16 @@ struct WorkerContext : model::ModelContext {
 
 const char* call_name(pb::Request::CallCase c) {
   switch (c) {
-    case pb::Request::kHello: return "hello";
-    case pb::Request::kEncode: return "encode";
-    case pb::Request::kVelocity: return "velocity";
-    case pb::Request::kVjp: return "vjp";
-    default: return "?";
+    case pb::Request::kHello:
+      return "hello";
+    case pb::Request::kEncode:
+      return "encode";
+    case pb::Request::kVelocity:
+      return "velocity";
+    case pb::Request::kVjp:
+      return "vjp";
+    default:
+      return "?";
   }
 }
 
@@ -90,8 +95,7 @@ pb::Reply exchange(zmq::context_t& context, std::unique_ptr<zmq::socket_t>& sock
   if (!reply.ParseFromArray(msg.data(), static_cast<int>(msg.size())))
     return fail("answered " + std::to_string(msg.size()) + " bytes that are not an aeroact.worker.Reply");
   if (socket->get(zmq::sockopt::rcvmore)) return fail("answered a multi-part message");
-  if (reply.id() != id)
-    return fail("answered id " + std::to_string(reply.id()) + " to request " + std::to_string(id));
+  if (reply.id() != id) return fail("answered id " + std::to_string(reply.id()) + " to request " + std::to_string(id));
   if (std::isfinite(reply.compute_s()) && reply.compute_s() > 0) compute_s += reply.compute_s();
   if (!reply.error().empty()) throw model::ModelError(what + ": the worker reports: " + reply.error());
   return reply;
@@ -109,9 +113,10 @@ model::ModelInfo WorkerModel::info() {
   if (impl_->greeted) return impl_->info;
   pb::Request req;
   req.mutable_hello()->set_protocol_version(pb::PROTOCOL_VERSION);
-  const auto reply =
-      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout, impl_->compute_s);
-  if (!reply.has_hello()) throw model::ModelError("worker at " + settings_.endpoint + ": hello answered without a HelloReply");
+  const auto reply = exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
+                              settings_.call_timeout, impl_->compute_s);
+  if (!reply.has_hello())
+    throw model::ModelError("worker at " + settings_.endpoint + ": hello answered without a HelloReply");
   const auto& h = reply.hello();
   if (h.protocol_version() != pb::PROTOCOL_VERSION) {
     impl_->reset();
@@ -196,8 +201,8 @@ model::Chunk take_array(const pb::Reply& reply, const WorkerSettings& s, const c
     for (int c = 0; c < s.action_dim; ++c) {
       const double x = v[r * s.action_dim + c];
       if (!std::isfinite(x))
-        throw model::ModelError(where + ": value for action " + std::to_string(r) + ", dimension " +
-                                std::to_string(c) + " is not finite");
+        throw model::ModelError(where + ": value for action " + std::to_string(r) + ", dimension " + std::to_string(c) +
+                                " is not finite");
       out(r, c) = x;
     }
   return out;
@@ -211,9 +216,9 @@ model::Chunk WorkerModel::velocity(model::ModelContext& ctx, const model::Chunk&
   v->set_context_id(static_cast<WorkerContext&>(ctx).id);
   v->set_sigma(sigma);
   put_chunk(v->mutable_x(), x);
-  return take_array(
-      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout, impl_->compute_s),
-      settings_, "velocity");
+  return take_array(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
+                             settings_.call_timeout, impl_->compute_s),
+                    settings_, "velocity");
 }
 
 model::Chunk WorkerModel::vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) {
@@ -224,9 +229,9 @@ model::Chunk WorkerModel::vjp(model::ModelContext& ctx, const model::Chunk& x, d
   v->set_sigma(sigma);
   put_chunk(v->mutable_x(), x);
   put_chunk(v->mutable_cotangent(), e);
-  return take_array(
-      exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++, settings_.call_timeout, impl_->compute_s),
-      settings_, "vjp");
+  return take_array(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
+                             settings_.call_timeout, impl_->compute_s),
+                    settings_, "vjp");
 }
 
 }  // namespace aeroact::worker

@@ -32,7 +32,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   auto inference_settings = inference::InferenceSettings::from_config(cfg);
   inference_settings.guidance = cell.guidance;
   inference_settings.guidance_latency_s = std::max(cell.latency_s, 1e-3);  // t_infer of the index arithmetic
-  inference_settings.emulated_latency_s = 0;                                // delivery is delayed below
+  inference_settings.emulated_latency_s = 0;                               // delivery is delayed below
   const auto scenario = sim::Scenario::load(cell.scenario_file);
   const auto episode = scenario.make_episode(seed);
   sim::Simulator sim(sim_settings, episode);
@@ -168,8 +168,8 @@ void write_markdown(std::ostream& out, const std::vector<CellSummary>& cells) {
     for (const auto& c : cells) {
       if (c.row.task != task) continue;
       const auto& r = c.row;
-      out << "| " << c.cell.label() << " | " << std::setprecision(0) << r.frequency_hz << " Hz | " << r.episodes << " | "
-          << std::setprecision(1);
+      out << "| " << c.cell.label() << " | " << std::setprecision(0) << r.frequency_hz << " Hz | " << r.episodes
+          << " | " << std::setprecision(1);
       if (task == sim::Task::Track)
         out << r.view_success << " | " << r.in_view << " | " << r.centered << " | " << std::setprecision(3)
             << r.final_distance << " | " << std::setprecision(1) << r.collision;

@@ -51,22 +51,35 @@ int main(int argc, char** argv) {
   uint64_t seed = 1;
   std::vector<std::string> tasks = {"search", "track"}, rates = {"1", "2", "5"}, guidance = {"none", "self", "rtc"},
                            latency = {"0.184", "0.8"}, compensation = {"on", "off"};
-  std::string search_file = "deploy/scenarios/search_yellow_mat.yaml", track_file = "deploy/scenarios/track_corridor.yaml";
+  std::string search_file = "deploy/scenarios/search_yellow_mat.yaml",
+              track_file = "deploy/scenarios/track_corridor.yaml";
   std::string csv, markdown;
   cli::Args args("aeroact-mission-eval", std::string(kUsage) + cli::kCommonHelp + kExitCodes, argc, argv);
   args.parse([&](const std::string& a) {
-    if (a == "--episodes") episodes = static_cast<int>(args.number());
-    else if (a == "--seed") seed = static_cast<uint64_t>(args.number());
-    else if (a == "--tasks") tasks = split(args.value());
-    else if (a == "--rates") rates = split(args.value());
-    else if (a == "--guidance") guidance = split(args.value());
-    else if (a == "--latency") latency = split(args.value());
-    else if (a == "--compensation") compensation = split(args.value());
-    else if (a == "--search-scenario") search_file = args.value();
-    else if (a == "--track-scenario") track_file = args.value();
-    else if (a == "--csv") csv = args.value();
-    else if (a == "--markdown") markdown = args.value();
-    else return false;
+    if (a == "--episodes")
+      episodes = static_cast<int>(args.number());
+    else if (a == "--seed")
+      seed = static_cast<uint64_t>(args.number());
+    else if (a == "--tasks")
+      tasks = split(args.value());
+    else if (a == "--rates")
+      rates = split(args.value());
+    else if (a == "--guidance")
+      guidance = split(args.value());
+    else if (a == "--latency")
+      latency = split(args.value());
+    else if (a == "--compensation")
+      compensation = split(args.value());
+    else if (a == "--search-scenario")
+      search_file = args.value();
+    else if (a == "--track-scenario")
+      track_file = args.value();
+    else if (a == "--csv")
+      csv = args.value();
+    else if (a == "--markdown")
+      markdown = args.value();
+    else
+      return false;
     return true;
   });
   try {
@@ -100,8 +113,8 @@ int main(int argc, char** argv) {
         ++done;
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::cerr << "\r" << done << "/" << total << " episodes, " << static_cast<int>(wall) << " s, about "
-                  << static_cast<int>(wall / static_cast<double>(done) * static_cast<double>(total - done)) << " s left   "
-                  << std::flush;
+                  << static_cast<int>(wall / static_cast<double>(done) * static_cast<double>(total - done))
+                  << " s left   " << std::flush;
       }
     }
     std::cerr << "\n";

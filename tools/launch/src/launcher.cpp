@@ -84,15 +84,17 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
   if (f.log_dir.empty()) f.log_dir = "build/launch/" + f.name;
   if (root["environment"])
     for (const auto& kv : root["environment"])
-      f.environment[kv.first.as<std::string>()] = substitute(kv.second.as<std::string>(), vars, origin + ": environment");
+      f.environment[kv.first.as<std::string>()] =
+          substitute(kv.second.as<std::string>(), vars, origin + ": environment");
   if (!root["processes"] || !root["processes"].IsSequence() || root["processes"].size() == 0)
     throw LaunchError(origin + ": key 'processes' must list at least one process");
   for (size_t i = 0; i < root["processes"].size(); ++i) {
     const auto p = root["processes"][i];
     const std::string where = origin + ": processes[" + std::to_string(i) + "]";
     if (!p.IsMap()) throw LaunchError(where + ": expected a mapping");
-    allow(p, {"name", "group", "program", "args", "implementation", "config", "on_exit", "max_restarts", "ready_text",
-              "ready_timeout_s", "start_delay_s"},
+    allow(p,
+          {"name", "group", "program", "args", "implementation", "config", "on_exit", "max_restarts", "ready_text",
+           "ready_timeout_s", "start_delay_s"},
           where);
     ProcessSpec s;
     s.name = req(p, "name", where);
@@ -239,8 +241,7 @@ LaunchResult Launcher::run(const std::atomic<bool>& stop) {
     for (auto& rp : procs_) {
       auto& r = *rp;
       if (stop) break;
-      if (r.spec.start_delay_s > 0)
-        std::this_thread::sleep_for(std::chrono::duration<double>(r.spec.start_delay_s));
+      if (r.spec.start_delay_s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(r.spec.start_delay_s));
       start(r);
       write_status();
       if (!r.spec.ready_text.empty()) {

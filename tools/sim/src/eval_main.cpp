@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "aeroact/sim/batch.hpp"
-#include "aeroact/sim/node.hpp"
 #include "aeroact/sim/data_files.hpp"
+#include "aeroact/sim/node.hpp"
 
 namespace {
 

@@ -74,8 +74,7 @@ SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim
     sim_.wait_for_mission();
     mission_sub_ = node_.create_subscription<aeroact_msgs::msg::Instruction>(
         t.mission, Qos::latched(), [this](const aeroact_msgs::msg::Instruction& m, const transport::SampleInfo&) {
-          if (!mission_started_.exchange(true))
-            log::info(kLog, "mission \"", m.text(), "\": the episode starts now");
+          if (!mission_started_.exchange(true)) log::info(kLog, "mission \"", m.text(), "\": the episode starts now");
         });
   }
 }

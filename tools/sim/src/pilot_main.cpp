@@ -2,8 +2,8 @@
 #include <csignal>
 #include <iostream>
 
-#include "aeroact/sim/pilot_node.hpp"
 #include "aeroact/sim/data_files.hpp"
+#include "aeroact/sim/pilot_node.hpp"
 
 namespace {
 

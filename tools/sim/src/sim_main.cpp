@@ -4,8 +4,8 @@
 #include <iostream>
 
 #include "aeroact/log/log.hpp"
-#include "aeroact/sim/node.hpp"
 #include "aeroact/sim/data_files.hpp"
+#include "aeroact/sim/node.hpp"
 
 namespace {
 

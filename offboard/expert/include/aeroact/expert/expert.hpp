@@ -58,7 +58,7 @@ const sim::SceneObject* pick_target(const std::string& instruction, const sim::S
 struct Candidate {
   std::vector<trajectory::Vec3> path;  // world waypoints the trajectory follows
   double length = 0;
-  model::Chunk chunk;                  // 24 x 9 actions
+  model::Chunk chunk;  // 24 x 9 actions
 };
 
 class ExpertModel : public model::ActionModel {

@@ -21,7 +21,7 @@ namespace aeroact::inference {
 
 struct InferenceTopics {
   std::string camera, state, instruction, chunk, heartbeat;  // relative to each vehicle's namespace
-  std::string sim_status;  // privileged models only
+  std::string sim_status;                                    // privileged models only
   static InferenceTopics from_config(const config::Config& cfg);
 };
 

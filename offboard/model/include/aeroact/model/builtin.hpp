@@ -13,7 +13,8 @@ namespace aeroact::model {
 
 class HoverModel : public ActionModel {
  public:
-  explicit HoverModel(trajectory::ChunkSpec spec, double brake_time_s = 2.0) : spec_(spec), brake_time_s_(brake_time_s) {}
+  explicit HoverModel(trajectory::ChunkSpec spec, double brake_time_s = 2.0)
+      : spec_(spec), brake_time_s_(brake_time_s) {}
   ModelInfo info() override;
   std::unique_ptr<ModelContext> encode(const observation::Observation& obs) override;
   Chunk velocity(ModelContext& ctx, const Chunk& x, double sigma) override;

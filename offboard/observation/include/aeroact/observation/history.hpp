@@ -14,9 +14,9 @@
 namespace aeroact::observation {
 
 struct HistorySettings {
-  int frames = 9;        // h
-  int stride = 3;        // Delta, in actions
-  double t_data = 0.1;   // seconds per action
+  int frames = 9;                 // h
+  int stride = 3;                 // Delta, in actions
+  double t_data = 0.1;            // seconds per action
   int width = 320, height = 240;  // expected decoded size
   double max_future_s = 0.5;      // capture stamps later than now + this are refused
   double max_age_s = 1.0;         // frames older than this on arrival are refused (stale)

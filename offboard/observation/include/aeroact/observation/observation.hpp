@@ -38,7 +38,7 @@ struct Privileged {
 
 struct Observation {
   uint32_t vehicle_id = 0;
-  int64_t t_obs_ns = 0;                             // capture time of the newest frame
+  int64_t t_obs_ns = 0;                              // capture time of the newest frame
   std::vector<std::shared_ptr<const Frame>> frames;  // h frames, oldest first, stride apart
   int padded = 0;  // leading frames repeated from the oldest one while the history fills
   VehicleState state;

@@ -77,7 +77,7 @@ struct Guidance {
 
 struct SampleResult {
   Chunk chunk;
-  int guided_prefix = 0;  // rows fixed by the previous chunk (self / rtc_hard), or RTC's d
+  int guided_prefix = 0;                      // rows fixed by the previous chunk (self / rtc_hard), or RTC's d
   GuidanceMode applied = GuidanceMode::None;  // None when there was nothing to guide with
   int field_evaluations = 0, vjp_evaluations = 0;
 };
