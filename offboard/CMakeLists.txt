@@ -25,7 +25,7 @@ add_library(aeroact_observation STATIC observation/src/history.cpp observation/s
 target_include_directories(aeroact_observation PUBLIC observation/include)
 target_include_directories(aeroact_observation SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(aeroact_observation PUBLIC Eigen3::Eigen
-  PRIVATE ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY} aeroact_warnings)
+  PRIVATE ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY} aeroact_log aeroact_warnings)
 
 add_library(aeroact_model STATIC model/src/model.cpp model/src/builtin.cpp)
 target_include_directories(aeroact_model PUBLIC model/include)
@@ -73,7 +73,7 @@ add_custom_target(aeroact_worker_python ALL DEPENDS ${AEROACT_WORKER_PY_OUT} ${A
 
 add_library(aeroact_inference STATIC inference/src/engine.cpp)
 target_include_directories(aeroact_inference PUBLIC inference/include)
-target_link_libraries(aeroact_inference PUBLIC aeroact_model aeroact_time PRIVATE aeroact_config aeroact_warnings)
+target_link_libraries(aeroact_inference PUBLIC aeroact_model aeroact_time PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 add_library(aeroact_inference_node STATIC inference/src/node.cpp)
 target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_transport aeroact_messages

@@ -1,5 +1,7 @@
 #include "aeroact/inference/engine.hpp"
 
+#include "aeroact/log/format.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -10,15 +12,7 @@
 #include "aeroact/trajectory/settings.hpp"
 
 namespace aeroact::inference {
-namespace {
-
-std::string seconds(double s) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f s", s);
-  return buf;
-}
-
-}  // namespace
+using log::seconds;
 
 InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
   using config::Bound;

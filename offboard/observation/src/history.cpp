@@ -1,19 +1,13 @@
 #include "aeroact/observation/history.hpp"
 
+#include "aeroact/log/format.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 namespace aeroact::observation {
-namespace {
-
-std::string seconds(double s) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f s", s);
-  return buf;
-}
-
-}  // namespace
+using log::seconds;
 
 StridedHistory::StridedHistory(HistorySettings settings) : settings_(settings) {}
 
