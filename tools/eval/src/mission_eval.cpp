@@ -12,6 +12,7 @@
 #include "aeroact/expert/expert.hpp"
 #include "aeroact/inference/engine.hpp"
 #include "aeroact/sim/simulator.hpp"
+#include "aeroact/tracker/delivery.hpp"
 #include "aeroact/tracker/tracker.hpp"
 #include "aeroact/trajectory/frames.hpp"
 
@@ -43,11 +44,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   inference::InferenceEngine engine(inference_settings, expert, clock);
   std::mt19937_64 rng(seed * 7919 + 17);
 
-  struct Pending {
-    double arrival;
-    tracker::ChunkInput chunk;
-  };
-  std::deque<Pending> in_flight;
+  tracker::DelayedDelivery delivered;
   std::optional<sampler::Chunk> previous;
   int64_t previous_t_obs = 0;
   EpisodeOutcome out;
@@ -89,35 +86,24 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
           for (Eigen::Index d = 0; d < chunk->actions.cols(); ++d)
             c.rows[static_cast<size_t>(k * chunk->actions.cols() + d)] = static_cast<float>(chunk->actions(k, d));
         c.observed = trajectory::Anchor{0, truth.p, truth.v, sim.acceleration(), yaw};
-        in_flight.push_back({t + cell.latency_s, c});
+        delivered.send(t + cell.latency_s, c);
       } else {
         ++out.chunks_refused;
         if (out.first_refusal.empty()) out.first_refusal = std::get<std::string>(r);
       }
       next_inference += period;
     }
-    while (!in_flight.empty() && in_flight.front().arrival <= t + 1e-9) {
-      auto c = in_flight.front().chunk;
-      in_flight.pop_front();
-      if (!cell.compensate) c.t_obs = t;  // executed from arrival, as if it were fresh
-      const auto before = tracker.manager().sample(t);
-      const auto v = tracker.manager().accept(t, c);
-      if (v.accepted) {
-        ++out.chunks_accepted;
-        const auto after = tracker.manager().sample(t);
-        out.peak_accel_jump = std::max(out.peak_accel_jump, (after.a - before.a).norm());
-        out.peak_jerk_jump = std::max(out.peak_jerk_jump, (after.j - before.j).norm());
-      } else {
-        ++out.chunks_refused;
-        if (out.first_refusal.empty()) out.first_refusal = v.reason;
-      }
-    }
+    delivered.deliver(t, tracker.manager(), cell.compensate);
     control::MeasuredState s{truth.p, truth.v, truth.q.toRotationMatrix(), truth.w};
     const auto cmd = tracker.compute(t, s);
     sim.command(cmd.setpoint.collective_thrust_n, cmd.setpoint.body_rates, true);
     ++tick;
     sim.advance_to(tick * dt);
   }
+  out.chunks_accepted = delivered.accepted;
+  out.chunks_refused += delivered.refused;
+  if (out.first_refusal.empty()) out.first_refusal = delivered.first_refusal;
+  out.peak_accel_jump = delivered.peak_accel_jump, out.peak_jerk_jump = delivered.peak_jerk_jump;
   out.result = sim.result();
   out.result.frequency_hz = cell.rate_hz;
   out.result.label = cell.label();

@@ -1,5 +1,7 @@
 #include "aeroact/sim/tracking_run.hpp"
 
+#include "aeroact/tracker/delivery.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -105,11 +107,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   sim.mutable_truth().v = p0.v;  // already moving along the path, as a policy hand-over mid-flight
   tracker::Tracker tracker(tracker_settings);
   tracker.manager().hold(0, e.start_position, p0.yaw);  // the tracker takes over where the vehicle is
-  struct Pending {
-    double arrival;
-    tracker::ChunkInput chunk;
-  };
-  std::deque<Pending> in_flight;
+  tracker::DelayedDelivery delivered;
   const auto& spec = tracker_settings.handoff.spec;
   TrackingResult r;
   double next_observation = 0, sum2 = 0, ref2 = 0;
@@ -121,7 +119,8 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
     if (delivery.period > 0 && t + 1e-9 >= next_observation) {
       // The stand-in policy: the path's plan from now, in the frame of the observed vehicle.
       tracker::ChunkInput c;
-      c.sequence = static_cast<uint64_t>(r.accepted + r.refused + static_cast<int>(in_flight.size()) + 1);
+      c.sequence = static_cast<uint64_t>(delivered.accepted + delivered.refused +
+                                         static_cast<int>(delivered.in_flight()) + 1);
       c.t_obs = t;
       const double yaw = trajectory::heading_of(sim.truth().q.toRotationMatrix());
       // Like a closed-loop policy it plans from where it sees the vehicle: the path plus the
@@ -147,25 +146,10 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
           spec));
       c.observed.p = sim.truth().p, c.observed.v = sim.truth().v, c.observed.a = sim.acceleration();
       c.observed.yaw = yaw;
-      in_flight.push_back({t + delivery.latency, c});
+      delivered.send(t + delivery.latency, c);
       next_observation += delivery.period;
     }
-    while (!in_flight.empty() && in_flight.front().arrival <= t + 1e-9) {
-      auto c = in_flight.front().chunk;
-      in_flight.pop_front();
-      if (!delivery.compensate) c.t_obs = t;  // executed from arrival, as if it were fresh
-      const auto before = tracker.manager().sample(t);
-      const auto v = tracker.manager().accept(t, c);
-      if (v.accepted) {
-        ++r.accepted;
-        const auto after = tracker.manager().sample(t);
-        r.peak_accel_jump = std::max(r.peak_accel_jump, (after.a - before.a).norm());
-        r.peak_jerk_jump = std::max(r.peak_jerk_jump, (after.j - before.j).norm());
-      } else {
-        ++r.refused;
-        if (r.first_refusal.empty()) r.first_refusal = v.reason;
-      }
-    }
+    delivered.deliver(t, tracker.manager(), delivery.compensate);
     control::MeasuredState s{sim.truth().p, sim.truth().v, sim.truth().q.toRotationMatrix(), sim.truth().w};
     // period 0: the path itself is the reference (the tracker alone, no chunks).
     const auto direct = [&](double tau) {
@@ -195,6 +179,8 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   r.rmse = n ? std::sqrt(sum2 / n) : 0;
   r.reference_rmse = n ? std::sqrt(ref2 / n) : 0;
   r.fallbacks = tracker.fallbacks();
+  r.accepted = delivered.accepted, r.refused = delivered.refused, r.first_refusal = delivered.first_refusal;
+  r.peak_accel_jump = delivered.peak_accel_jump, r.peak_jerk_jump = delivered.peak_jerk_jump;
   r.collided = sim.events().collided;
   return r;
 }
