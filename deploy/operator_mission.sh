@@ -3,9 +3,13 @@
 # start the mission with INSTRUCTION, wait until the simulator logs the episode's end in SIM_LOG,
 # land. Exit 0 when the vehicle landed, 1 when a step was refused or timed out, 2 usage.
 set -uo pipefail
-if [[ $# -ne 2 || "$1" == "-h" || "$1" == "--help" ]]; then
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
   sed -n '2,4p' "$0" | sed 's/^# \{0,1\}//'
-  [[ $# -ne 2 ]] && exit 2 || exit 0
+  exit 0
+fi
+if [[ $# -ne 2 ]]; then
+  echo "usage: deploy/operator_mission.sh INSTRUCTION SIM_LOG" >&2
+  exit 2
 fi
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OP="${AEROACT_BUILD_DIR:-$ROOT/build}/tools/operator/aeroact-operator"
