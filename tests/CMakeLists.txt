@@ -142,3 +142,7 @@ target_compile_definitions(mission_eval_tests PRIVATE AEROACT_SCENARIOS="${CMAKE
   AEROACT_EVAL_BIN="$<TARGET_FILE:aeroact-mission-eval>")
 add_dependencies(mission_eval_tests aeroact-mission-eval)
 gtest_discover_tests(mission_eval_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+add_executable(clocksync_tests clocksync/offset_estimator_test.cpp)
+target_link_libraries(clocksync_tests PRIVATE aeroact_clocksync GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(clocksync_tests DISCOVERY_TIMEOUT 60)
