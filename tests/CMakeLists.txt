@@ -146,3 +146,10 @@ gtest_discover_tests(mission_eval_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 
 add_executable(clocksync_tests clocksync/offset_estimator_test.cpp)
 target_link_libraries(clocksync_tests PRIVATE aeroact_clocksync GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(clocksync_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(clocksync_process_tests clocksync/clocksync_process_test.cpp)
+target_link_libraries(clocksync_process_tests PRIVATE aeroact_clocksync_node aeroact_process aeroact_transport
+  GTest::gtest_main aeroact_warnings)
+target_compile_definitions(clocksync_process_tests PRIVATE AEROACT_CLOCKSYNC_BIN="$<TARGET_FILE:aeroact-clocksync>")
+add_dependencies(clocksync_process_tests aeroact-clocksync)
+gtest_discover_tests(clocksync_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

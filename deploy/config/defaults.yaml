@@ -266,6 +266,9 @@ tracker:
     # Offboard clock minus onboard clock, subtracted from t_obs. 0 when the hosts are synchronised
     # (chrony/PTP) or on one host; the latency service will estimate it.
     clock_offset_s: 0.0
+    # Take the offset from aeroact-clocksync's ClockOffset (clock/offset) while it is valid; the
+    # fixed value above until then.
+    use_clock_offset_estimate: false
   topics:
     chunk: policy/action_chunk   # aeroact_msgs/ActionChunk (subscribed; from the inference service)
     reference: tracker/reference # aeroact_msgs/TrajectoryReference (the next second, for monitoring)
@@ -322,3 +325,20 @@ expert:
   chunk_std: 0.03                # per action element, of each mixture component
   length_temperature_m: 1.0      # candidate weight exp(-(length - shortest) / this)
   planner_seed: 1
+
+clocksync:
+  # NTP-style clock offset between the onboard computer (client) and the offboard one (server):
+  # aeroact-clocksync --server offboard, --client onboard; the tracker can use the estimate
+  # (tracker.handoff.use_clock_offset_estimate). services/clocksync.
+  rate_hz: 10                    # pings per second
+  window_s: 30                   # exchanges kept for the fit
+  bins: 8                        # the window's time bins; each keeps its quickest exchange
+  step_threshold_s: 0.005        # deviation from the fit that counts towards a clock step
+  step_confirmations: 3          # consecutive quick exchanges that confirm one
+  server:
+    inject_offset_s: 0.0         # tests/demonstrations: the server's clock pretends to be off by this
+    inject_drift_ppm: 0.0
+  topics:
+    ping: clock/ping             # aeroact_msgs/ClockSync, client -> server
+    pong: clock/pong             # aeroact_msgs/ClockSync, server -> client
+    offset: clock/offset         # aeroact_msgs/ClockOffset (latched), the client's estimate

@@ -202,4 +202,19 @@ TEST(Handoff, ClockOffsetConvertsThePublishersTime) {
   EXPECT_NEAR(m.reference_age(11.5), 1.5, 1e-9);
 }
 
+TEST(Handoff, AClockOffsetEstimateSetWhileFlyingAppliesToLaterChunks) {
+  auto s = settings();
+  s.anchor = tracker::HandoffSettings::Anchor::Estimated;
+  TrajectoryManager m = flying(s);
+  auto c = chunk_at(10.0, 2, s);
+  c.t_obs += 5.0;  // stamped on an offboard clock 5 s ahead
+  const auto refused = m.accept(10.75, c);
+  EXPECT_FALSE(refused.accepted);  // without the offset it looks 4.25 s in the future
+  EXPECT_NE(refused.reason.find("future"), std::string::npos) << refused.reason;
+  m.set_clock_offset(5.0);  // what aeroact-clocksync estimates
+  ASSERT_TRUE(m.accept(10.75, c).accepted);
+  EXPECT_LT((m.sample(11.5).p - circle(11.5).p).norm(), 2e-3);
+  EXPECT_NEAR(m.reference_age(11.5), 1.5, 1e-9);
+}
+
 }  // namespace

@@ -34,6 +34,8 @@ enum Domain : uint32_t {
   kInferenceProcess = 157,
   kInferenceWorkerProcess = 158,
   kMissionProcess = 159,
+  kClockSyncProcess = 160,
+  kClockSyncStep = 161,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

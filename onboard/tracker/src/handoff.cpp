@@ -28,6 +28,7 @@ HandoffSettings HandoffSettings::from_config(const config::Config& cfg) {
   s.blend_time_s = cfg.get<double>("tracker.handoff.blend_time_s");
   s.stop_time_s = cfg.get<double>("tracker.handoff.stop_time_s");
   s.clock_offset_s = cfg.get<double>("tracker.handoff.clock_offset_s");
+  s.use_clock_offset_estimate = cfg.get<bool>("tracker.handoff.use_clock_offset_estimate");
   if (!(s.blend_time_s > 0) || !(s.stop_time_s > 0))
     throw config::ConfigError("config keys 'tracker.handoff.blend_time_s/stop_time_s': must be positive");
   return s;

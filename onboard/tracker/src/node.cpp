@@ -23,6 +23,7 @@ TrackerTopics TrackerTopics::from_config(const config::Config& cfg) {
   t.command = cfg.get<std::string>("safety.topics.tracker_command");
   t.status = cfg.get<std::string>("safety.topics.tracker_status");
   t.reference = cfg.get<std::string>("tracker.topics.reference");
+  t.clock_offset = cfg.get<std::string>("clocksync.topics.offset");
   return t;
 }
 
@@ -33,6 +34,13 @@ TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_
   command_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.command, Qos::control());
   status_pub_ = node.create_publisher<aeroact_msgs::msg::TrackerStatus>(topics_.status, Qos::control());
   reference_pub_ = node.create_publisher<aeroact_msgs::msg::TrajectoryReference>(topics_.reference, Qos::control(2));
+  if (tracker_.settings().handoff.use_clock_offset_estimate)
+    offset_sub_ = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
+        topics_.clock_offset, Qos::latched(), [this](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
+          if (!m.valid() || !std::isfinite(m.offset_s()) || m.vehicle_id() != vehicle_id_) return;
+          std::lock_guard lock(mutex_);
+          tracker_.manager().set_clock_offset(m.offset_s());
+        });
   mode_sub_ = node.create_subscription<aeroact_msgs::msg::FlightMode>(
       topics_.flight_mode, Qos::latched(),
       [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) { on_mode(m); });
@@ -45,6 +53,7 @@ TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_
 }
 
 TrackerNode::~TrackerNode() {
+  offset_sub_.reset();
   state_sub_.reset();
   chunk_sub_.reset();
   mode_sub_.reset();

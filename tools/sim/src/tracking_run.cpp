@@ -119,8 +119,8 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
     if (delivery.period > 0 && t + 1e-9 >= next_observation) {
       // The stand-in policy: the path's plan from now, in the frame of the observed vehicle.
       tracker::ChunkInput c;
-      c.sequence = static_cast<uint64_t>(delivered.accepted + delivered.refused +
-                                         static_cast<int>(delivered.in_flight()) + 1);
+      c.sequence =
+          static_cast<uint64_t>(delivered.accepted + delivered.refused + static_cast<int>(delivered.in_flight()) + 1);
       c.t_obs = t;
       const double yaw = trajectory::heading_of(sim.truth().q.toRotationMatrix());
       // Like a closed-loop policy it plans from where it sees the vehicle: the path plus the

@@ -34,7 +34,8 @@ struct HandoffSettings {
   enum class Anchor { Committed, Estimated } anchor = Anchor::Committed;
   double blend_time_s = 0.2;
   double stop_time_s = 2.0;
-  double clock_offset_s = 0;  // publishing host's clock minus ours (from the latency service)
+  double clock_offset_s = 0;               // publishing host's clock minus ours (fixed, or aeroact-clocksync's)
+  bool use_clock_offset_estimate = false;  // take it from clock/offset (ClockOffset) when valid
   trajectory::ChunkSpec spec;
   trajectory::YawRule yaw;
   trajectory::VehicleLimits limits;
@@ -70,6 +71,8 @@ class TrajectoryManager {
   double reference_age(double now) const;  // now minus the active chunk's t_obs (0 without one)
   uint64_t active_sequence() const { return active_ ? active_->sequence : 0; }
   const HandoffSettings& settings() const { return settings_; }
+  // The clock offset estimate changes while flying (aeroact-clocksync); applies to later chunks.
+  void set_clock_offset(double offset_s) { settings_.clock_offset_s = offset_s; }
 
  private:
   struct Active {

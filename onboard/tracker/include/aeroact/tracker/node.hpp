@@ -18,6 +18,7 @@ namespace aeroact::tracker {
 
 struct TrackerTopics {
   std::string state, chunk, flight_mode, command, status, reference;
+  std::string clock_offset;  // aeroact_msgs/ClockOffset (used with tracker.handoff.use_clock_offset_estimate)
   static TrackerTopics from_config(const config::Config& cfg);
 };
 
@@ -51,6 +52,7 @@ class TrackerNode {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::StateSnapshot>> state_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ActionChunk>> chunk_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::FlightMode>> mode_sub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockOffset>> offset_sub_;
 };
 
 }  // namespace aeroact::tracker

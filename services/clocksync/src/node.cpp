@@ -1,0 +1,137 @@
+#include "aeroact/clocksync/node.hpp"
+
+#include <chrono>
+
+#include "aeroact/config/checked.hpp"
+#include "aeroact/config/config.hpp"
+#include "aeroact/log/log.hpp"
+
+namespace aeroact::clocksync {
+namespace {
+constexpr const char* kLog = "clocksync";
+}
+
+ClockSyncSettings ClockSyncSettings::from_config(const config::Config& cfg) {
+  using config::Bound;
+  ClockSyncSettings s;
+  const std::string b = "clocksync.";
+  s.rate_hz = config::get_number(cfg, b + "rate_hz", Bound::Positive);
+  s.estimator.window_s = config::get_number(cfg, b + "window_s", Bound::Positive);
+  s.estimator.bins = static_cast<int>(config::get_number(cfg, b + "bins", Bound::Positive));
+  s.estimator.step_threshold_s = config::get_number(cfg, b + "step_threshold_s", Bound::Positive);
+  s.estimator.step_confirmations = static_cast<int>(config::get_number(cfg, b + "step_confirmations", Bound::Positive));
+  s.inject_offset_s = config::get_number(cfg, b + "server.inject_offset_s");
+  s.inject_drift_ppm = config::get_number(cfg, b + "server.inject_drift_ppm");
+  s.ping_topic = cfg.get<std::string>(b + "topics.ping");
+  s.pong_topic = cfg.get<std::string>(b + "topics.pong");
+  s.offset_topic = cfg.get<std::string>(b + "topics.offset");
+  return s;
+}
+
+ShiftedClock::ShiftedClock(const time::Clock& base, double offset_s, double drift_ppm)
+    : base_(base), origin_ns_(base.now_ns()), offset_s_(offset_s), drift_(drift_ppm * 1e-6) {}
+
+int64_t ShiftedClock::now_ns() const {
+  const int64_t t = base_.now_ns();
+  return t + time::from_seconds(offset_s_ + drift_ * static_cast<double>(t - origin_ns_) * 1e-9) + extra_ns_.load();
+}
+
+ClockSyncServer::ClockSyncServer(const ClockSyncSettings& s, const time::Clock& clock, transport::Node& node)
+    : clock_(clock) {
+  using transport::Qos;
+  pong_pub_ = node.create_publisher<aeroact_msgs::msg::ClockSync>(s.pong_topic, Qos::control(20));
+  ping_sub_ = node.create_subscription<aeroact_msgs::msg::ClockSync>(
+      s.ping_topic, Qos::control(20), [this](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) {
+        auto reply = m;
+        reply.t2(time::from_ns(clock_.now_ns()));  // receipt, as early as the callback allows
+        reply.header().stamp(reply.t2());
+        reply.t3(time::from_ns(clock_.now_ns()));  // and the reply, as late as possible
+        pong_pub_->publish(reply);
+        ++answered_;
+      });
+}
+
+ClockSyncServer::~ClockSyncServer() {
+  ping_sub_.reset();
+}
+
+ClockSyncClient::ClockSyncClient(const ClockSyncSettings& s, const time::Clock& clock, uint32_t vehicle_id,
+                                 uint32_t client_id, transport::Node& node)
+    : settings_(s), clock_(clock), vehicle_id_(vehicle_id), client_id_(client_id), estimator_(s.estimator) {
+  using transport::Qos;
+  ping_pub_ = node.create_publisher<aeroact_msgs::msg::ClockSync>(s.ping_topic, Qos::control(20));
+  offset_pub_ = node.create_publisher<aeroact_msgs::msg::ClockOffset>(s.offset_topic, Qos::latched());
+  pong_sub_ = node.create_subscription<aeroact_msgs::msg::ClockSync>(
+      s.pong_topic, Qos::control(20),
+      [this](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) { on_pong(m); });
+  thread_ = std::thread([this] { ping_loop(); });
+}
+
+ClockSyncClient::~ClockSyncClient() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  pong_sub_.reset();
+}
+
+void ClockSyncClient::ping_loop() {
+  const auto period = std::chrono::duration<double>(1.0 / settings_.rate_hz);
+  auto next = std::chrono::steady_clock::now();
+  while (!stop_) {
+    aeroact_msgs::msg::ClockSync ping;
+    ping.vehicle_id(vehicle_id_);
+    ping.client_id(client_id_);
+    {
+      std::lock_guard lock(mutex_);
+      ping.sequence_number(++sequence_);
+    }
+    ping.t1(time::from_ns(clock_.now_ns()));
+    ping.header().stamp(ping.t1());
+    ping_pub_->publish(ping);
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    while (!stop_ && std::chrono::steady_clock::now() < next) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+void ClockSyncClient::on_pong(const aeroact_msgs::msg::ClockSync& m) {
+  const int64_t t4 = clock_.now_ns();
+  if (m.client_id() != client_id_ || m.vehicle_id() != vehicle_id_) return;  // another client's answer
+  Exchange e{time::to_ns(m.t1()), time::to_ns(m.t2()), time::to_ns(m.t3()), t4};
+  aeroact_msgs::msg::ClockOffset out;
+  {
+    std::lock_guard lock(mutex_);
+    bool accepted = false;
+    if (const auto step = estimator_.add(e, &accepted)) {
+      last_step_s_ = step->size_s;
+      log::warn(kLog, "clock step detected: offboard minus onboard changed by ", step->size_s, " s");
+    }
+    if (!accepted) {
+      log::warn(kLog, "exchange ", m.sequence_number(), " refused: stamps out of order (round trip ", e.delay_s(),
+                " s)");
+      return;
+    }
+    const auto est = estimator_.estimate(t4);
+    out.valid(est.valid);
+    out.offset_s(est.offset_s);
+    out.drift_ppm(est.drift * 1e6);
+    out.uncertainty_s(est.uncertainty_s);
+    out.min_round_trip_s(est.min_delay_s);
+    out.samples(static_cast<uint32_t>(est.samples));
+    out.steps(static_cast<uint32_t>(estimator_.steps()));
+    out.last_step_s(last_step_s_);
+  }
+  out.header().stamp(time::from_ns(t4));
+  out.vehicle_id(vehicle_id_);
+  offset_pub_->publish(out);
+}
+
+OffsetEstimate ClockSyncClient::estimate() const {
+  std::lock_guard lock(mutex_);
+  return estimator_.estimate(clock_.now_ns());
+}
+
+int ClockSyncClient::steps() const {
+  std::lock_guard lock(mutex_);
+  return estimator_.steps();
+}
+
+}  // namespace aeroact::clocksync

@@ -1,0 +1,2 @@
+add_executable(aeroact-clocksync src/clocksync_main.cpp)
+target_link_libraries(aeroact-clocksync PRIVATE aeroact_clocksync_node aeroact_cli aeroact_config aeroact_warnings)
