@@ -18,25 +18,30 @@ std::string StridedHistory::push(int64_t stamp_ns, const std::string& format, st
   // ROS image_transport writes e.g. "rgb8; jpeg compressed bgr8"; plain "jpeg" is ours.
   if (lower.find("jpeg") == std::string::npos && lower.find("jpg") == std::string::npos)
     return "format '" + format + "' is not JPEG";
+  // Stamp checks first: a refused frame costs no decoding.
+  if (auto problem = stamp_problem(stamp_ns, now_ns); !problem.empty()) return problem;
   auto frame = std::make_shared<Frame>();
   frame->stamp_ns = stamp_ns;
-  // Stamp checks first: a refused frame costs no decoding.
-  if (stamp_ns <= 0) return "capture stamp is zero (not set)";
   if (const auto e = decode_jpeg(data, *frame); !e.empty()) return e;
   frame->jpeg = std::move(data);
   return push_decoded(std::move(frame), now_ns);
 }
 
-std::string StridedHistory::push_decoded(std::shared_ptr<const Frame> frame, int64_t now_ns) {
+std::string StridedHistory::stamp_problem(int64_t stamp_ns, int64_t now_ns) const {
   const double to_s = 1e-9;
-  if (frame->stamp_ns <= 0) return "capture stamp is zero (not set)";
-  if (frame->stamp_ns > now_ns + static_cast<int64_t>(settings_.max_future_s * 1e9))
-    return "capture stamp is " + seconds((frame->stamp_ns - now_ns) * to_s) + " in the future (clock offset?)";
-  if (now_ns - frame->stamp_ns > static_cast<int64_t>(settings_.max_age_s * 1e9))
-    return "stale: captured " + seconds((now_ns - frame->stamp_ns) * to_s) + " ago";
-  if (!frames_.empty() && frame->stamp_ns <= frames_.back()->stamp_ns)
-    return "capture stamp " + seconds(frame->stamp_ns * to_s) + " is not after the previous frame's " +
+  if (stamp_ns <= 0) return "capture stamp is zero (not set)";
+  if (stamp_ns > now_ns + static_cast<int64_t>(settings_.max_future_s * 1e9))
+    return "capture stamp is " + seconds((stamp_ns - now_ns) * to_s) + " in the future (clock offset?)";
+  if (now_ns - stamp_ns > static_cast<int64_t>(settings_.max_age_s * 1e9))
+    return "stale: captured " + seconds((now_ns - stamp_ns) * to_s) + " ago";
+  if (!frames_.empty() && stamp_ns <= frames_.back()->stamp_ns)
+    return "capture stamp " + seconds(stamp_ns * to_s) + " is not after the previous frame's " +
            seconds(frames_.back()->stamp_ns * to_s);
+  return "";
+}
+
+std::string StridedHistory::push_decoded(std::shared_ptr<const Frame> frame, int64_t now_ns) {
+  if (auto problem = stamp_problem(frame->stamp_ns, now_ns); !problem.empty()) return problem;
   if (frame->width != settings_.width || frame->height != settings_.height)
     return "size " + std::to_string(frame->width) + "x" + std::to_string(frame->height) + ", expected " +
            std::to_string(settings_.width) + "x" + std::to_string(settings_.height);

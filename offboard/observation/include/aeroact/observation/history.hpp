@@ -48,6 +48,7 @@ class StridedHistory {
   const HistorySettings& settings() const { return settings_; }
 
  private:
+  std::string stamp_problem(int64_t stamp_ns, int64_t now_ns) const;  // "" when the stamp is acceptable
   HistorySettings settings_;
   std::deque<std::shared_ptr<const Frame>> frames_;  // increasing stamps
 };
