@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "aeroact/config/checked.hpp"
+#include "aeroact/model/builtin.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/sampler/mixture.hpp"
 #include "aeroact/sim/scenario.hpp"
@@ -311,9 +312,7 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     Candidate c;
     c.path = path;
     for (size_t i = 1; i < path.size(); ++i) c.length += (path[i] - path[i - 1]).norm();
-    c.chunk = model::Chunk(static_cast<Eigen::Index>(settings_.spec.num_actions), 9);
-    for (Eigen::Index r = 0; r < c.chunk.rows(); ++r)
-      for (Eigen::Index k = 0; k < 9; ++k) c.chunk(r, k) = rows[static_cast<size_t>(r * 9 + k)];
+    c.chunk = model::chunk_from_rows(rows);
     // Near-duplicates (two runs that found the same way) are one candidate.
     bool duplicate = false;
     for (const auto& o : out) duplicate |= (o.chunk - c.chunk).norm() < 0.05 * std::sqrt(216.0);
@@ -336,21 +335,7 @@ std::unique_ptr<model::ModelContext> ExpertModel::encode(const observation::Obse
   std::vector<sampler::MixtureComponent> comps;
   if (cands.empty()) {
     // Nothing valid: brake to a hover where we are (one component, the safe choice).
-    const auto& s = obs.state;
-    const double yaw0 = trajectory::heading_of(s.orientation.toRotationMatrix());
-    const double T = 2.0;
-    const auto brake = trajectory::Quintic3D::from_boundary(
-        s.position, s.velocity, s.acceleration, s.position + 0.5 * T * s.velocity, Vec3::Zero(), Vec3::Zero(), T);
-    const auto rows = trajectory::actions_to_rows(trajectory::label_chunk(
-        [&](double t) {
-          const auto k = brake.sample(std::min(t, T));
-          return trajectory::TrajectoryPoint{k.p, t < T ? k.v : Vec3::Zero(), t < T ? k.a : Vec3::Zero(), yaw0};
-        },
-        settings_.spec));
-    model::Chunk c(static_cast<Eigen::Index>(settings_.spec.num_actions), 9);
-    for (Eigen::Index r = 0; r < c.rows(); ++r)
-      for (Eigen::Index k = 0; k < 9; ++k) c(r, k) = rows[static_cast<size_t>(r * 9 + k)];
-    comps.push_back({c, settings_.chunk_std, 1.0});
+    comps.push_back({model::brake_to_hover(obs.state, settings_.spec), settings_.chunk_std, 1.0});
   } else {
     double shortest = INFINITY;
     for (const auto& c : cands) shortest = std::min(shortest, c.length);

@@ -13,12 +13,6 @@ struct TargetContext : ModelContext {
 
 struct EmptyContext : ModelContext {};
 
-Chunk rows_to_chunk(const std::vector<float>& rows, const trajectory::ChunkSpec& spec) {
-  Chunk c(static_cast<Eigen::Index>(spec.num_actions), 9);
-  for (Eigen::Index r = 0; r < c.rows(); ++r)
-    for (Eigen::Index k = 0; k < 9; ++k) c(r, k) = rows[static_cast<size_t>(r * 9 + k)];
-  return c;
-}
 
 }  // namespace
 
@@ -30,10 +24,8 @@ ModelInfo HoverModel::info() {
   return i;
 }
 
-Chunk HoverModel::target(const observation::Observation& obs) const {
-  const auto& s = obs.state;
+Chunk brake_to_hover(const observation::VehicleState& s, const trajectory::ChunkSpec& spec, double T) {
   const trajectory::Vec3 p0 = s.position, v0 = s.velocity, a0 = s.acceleration;
-  const double T = brake_time_s_;
   const auto brake = trajectory::Quintic3D::from_boundary(p0, v0, a0, p0 + 0.5 * T * v0, trajectory::Vec3::Zero(),
                                                           trajectory::Vec3::Zero(), T);
   const double yaw = trajectory::heading_of(s.orientation.toRotationMatrix());
@@ -45,8 +37,12 @@ Chunk HoverModel::target(const observation::Observation& obs) const {
         if (t < T) q.v = k.v, q.a = k.a;
         return q;
       },
-      spec_);
-  return rows_to_chunk(trajectory::actions_to_rows(actions), spec_);
+      spec);
+  return chunk_from_rows(trajectory::actions_to_rows(actions));
+}
+
+Chunk HoverModel::target(const observation::Observation& obs) const {
+  return brake_to_hover(obs.state, spec_, brake_time_s_);
 }
 
 std::unique_ptr<ModelContext> HoverModel::encode(const observation::Observation& obs) {

@@ -81,10 +81,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
         tracker::ChunkInput c;
         c.sequence = ++sequence;
         c.t_obs = t;
-        c.rows.resize(static_cast<size_t>(chunk->actions.size()));
-        for (Eigen::Index k = 0; k < chunk->actions.rows(); ++k)
-          for (Eigen::Index d = 0; d < chunk->actions.cols(); ++d)
-            c.rows[static_cast<size_t>(k * chunk->actions.cols() + d)] = static_cast<float>(chunk->actions(k, d));
+        c.rows = model::rows_of(chunk->actions);
         c.observed = trajectory::Anchor{0, truth.p, truth.v, sim.acceleration(), yaw};
         delivered.send(t + cell.latency_s, c);
       } else {

@@ -11,6 +11,11 @@
 
 namespace aeroact::model {
 
+// The chunk that brakes from the observed velocity and acceleration to rest over brake_time_s
+// (a quintic to p + v T / 2), then holds: the safe choice of every model that has no better one.
+Chunk brake_to_hover(const observation::VehicleState& state, const trajectory::ChunkSpec& spec,
+                     double brake_time_s = 2.0);
+
 class HoverModel : public ActionModel {
  public:
   explicit HoverModel(trajectory::ChunkSpec spec, double brake_time_s = 2.0)

@@ -47,6 +47,10 @@ class ActionModel {
   virtual double remote_compute_s() const { return -1; }
 };
 
+// Chunk <-> the ActionChunk wire layout (row-major floats, one row of action_dim per action).
+Chunk chunk_from_rows(const std::vector<float>& rows, int action_dim = 9);
+std::vector<float> rows_of(const Chunk& chunk);
+
 // The sampler's view of a model for one context.
 sampler::FlowField bind(ActionModel& model, ModelContext& ctx, bool with_vjp);
 
