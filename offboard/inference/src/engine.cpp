@@ -76,10 +76,7 @@ VehicleChannel::VehicleChannel(VehicleEntry entry, const InferenceSettings& sett
 std::string VehicleChannel::on_frame(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data,
                                      int64_t now_ns) {
   auto reason = history_.push(stamp_ns, format, std::move(data), now_ns);
-  if (!reason.empty()) {
-    ++frames_refused_;
-    last_refusal_ = "frame refused: " + reason;
-  }
+  if (!reason.empty()) ++frames_refused_;
   return reason;
 }
 

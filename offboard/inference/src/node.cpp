@@ -79,7 +79,6 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
             const int64_t stamp = time::to_ns(m.header().stamp());
             const auto why = vp->channel.on_frame(stamp, m.format(), m.data(), now);
             if (!why.empty()) {
-              ++vp->stats.frames_refused;
               log::warn(kLog, vp->channel.entry().ns, ": camera frame refused: ", why);
               return;
             }
@@ -157,7 +156,9 @@ VehicleStats InferenceNode::stats(uint32_t vehicle_id) const {
   for (const auto& v : vehicles_)
     if (v->channel.entry().id == vehicle_id) {
       std::lock_guard lock(v->mutex);
-      return v->stats;
+      auto s = v->stats;
+      s.frames_refused = v->channel.frames_refused();  // the channel counts its refusals
+      return s;
     }
   return {};
 }

@@ -59,7 +59,7 @@ struct ChunkResult {
   int64_t start_ns = 0, end_ns = 0;  // on the node's clock
   sampler::GuidanceMode guidance = sampler::GuidanceMode::None;
   int guided_prefix = 0;
-  int padded_frames = 0, gap_frames = 0;
+  int padded_frames = 0;
   double model_s = 0;          // spent in the model (its own report for a worker, else timed here)
   double emulated_wait_s = 0;  // spent waiting for inference.model.emulated_latency_s
 };
@@ -97,10 +97,8 @@ class VehicleChannel {
 
   const observation::StridedHistory& history() const { return history_; }
   uint64_t frames_refused() const { return frames_refused_; }
-  const std::string& last_refusal() const { return last_refusal_; }
 
  private:
-  friend class InferenceEngine;
   VehicleEntry entry_;
   double state_tolerance_s_;
   observation::StridedHistory history_;
@@ -116,7 +114,6 @@ class VehicleChannel {
   double last_inference_s_ = 0;
   uint64_t sequence_ = 0;
   uint64_t frames_refused_ = 0;
-  std::string last_refusal_;
   std::mt19937_64 rng_;
 };
 
