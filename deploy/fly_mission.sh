@@ -4,13 +4,17 @@
 # mission start), aeroact-estimator, aeroact-safety, aeroact-tracker (Cyclone DDS, the onboard
 # group), aeroact-inference serving the privileged expert (Fast DDS, the offboard group), and the
 # operator's part (deploy/operator_mission.sh: arm, take off, mission, land after the episode).
+# aeroact-clocksync (server offboard, client onboard) estimates the clock offset, aeroact-record
+# records every topic to OUT/flight.mcap and aeroact-latency shows the stage latencies live
+# (OUT/latency.log); afterwards the recording is summarised (OUT/flight-info.txt) and its
+# LatencyReports written up (OUT/latency/: latency.md, latency.csv, PNG histograms and series).
 # The simulator's metrics go to OUT/result.json; every process logs to OUT/<process>.log.
 #
 # usage: deploy/fly_mission.sh SCENARIO SEED DURATION_S RATE_HZ OUT [extra aeroact-inference args...]
 # exit codes: 0 flown (result.json says how well), 1 a process failed or the mission did not run, 2 usage
 set -euo pipefail
 if [[ $# -lt 5 || "$1" == "-h" || "$1" == "--help" ]]; then
-  sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
   [[ $# -lt 5 && "${1:-}" != "-h" && "${1:-}" != "--help" ]] && exit 2 || exit 0
 fi
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -28,3 +32,8 @@ cd "$ROOT"
 sed 's/^/   /' "$OUT/operator.log" | grep -E "accepted|mode|refused|error" || true
 grep -h "^metrics" "$OUT/sim.log" | sed 's/^/   /' || true
 [[ -f "$OUT/result.json" ]] || { echo "no results from the simulator (see $OUT/sim.log)"; exit 1; }
+"$BUILD/tools/record/aeroact-mcap-info" "$OUT/flight.mcap" > "$OUT/flight-info.txt" ||
+  { echo "the flight recording is not readable:"; cat "$OUT/flight-info.txt"; exit 1; }
+"$BUILD/tools/latency/aeroact-latency" --from "$OUT/flight.mcap" --report "$OUT/latency" > "$OUT/latency-report.log" ||
+  { echo "no latency report:"; cat "$OUT/latency-report.log"; exit 1; }
+sed -n '/end to end/p' "$OUT/latency-report.log" | sed 's/^ */   latency (ms, n p50 p95 p99 max): /'

@@ -263,15 +263,20 @@ tracker:
     anchor: committed            # committed (reference flown at t_obs) | estimated (state the policy saw)
     blend_time_s: 0.2            # switch to a new chunk over this long, continuous in p, v, a
     stop_time_s: 2.0             # when a chunk runs out, brake to rest over this long
-    # Offboard clock minus onboard clock, subtracted from t_obs. 0 when the hosts are synchronised
-    # (chrony/PTP) or on one host; the latency service will estimate it.
+    # The clock t_obs is stamped on minus the tracker's, subtracted from t_obs. t_obs is the
+    # newest frame's capture stamp: with the camera on the onboard computer (SITL, the reference
+    # aircraft) it is already on the tracker's clock and this stays 0, whatever the offboard
+    # host's clock says. Set it for a camera stamped on another host's clock.
     clock_offset_s: 0.0
-    # Take the offset from aeroact-clocksync's ClockOffset (clock/offset) while it is valid; the
-    # fixed value above until then.
+    # Such a camera stamped on the offboard host: take the offset from aeroact-clocksync's
+    # ClockOffset (clock/offset) while it is valid; the fixed value above until then. (The
+    # latency reports and the inference service's frame-age checks use the estimate always.)
     use_clock_offset_estimate: false
   topics:
     chunk: policy/action_chunk   # aeroact_msgs/ActionChunk (subscribed; from the inference service)
     reference: tracker/reference # aeroact_msgs/TrajectoryReference (the next second, for monitoring)
+    latency: latency/report      # aeroact_msgs/LatencyReport: each chunk's stage stamps (aeroact-latency)
+  use_sim_time: false            # stage stamps on /clock (lockstep SITL); --sim-time
     # The tracker's command and status topics are the safety monitor's (safety.topics).
 
 inference:
@@ -328,8 +333,9 @@ expert:
 
 clocksync:
   # NTP-style clock offset between the onboard computer (client) and the offboard one (server):
-  # aeroact-clocksync --server offboard, --client onboard; the tracker can use the estimate
-  # (tracker.handoff.use_clock_offset_estimate). services/clocksync.
+  # aeroact-clocksync --server offboard, --client onboard. The estimate converts the offboard
+  # stages of the tracker's LatencyReports and the inference service's frame-age checks
+  # (tracker.handoff.use_clock_offset_estimate: t_obs too). services/clocksync.
   rate_hz: 10                    # pings per second
   window_s: 30                   # exchanges kept for the fit
   bins: 8                        # the window's time bins; each keeps its quickest exchange

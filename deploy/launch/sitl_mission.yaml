@@ -11,6 +11,14 @@ variables:
   inference_args: ""        # extra aeroact-inference arguments, e.g. "--guidance rtc" (words)
 log_dir: ${out}
 processes:
+  # First in, last out: the recording spans the whole flight (flight.mcap: every stack topic).
+  - name: recorder
+    group: tools
+    program: aeroact-record
+    implementation: cyclonedds
+    args: [--network, loopback, --quiet, -o, "${out}/flight.mcap"]
+    on_exit: ignore
+    ready_text: aeroact-record ready
   - name: sim
     group: sim
     program: aeroact-sim
@@ -39,6 +47,18 @@ processes:
     args: [--network, loopback]
     on_exit: restart
     ready_text: ready
+  - name: clocksync-server
+    group: offboard
+    program: aeroact-clocksync
+    implementation: fastdds
+    args: [--server, --network, loopback]
+    on_exit: restart
+  - name: clocksync-client
+    group: onboard
+    program: aeroact-clocksync
+    implementation: cyclonedds
+    args: [--client, --network, loopback]
+    on_exit: restart
   - name: inference
     group: offboard
     program: aeroact-inference
@@ -46,6 +66,12 @@ processes:
     args: [--network, loopback, --expert, "${scenario}", --rate, "${rate}", {split: "${inference_args}"}]
     on_exit: restart
     ready_text: ready
+  - name: latency
+    group: tools
+    program: aeroact-latency
+    implementation: fastdds
+    args: [--network, loopback, --plain, --interval, "5", --window, "60"]
+    on_exit: ignore
   - name: operator
     group: tools
     program: deploy/operator_mission.sh

@@ -26,7 +26,7 @@ add_custom_command(
 
 add_custom_command(
   OUTPUT ${alias_headers} ${msg_out}/aeroact/msg/all.hpp ${msg_out}/aeroact/msg/random_fill.hpp
-         ${msg_out}/aeroact/msg/random_fill.cpp
+         ${msg_out}/aeroact/msg/random_fill.cpp ${msg_out}/aeroact/msg/schemas.cpp
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/cmake/msggen.py --out ${msg_out} ${AEROACT_IDL_FILES}
   DEPENDS ${AEROACT_IDL_FILES} ${CMAKE_SOURCE_DIR}/cmake/msggen.py
   COMMENT "msggen: checking idl/*.idl and writing message headers"
@@ -42,6 +42,11 @@ target_include_directories(aeroact_messages PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 # The generated headers include <fastrtps/utils/fixed_size_string.hpp> (header only).
 target_include_directories(aeroact_messages SYSTEM PUBLIC $<TARGET_PROPERTY:fastrtps,INTERFACE_INCLUDE_DIRECTORIES>)
 set_target_properties(aeroact_messages PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The IDL text of each type (recordings embed it as the schema).
+add_library(aeroact_message_schemas STATIC ${msg_out}/aeroact/msg/schemas.cpp)
+target_include_directories(aeroact_message_schemas PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+set_target_properties(aeroact_message_schemas PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Random message content for tests and benchmarks (generated from the same IDL).
 add_library(aeroact_messages_testing STATIC ${msg_out}/aeroact/msg/random_fill.cpp)

@@ -3,6 +3,7 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <deque>
 
@@ -31,6 +32,7 @@ InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
   t.chunk = cfg.get<std::string>("tracker.topics.chunk");
   t.heartbeat = cfg.get<std::string>("safety.topics.offboard_heartbeat");
   t.sim_status = cfg.get<std::string>("sim.topics.status");
+  t.clock_offset = cfg.get<std::string>("clocksync.topics.offset");
   return t;
 }
 
@@ -40,7 +42,17 @@ struct InferenceNode::Vehicle {
   VehicleChannel channel;
   VehicleStats stats;
   std::vector<ChunkTiming> timings;
-  std::deque<std::pair<int64_t, std::chrono::steady_clock::time_point>> arrivals;  // frame stamp -> arrival
+  // The last frames taken: capture stamp, arrival, DDS source timestamp (sender's clock) and
+  // our clock at arrival (the chunk's frame_sent / frame_received stages).
+  struct Arrival {
+    int64_t stamp_ns;
+    std::chrono::steady_clock::time_point at;
+    int64_t sent_ns, received_ns;
+  };
+  std::deque<Arrival> arrivals;
+  // Offboard minus onboard clock (aeroact-clocksync's estimate for this vehicle; 0 without one):
+  // frame stamps are the onboard clock's, so their age is judged against now - offset.
+  int64_t clock_offset_ns = 0;
   std::string waiting;      // what the vehicle waits for ("" when ready)
   int64_t next_due_ns = 0;  // rate mode
   uint64_t heartbeat_seq = 0;
@@ -50,6 +62,7 @@ struct InferenceNode::Vehicle {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::StateSnapshot>> state_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Instruction>> instruction_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::SimStatus>> sim_status_sub;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockOffset>> offset_sub;
 };
 
 InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics, model::ActionModel& model,
@@ -71,18 +84,18 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
     v->heartbeat_pub = node.create_publisher<aeroact_msgs::msg::Heartbeat>(base + topics_.heartbeat, Qos::control());
     v->camera_sub = node.create_subscription<sensor_msgs::msg::CompressedImage>(
         base + topics_.camera, Qos::sensor(2),
-        [this, vp](const sensor_msgs::msg::CompressedImage& m, const SampleInfo&) {
+        [this, vp](const sensor_msgs::msg::CompressedImage& m, const SampleInfo& info) {
           const auto arrival = std::chrono::steady_clock::now();
           const int64_t now = now_ns();
           {
             std::lock_guard lock(vp->mutex);
             const int64_t stamp = time::to_ns(m.header().stamp());
-            const auto why = vp->channel.on_frame(stamp, m.format(), m.data(), now);
+            const auto why = vp->channel.on_frame(stamp, m.format(), m.data(), now - vp->clock_offset_ns);
             if (!why.empty()) {
               log::warn(kLog, vp->channel.entry().ns, ": camera frame refused: ", why);
               return;
             }
-            vp->arrivals.emplace_back(stamp, arrival);
+            vp->arrivals.push_back({stamp, arrival, info.source_timestamp_ns, now});
             if (vp->arrivals.size() > 64) vp->arrivals.pop_front();
           }
           {
@@ -124,6 +137,12 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
             std::lock_guard lock(vp->mutex);
             vp->channel.on_privileged(time::to_ns(m.header().stamp()), p);
           });
+    v->offset_sub = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
+        base + topics_.clock_offset, Qos::latched(), [vp](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
+          if (!m.valid() || !std::isfinite(m.offset_s())) return;
+          std::lock_guard lock(vp->mutex);
+          vp->clock_offset_ns = time::from_seconds(m.offset_s());
+        });
     vehicles_.push_back(std::move(v));
   }
   scheduler_ = std::thread([this] { schedule_loop(); });
@@ -135,7 +154,7 @@ InferenceNode::~InferenceNode() {
   if (scheduler_.joinable()) scheduler_.join();
   if (heartbeat_.joinable()) heartbeat_.join();
   for (auto& v : vehicles_)
-    v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->sim_status_sub.reset();
+    v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->sim_status_sub.reset(), v->offset_sub.reset();
   clock_sub_.reset();
 }
 
@@ -197,6 +216,8 @@ bool InferenceNode::run_one(Vehicle& v) {
   c.sequence_number(r.sequence);
   c.model_id(r.model_id);
   c.t_obs(time::from_ns(r.t_obs_ns));
+  for (const auto& a : v.arrivals)
+    if (a.stamp_ns == r.t_obs_ns) c.frame_sent(time::from_ns(a.sent_ns)), c.frame_received(time::from_ns(a.received_ns));
   auto& st = c.state();
   st.stamp(time::from_ns(r.state.stamp_ns));
   st.position(msg::to_point(r.state.position));
@@ -219,8 +240,8 @@ bool InferenceNode::run_one(Vehicle& v) {
   ChunkTiming timing;
   timing.start_to_publish_s = std::chrono::duration<double>(published - started).count();
   timing.receive_to_publish_s = timing.start_to_publish_s;
-  for (const auto& [stamp, arrival] : v.arrivals)
-    if (stamp == r.t_obs_ns) timing.receive_to_publish_s = std::chrono::duration<double>(published - arrival).count();
+  for (const auto& a : v.arrivals)
+    if (a.stamp_ns == r.t_obs_ns) timing.receive_to_publish_s = std::chrono::duration<double>(published - a.at).count();
   timing.model_s = r.model_s;
   timing.emulated_wait_s = r.emulated_wait_s;
   if (v.timings.size() >= 10000) v.timings.erase(v.timings.begin());

@@ -24,23 +24,31 @@ TrackerTopics TrackerTopics::from_config(const config::Config& cfg) {
   t.status = cfg.get<std::string>("safety.topics.tracker_status");
   t.reference = cfg.get<std::string>("tracker.topics.reference");
   t.clock_offset = cfg.get<std::string>("clocksync.topics.offset");
+  t.latency = cfg.get<std::string>("tracker.topics.latency");
   return t;
 }
 
-TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node)
-    : tracker_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(vehicle_id) {
+TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node,
+                         bool use_sim_time)
+    : tracker_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(vehicle_id), use_sim_time_(use_sim_time) {
   using transport::Qos;
   using transport::SampleInfo;
   command_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.command, Qos::control());
   status_pub_ = node.create_publisher<aeroact_msgs::msg::TrackerStatus>(topics_.status, Qos::control());
   reference_pub_ = node.create_publisher<aeroact_msgs::msg::TrajectoryReference>(topics_.reference, Qos::control(2));
-  if (tracker_.settings().handoff.use_clock_offset_estimate)
-    offset_sub_ = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
-        topics_.clock_offset, Qos::latched(), [this](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
-          if (!m.valid() || !std::isfinite(m.offset_s()) || m.vehicle_id() != vehicle_id_) return;
-          std::lock_guard lock(mutex_);
-          tracker_.manager().set_clock_offset(m.offset_s());
-        });
+  latency_pub_ = node.create_publisher<aeroact_msgs::msg::LatencyReport>(topics_.latency, Qos::control(50));
+  if (use_sim_time_)
+    clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
+        "/clock", Qos::sensor(1),
+        [this](const rosgraph_msgs::msg::Clock& m, const SampleInfo&) { sim_clock_.set(time::to_ns(m.clock())); });
+  offset_sub_ = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
+      topics_.clock_offset, Qos::latched(), [this](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
+        if (!m.valid() || !std::isfinite(m.offset_s()) || m.vehicle_id() != vehicle_id_) return;
+        std::lock_guard lock(mutex_);
+        offset_s_ = m.offset_s();
+        offset_uncertainty_s_ = m.uncertainty_s();
+        if (tracker_.settings().handoff.use_clock_offset_estimate) tracker_.manager().set_clock_offset(m.offset_s());
+      });
   mode_sub_ = node.create_subscription<aeroact_msgs::msg::FlightMode>(
       topics_.flight_mode, Qos::latched(),
       [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) { on_mode(m); });
@@ -53,6 +61,7 @@ TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_
 }
 
 TrackerNode::~TrackerNode() {
+  clock_sub_.reset();
   offset_sub_.reset();
   state_sub_.reset();
   chunk_sub_.reset();
@@ -73,8 +82,46 @@ void TrackerNode::on_mode(const aeroact_msgs::msg::FlightMode& msg) {
   in_control_ = policy && state_.has_value();
 }
 
+aeroact_msgs::msg::LatencyReport TrackerNode::latency_report(const aeroact_msgs::msg::ActionChunk& chunk,
+                                                             int64_t received_ns) {
+  // Offboard stamps onto our clock: onboard = offboard - (offboard minus onboard).
+  const int64_t offset = time::from_seconds(offset_s_);
+  auto onboard = [&](const time::Stamp& offboard) {
+    const int64_t t = time::to_ns(offboard);
+    return time::from_ns(t == 0 ? 0 : t - offset);
+  };
+  aeroact_msgs::msg::LatencyReport r;
+  r.header().frame_id("onboard");
+  r.vehicle_id(vehicle_id_);
+  r.chunk_sequence(chunk.sequence_number());
+  r.capture(chunk.t_obs());
+  r.sent_onboard(chunk.frame_sent());
+  r.received_offboard(onboard(chunk.frame_received()));
+  r.inference_start(onboard(chunk.inference_start()));
+  r.inference_end(onboard(chunk.inference_end()));
+  r.received_onboard(time::from_ns(received_ns));
+  r.clock_offset_s(offset_s_);
+  r.clock_offset_uncertainty_s(offset_uncertainty_s_);
+  return r;
+}
+
+void TrackerNode::publish_pending_report(int64_t applied_ns, const std::string& refusal) {
+  if (!pending_report_) return;
+  auto& r = *pending_report_;
+  r.header().stamp(time::from_ns(now_ns()));
+  r.first_action_applied(time::from_ns(applied_ns));
+  r.accepted(refusal.empty());
+  r.refusal(refusal);
+  latency_pub_->publish(r);
+  pending_report_.reset();
+}
+
 void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
+  const int64_t received = now_ns();
   std::lock_guard lock(mutex_);
+  // A chunk that never flew (the next one came before a command) is reported as such.
+  publish_pending_report(0, "superseded before its first command");
+  pending_report_ = latency_report(msg, received);
   std::string reason;
   const double now = last_state_t_;
   if (msg.vehicle_id() != vehicle_id_) {
@@ -98,13 +145,14 @@ void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
     c.observed.yaw = trajectory::heading_of(q.normalized().toRotationMatrix());
     const auto v = tracker_.manager().accept(now, c);
     if (v.accepted) {
-      ++accepted_;
+      ++accepted_;  // its report goes out with the first command computed from it
       log::debug(kLog, "chunk ", c.sequence, " accepted (", v.skipped_actions, " actions already past)");
       return;
     }
     reason = v.reason;
   }
   ++refused_;
+  publish_pending_report(0, reason);
   last_refusal_ = "chunk " + std::to_string(msg.sequence_number()) + ": " + reason;
   log::warn(kLog, "refused ", last_refusal_);
 }
@@ -149,6 +197,8 @@ void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
     c.arm(true);
     command_pub_->publish(c);
     ++commands_;
+    if (pending_report_ && tracker_.manager().active_sequence() == pending_report_->chunk_sequence())
+      publish_pending_report(now_ns(), "");
   }
   publish_status(t, out);
 }

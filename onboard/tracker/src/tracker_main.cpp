@@ -24,6 +24,10 @@ safety monitor's flight mode is policy.
 
 options:
   --vehicle-id N         this vehicle's id (default 0)
+  --sim-time             stage stamps on /clock (lockstep SITL; tracker.use_sim_time)
+
+Each chunk's stage stamps (capture ... first command) go out as a LatencyReport on
+latency/report (aeroact-latency shows them).
 )";
 const char* kExitCodes = "\nexit codes: 0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error\n";
 
@@ -38,6 +42,10 @@ int main(int argc, char** argv) {
       vehicle_id = static_cast<uint32_t>(args.number());
       return true;
     }
+    if (a == "--sim-time") {
+      args.set("tracker.use_sim_time=true");
+      return true;
+    }
     return false;
   });
   std::signal(SIGINT, on_signal);
@@ -48,7 +56,7 @@ int main(int argc, char** argv) {
     const auto topics = tracker::TrackerTopics::from_config(cfg);
     auto options = transport::NodeOptions::from_config(cfg, "aeroact_tracker", transport::process_environment());
     transport::Node node(options);
-    tracker::TrackerNode tracker_node(settings, topics, vehicle_id, node);
+    tracker::TrackerNode tracker_node(settings, topics, vehicle_id, node, cfg.get<bool>("tracker.use_sim_time"));
     std::cout << "aeroact-tracker ready (" << cfg.get<std::string>("tracker.controller") << ")" << std::endl;
     while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::cout << "aeroact-tracker: " << tracker_node.commands() << " commands sent" << std::endl;

@@ -293,11 +293,19 @@ class CycloneWriter : public RawWriter {
     if (writer_ > 0) dds_delete(writer_);
     if (topic_ > 0) dds_delete(topic_);
   }
-  bool write(std::span<const uint8_t> cdr) override {
+  bool write(std::span<const uint8_t> cdr, int64_t source_timestamp_ns) override {
     auto* sd = new_serdata(sertype_, SDK_DATA);
     sd->cdr.assign(cdr.begin(), cdr.end());
     finish_serdata(sd, static_cast<const ByteSertype*>(sertype_));
-    dds_return_t rc = dds_writecdr(writer_, sd);  // takes the reference
+    dds_return_t rc;
+    if (source_timestamp_ns > 0) {
+      // dds_forwardcdr sends the serdata's own timestamp (dds_writecdr overwrites it with now).
+      sd->statusinfo = 0;
+      sd->timestamp.v = source_timestamp_ns;
+      rc = dds_forwardcdr(writer_, sd);  // takes the reference, as dds_writecdr does
+    } else {
+      rc = dds_writecdr(writer_, sd);  // takes the reference
+    }
     if (rc != DDS_RETCODE_OK) {
       log::error("transport", "Cyclone DDS: write failed: ", dds_error(rc));
       return false;

@@ -144,9 +144,12 @@ class FastDdsWriter : public RawWriter {
   FastDdsWriter(FastDdsBackend& owner, fdds::DataWriter* writer, std::unique_ptr<WriterListener> listener)
       : owner_(owner), writer_(writer), listener_(std::move(listener)) {}
   ~FastDdsWriter() override;
-  bool write(std::span<const uint8_t> cdr) override {
+  bool write(std::span<const uint8_t> cdr, int64_t source_timestamp_ns) override {
     Bytes bytes(cdr.begin(), cdr.end());
-    return writer_->write(&bytes);
+    if (source_timestamp_ns <= 0) return writer_->write(&bytes);
+    eprosima::fastrtps::Time_t stamp(static_cast<int32_t>(source_timestamp_ns / 1000000000),
+                                     static_cast<uint32_t>(source_timestamp_ns % 1000000000));
+    return writer_->write_w_timestamp(&bytes, fdds::HANDLE_NIL, stamp) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   int matched() const override {
     fdds::PublicationMatchedStatus s;

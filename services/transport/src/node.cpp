@@ -73,4 +73,12 @@ std::unique_ptr<RawPublisher> Node::create_raw_publisher(const std::string& topi
   return std::make_unique<RawPublisher>(std::move(monitor), std::move(writer));
 }
 
+std::unique_ptr<RawSubscription> Node::create_raw_subscription(const std::string& topic, const TypeSupport& type,
+                                                               const Qos& qos, RawSubscription::Callback callback) {
+  auto sub = std::make_unique<RawSubscription>(make_monitor(topic, type, qos, true), std::move(callback));
+  RawSubscription* raw = sub.get();
+  sub->attach(backend_->create_reader(raw->topic(), type, qos, raw->monitor().events([raw] { raw->on_data(); })));
+  return sub;
+}
+
 }  // namespace aeroact::transport

@@ -1,5 +1,6 @@
 #include "aeroact/sim/node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -142,7 +143,9 @@ void SimNode::publish_outputs(int64_t stamp_ns) {
     msg.header().frame_id("camera_optical");
     msg.format("rgb8; jpeg compressed bgr8");
     msg.data(encode_jpeg(image, sim_.settings().camera.jpeg_quality));
-    camera_pub_->publish(msg);
+    // Lockstep: the frame leaves at its simulation time (the DDS source timestamp carries it, so
+    // the latency stages stay on one time base); realtime: the vendor stamps the wall clock.
+    camera_pub_->publish(msg, settings_.mode == ClockMode::Lockstep ? std::max<int64_t>(stamp_ns, 1) : 0);
     ++stats_.frames;
   }
 }

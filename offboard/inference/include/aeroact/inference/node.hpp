@@ -22,6 +22,7 @@ namespace aeroact::inference {
 struct InferenceTopics {
   std::string camera, state, instruction, chunk, heartbeat;  // relative to each vehicle's namespace
   std::string sim_status;                                    // privileged models only
+  std::string clock_offset;  // aeroact_msgs/ClockOffset of the vehicle (aeroact-clocksync --client)
   static InferenceTopics from_config(const config::Config& cfg);
 };
 

@@ -1,7 +1,7 @@
 #pragma once
 // The chunk hand-off: from ActionChunks to the time-indexed world-frame reference the MPC samples.
-//   - Time is absolute: action k belongs to t_obs + k t_data (t_obs converted from the publishing
-//     host's clock with the configured offset). Actions whose time has passed when the chunk
+//   - Time is absolute: action k belongs to t_obs + k t_data (t_obs is the newest frame's capture
+//     stamp: the onboard clock with an onboard camera; converted with clock_offset_s otherwise). Actions whose time has passed when the chunk
 //     arrives are skipped, never executed late; a chunk whose whole horizon is past is refused.
 //   - Anchor: `committed` builds the chunk from the position, velocity and acceleration of the
 //     reference that was being flown at t_obs (so consecutive chunks agree where they overlap);
@@ -34,8 +34,9 @@ struct HandoffSettings {
   enum class Anchor { Committed, Estimated } anchor = Anchor::Committed;
   double blend_time_s = 0.2;
   double stop_time_s = 2.0;
-  double clock_offset_s = 0;               // publishing host's clock minus ours (fixed, or aeroact-clocksync's)
-  bool use_clock_offset_estimate = false;  // take it from clock/offset (ClockOffset) when valid
+  // t_obs's clock minus ours: 0 when the camera stamps frames on our (onboard) clock.
+  double clock_offset_s = 0;
+  bool use_clock_offset_estimate = false;  // a camera stamped offboard: aeroact-clocksync's estimate
   trajectory::ChunkSpec spec;
   trajectory::YawRule yaw;
   trajectory::VehicleLimits limits;

@@ -11,6 +11,8 @@
 
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
+#include "aeroact/msg/rosgraph_msgs.hpp"
+#include "aeroact/time/time.hpp"
 #include "aeroact/tracker/tracker.hpp"
 #include "aeroact/transport/node.hpp"
 
@@ -18,13 +20,17 @@ namespace aeroact::tracker {
 
 struct TrackerTopics {
   std::string state, chunk, flight_mode, command, status, reference;
-  std::string clock_offset;  // aeroact_msgs/ClockOffset (used with tracker.handoff.use_clock_offset_estimate)
+  std::string clock_offset;  // aeroact_msgs/ClockOffset: converts offboard stamps (and t_obs, see handoff.hpp)
+  std::string latency;       // aeroact_msgs/LatencyReport, one per chunk
   static TrackerTopics from_config(const config::Config& cfg);
 };
 
+// The stage stamps of each chunk go out as a LatencyReport when its first command is computed
+// (or when it is refused), on this node's clock: the system clock, or /clock with use_sim_time.
 class TrackerNode {
  public:
-  TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node);
+  TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node,
+              bool use_sim_time = false);
   ~TrackerNode();
   uint64_t commands() const { return commands_.load(); }
 
@@ -33,6 +39,9 @@ class TrackerNode {
   void on_chunk(const aeroact_msgs::msg::ActionChunk& msg);
   void on_mode(const aeroact_msgs::msg::FlightMode& msg);
   void publish_status(double t, const TrackerOutput& out);
+  int64_t now_ns() const { return use_sim_time_ ? sim_clock_.now_ns() : system_clock_.now_ns(); }
+  aeroact_msgs::msg::LatencyReport latency_report(const aeroact_msgs::msg::ActionChunk& chunk, int64_t received_ns);
+  void publish_pending_report(int64_t applied_ns, const std::string& refusal);
 
   Tracker tracker_;
   TrackerTopics topics_;
@@ -46,6 +55,12 @@ class TrackerNode {
   uint64_t sequence_ = 0, accepted_ = 0, refused_ = 0;
   std::string last_refusal_;
   std::atomic<uint64_t> commands_{0};
+  bool use_sim_time_;
+  time::SystemClock system_clock_;
+  time::SimClock sim_clock_;
+  // The newest ClockOffset (offboard minus onboard), for the reports' conversion.
+  double offset_s_ = 0, offset_uncertainty_s_ = -1;
+  std::optional<aeroact_msgs::msg::LatencyReport> pending_report_;  // accepted, no command yet
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ControlCommand>> command_pub_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::TrackerStatus>> status_pub_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::TrajectoryReference>> reference_pub_;
@@ -53,6 +68,8 @@ class TrackerNode {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ActionChunk>> chunk_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::FlightMode>> mode_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockOffset>> offset_sub_;
+  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::LatencyReport>> latency_pub_;
+  std::shared_ptr<transport::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
 };
 
 }  // namespace aeroact::tracker

@@ -36,7 +36,9 @@ class RawWriter {
  public:
   virtual ~RawWriter() = default;
   // Sends one CDR payload (encapsulation header included). False if the vendor refused it.
-  virtual bool write(std::span<const uint8_t> cdr) = 0;
+  // source_timestamp_ns > 0 stamps the sample with that time (the publisher's own clock, e.g.
+  // simulation time, or a replayed original); 0: the vendor stamps it with the wall clock.
+  virtual bool write(std::span<const uint8_t> cdr, int64_t source_timestamp_ns = 0) = 0;
   virtual int matched() const = 0;
 };
 

@@ -59,10 +59,11 @@ class Publisher {
   Publisher(std::unique_ptr<EndpointMonitor> monitor, std::unique_ptr<RawWriter> writer)
       : monitor_(std::move(monitor)), writer_(std::move(writer)) {}
 
-  // False if the vendor refused the sample (logged).
-  bool publish(const T& msg) {
+  // False if the vendor refused the sample (logged). source_timestamp_ns: see RawWriter::write
+  // (a process on simulation time stamps its samples with it, so receivers can time stages).
+  bool publish(const T& msg, int64_t source_timestamp_ns = 0) {
     Bytes cdr = serialize(msg);
-    if (!writer_->write(cdr)) return false;
+    if (!writer_->write(cdr, source_timestamp_ns)) return false;
     monitor_->count_sample();
     return true;
   }
@@ -83,8 +84,8 @@ class RawPublisher {
  public:
   RawPublisher(std::unique_ptr<EndpointMonitor> monitor, std::unique_ptr<RawWriter> writer)
       : monitor_(std::move(monitor)), writer_(std::move(writer)) {}
-  bool publish(std::span<const uint8_t> cdr) {
-    if (!writer_->write(cdr)) return false;
+  bool publish(std::span<const uint8_t> cdr, int64_t source_timestamp_ns = 0) {
+    if (!writer_->write(cdr, source_timestamp_ns)) return false;
     monitor_->count_sample();
     return true;
   }
@@ -93,6 +94,51 @@ class RawPublisher {
  private:
   std::unique_ptr<EndpointMonitor> monitor_;
   std::unique_ptr<RawWriter> writer_;
+};
+
+// Delivers payloads as they came off the wire, undecoded (the recorder). The callback runs on
+// the vendor's receive thread.
+class RawSubscription {
+ public:
+  using Callback = std::function<void(const RawSample&)>;
+  RawSubscription(std::unique_ptr<EndpointMonitor> monitor, Callback callback)
+      : monitor_(std::move(monitor)), callback_(std::move(callback)) {}
+  ~RawSubscription() { reader_.reset(); }
+  void attach(std::unique_ptr<RawReader> reader) {
+    std::lock_guard lock(mutex_);
+    reader_ = std::move(reader);
+    drain();
+  }
+  void on_data() {
+    std::lock_guard lock(mutex_);
+    drain();
+  }
+  EndpointStatus status() const {
+    auto s = monitor_->status();
+    const RawReader* reader = nullptr;
+    {
+      std::lock_guard lock(mutex_);
+      reader = reader_.get();
+    }
+    s.matched = reader ? reader->matched() : 0;
+    return s;
+  }
+  const std::string& topic() const { return monitor_->topic(); }
+  EndpointMonitor& monitor() { return *monitor_; }
+
+ private:
+  void drain() {
+    if (!reader_) return;
+    while (reader_->take(raw_)) {
+      monitor_->count_sample();
+      callback_(raw_);
+    }
+  }
+  std::unique_ptr<EndpointMonitor> monitor_;
+  Callback callback_;
+  mutable std::recursive_mutex mutex_;
+  std::unique_ptr<RawReader> reader_;
+  RawSample raw_;
 };
 
 template <class T>
@@ -216,6 +262,8 @@ class Node {
 
   // For payloads that are already CDR: `type` names the DDS type (e.g. from a recording).
   std::unique_ptr<RawPublisher> create_raw_publisher(const std::string& topic, const TypeSupport& type, const Qos& qos);
+  std::unique_ptr<RawSubscription> create_raw_subscription(const std::string& topic, const TypeSupport& type,
+                                                           const Qos& qos, RawSubscription::Callback callback);
 
   const NodeOptions& options() const { return options_; }
   Implementation implementation() const { return options_.implementation; }

@@ -1,0 +1,41 @@
+#pragma once
+// What the recorder, replay and the latency monitor know of the stack's messages:
+//   - every message type by its DDS name, with its transport type support and IDL schema;
+//   - the stack's topics (names from the configuration), each with its type and the QoS its
+//     publisher uses, so a recording matches every publisher and a replay republishes alike.
+#include <string>
+#include <vector>
+
+#include "aeroact/transport/cdr.hpp"
+#include "aeroact/transport/qos.hpp"
+
+namespace aeroact::config {
+class Config;
+}
+
+namespace aeroact::recording {
+
+struct MessageType {
+  std::string name;  // e.g. "aeroact_msgs::msg::dds_::ActionChunk_"
+  transport::TypeSupport support;
+  std::string idl;  // self-contained IDL that defines it (schema encoding "omgidl")
+};
+
+const MessageType* find_type(const std::string& dds_name);  // nullptr if it is not one of ours
+std::vector<std::string> type_names();
+
+// "sensor" | "control" | "latched" <-> the transport's profiles (depth kept deep for recording).
+transport::Qos qos_by_name(const std::string& name);  // throws std::invalid_argument naming it
+std::string qos_name(const transport::Qos& qos);
+
+struct CatalogTopic {
+  std::string topic;       // as a node of the vehicle's namespace writes it (relative: "estimator/state")
+  std::string type;        // DDS type name
+  std::string qos;         // sensor | control | latched
+  std::string config_key;  // where its name comes from ("" for fixed names such as /clock)
+};
+
+// The stack's topics of one vehicle as configured (names from *.topics.*).
+std::vector<CatalogTopic> stack_topics(const config::Config& cfg);
+
+}  // namespace aeroact::recording
