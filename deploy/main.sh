@@ -5,7 +5,8 @@
 #                       estimator, safety monitor, tracker, inference service serving the
 #                       privileged expert; deploy/fly_mission.sh): take off, fly the search task
 #                       "fly to the yellow foam mat", land; take off, track the orange cube
-#                       through a corridor, land; the paper-style metrics table;
+#                       through a corridor, land; the paper-style metrics table, and the
+#                       flights' latency (recorded to MCAP, per-stage stamps of every chunk);
 #   3. simulator check - the simulator and its scripted pilot as processes in lockstep;
 #   4. batch tables   - 20 seeded episodes per task at 1/2/5 Hz with the scripted pilot, the
 #                       paper's table layout; then the flight stack's libraries (expert, sampler,
@@ -42,6 +43,21 @@ for e in rows:
     ok = e["success"] if e["task"] == "search" else e["view_success"]
     print(f"| {e['task']} | {e['scenario']} | {e['seed']} | {'yes' if ok else 'no'} | {'yes' if e['collided'] else 'no'} "
           f"| {100 * e['in_view_rate']:.1f} | {100 * e['centered_rate']:.1f} | {e['final_distance']:.2f} |")
+# Latency of the same flights, from the tracker's LatencyReports in each recording.
+import csv, os
+def pct(v, p):
+    v = sorted(v); r = p / 100 * (len(v) - 1); lo = int(r); hi = min(lo + 1, len(v) - 1)
+    return v[lo] + (r - lo) * (v[hi] - v[lo]) if v else float("nan")
+print()
+print("| task | chunks | refused | end to end p50 ms | p95 ms | p99 ms | inference p50 ms | clock offset ms |")
+print("|---|---|---|---|---|---|---|---|")
+for e, p in zip(rows, sys.argv[1:]):
+    rs = list(csv.DictReader(open(os.path.join(os.path.dirname(p), "latency", "latency.csv"))))
+    e2e = [1e3 * float(r["end to end s"]) for r in rs if r["accepted"] == "1" and r["end to end s"]]
+    inf = [1e3 * float(r["inference s"]) for r in rs if r["inference s"]]
+    off = rs[-1]["clock_offset_s"] if rs else "nan"
+    print(f"| {e['task']} | {len(rs)} | {sum(r['accepted'] != '1' for r in rs)} | {pct(e2e, 50):.1f} | {pct(e2e, 95):.1f} "
+          f"| {pct(e2e, 99):.1f} | {pct(inf, 50):.1f} | {1e3 * float(off):+.3f} |")
 PY
 
 pilot_pid=""

@@ -19,6 +19,23 @@ if ((${#missing[@]})); then
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
+# The official MCAP reader the recording tests check our files with (tests/mcap: @mcap/core and
+# Foxglove's IDL decoder, versions pinned by package-lock.json), from the npm registry. Node.js:
+# the machine's, or Debian's nodejs + npm when there is none.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  echo "setup: installing Debian packages: nodejs npm"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+fi
+MCAP_CHECK="$ROOT/tests/mcap"
+if [ ! -f "$MCAP_CHECK/node_modules/.package-lock.json" ] ||
+  [ "$MCAP_CHECK/package-lock.json" -nt "$MCAP_CHECK/node_modules/.package-lock.json" ]; then
+  echo "setup: npm ci in tests/mcap (the official MCAP reader for the tests)"
+  (cd "$MCAP_CHECK" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || {
+    echo "setup: npm ci failed in $MCAP_CHECK (the npm registry must be reachable once)"; exit 1; }
+fi
+
 jobs="$(nproc)"
 mkdir -p "$BUILD_DIR"
 if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then

@@ -124,11 +124,12 @@ target_compile_definitions(expert_tests PRIVATE AEROACT_SCENARIOS="${CMAKE_SOURC
 gtest_discover_tests(expert_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(mission_process_tests mission/mission_process_test.cpp)
-target_link_libraries(mission_process_tests PRIVATE aeroact_process aeroact_transport GTest::gtest_main aeroact_warnings)
+target_link_libraries(mission_process_tests PRIVATE aeroact_process aeroact_transport aeroact_recording aeroact_time
+  GTest::gtest_main aeroact_warnings)
 target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference
-  aeroact-operator)
+  aeroact-operator aeroact-record aeroact-mcap-info aeroact-latency aeroact-clocksync)
 gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200)
 
 add_executable(launch_tests launch/launcher_test.cpp)
@@ -153,3 +154,21 @@ target_link_libraries(clocksync_process_tests PRIVATE aeroact_clocksync_node aer
 target_compile_definitions(clocksync_process_tests PRIVATE AEROACT_CLOCKSYNC_BIN="$<TARGET_FILE:aeroact-clocksync>")
 add_dependencies(clocksync_process_tests aeroact-clocksync)
 gtest_discover_tests(clocksync_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Recording: our MCAP files against the official reader (Node.js + tests/mcap, see .ci/run).
+add_executable(recording_tests recording/mcap_test.cpp)
+target_link_libraries(recording_tests PRIVATE aeroact_recording aeroact_config GTest::gtest_main aeroact_warnings)
+target_compile_definitions(recording_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(recording_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
+add_executable(record_replay_process_tests recording/record_replay_test.cpp)
+target_link_libraries(record_replay_process_tests PRIVATE aeroact_recording aeroact_process aeroact_transport
+  aeroact_time GTest::gtest_main aeroact_warnings)
+target_compile_definitions(record_replay_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AEROACT_RECORD_BIN="$<TARGET_FILE:aeroact-record>" AEROACT_REPLAY_BIN="$<TARGET_FILE:aeroact-replay>")
+add_dependencies(record_replay_process_tests aeroact-record aeroact-replay)
+gtest_discover_tests(record_replay_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+add_executable(latency_tests latency/latency_test.cpp)
+target_link_libraries(latency_tests PRIVATE aeroact_latency aeroact_time GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(latency_tests DISCOVERY_TIMEOUT 60)

@@ -1,16 +1,24 @@
 // Reads an MCAP file with the official reader (@mcap/core) twice — streamed record by record,
 // and through its summary and indexes — and decodes every message with the schema embedded in
 // the file (@foxglove/omgidl-parser + omgidl-serialization: an independent CDR decoder).
-// Prints one JSON object; exits 1 (with the error) if any reader or decoder refuses the file.
-//   node tests/mcap/check_mcap.mjs FILE.mcap
+// Prints what it read, one fact per line (for the C++ tests to parse):
+//   header PROFILE LIBRARY | schema ID ENCODING NAME | channel ID TOPIC SCHEMA MESSAGE_ENCODING |
+//   count TOPIC N (indexed) | streamed TOPIC N | decoded N | statistics MESSAGES CHANNELS CHUNKS |
+//   value TOPIC PATH JSON (for each --field TOPIC:PATH, from the topic's first message)
+// or with --json one JSON object of it all. Exits 1 (with the error) if a reader or the decoder
+// refuses the file, 2 on usage.
+//   node tests/mcap/check_mcap.mjs FILE.mcap [--json] [--field /topic:a.b.3 ...]
 import { open } from "node:fs/promises";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { parseIDL } from "@foxglove/omgidl-parser";
 import { MessageReader } from "@foxglove/omgidl-serialization";
 
-const path = process.argv[2];
+const args = process.argv.slice(2);
+const path = args.find((a, i) => !a.startsWith("--") && (i === 0 || args[i - 1] !== "--field"));
+const asJson = args.includes("--json");
+const fields = args.flatMap((a, i) => (a === "--field" && args[i + 1] ? [args[i + 1]] : []));
 if (!path) {
-  console.error("usage: node check_mcap.mjs FILE.mcap");
+  console.error("usage: node check_mcap.mjs FILE.mcap [--json] [--field TOPIC:PATH ...]");
   process.exit(2);
 }
 
@@ -26,10 +34,12 @@ try {
   const stream = new McapStreamReader({ validateCrcs: true });
   stream.append(new Uint8Array(bytes.buffer, bytes.byteOffset, bytes.byteLength));
   const streamed = {};
+  const streamedTopics = {};
   let header = null;
   for (let r; (r = stream.nextRecord()); ) {
     if (r.type === "Header") header = { profile: r.profile, library: r.library };
-    if (r.type === "Message") streamed[r.channelId] = (streamed[r.channelId] ?? 0) + 1;
+    if (r.type === "Channel") streamedTopics[r.id] = r.topic;
+    if (r.type === "Message") streamed[streamedTopics[r.channelId]] = (streamed[streamedTopics[r.channelId]] ?? 0) + 1;
   }
   if (!stream.done()) throw new Error("the stream reader did not reach a valid end of file");
 
@@ -69,6 +79,25 @@ try {
     const value = decoder.readMessage(m.data);
     ++decoded;
     if (!(topic in first)) first[topic] = value;
+  }
+  if (!asJson) {
+    const out = [`header ${header.profile} ${header.library}`];
+    for (const s of schemas) out.push(`schema ${s.id} ${s.encoding} ${s.name}`);
+    for (const c of channels) out.push(`channel ${c.id} ${c.topic} ${c.schema} ${c.messageEncoding}`);
+    for (const [t, n] of Object.entries(counts)) out.push(`count ${t} ${n}`);
+    for (const [t, n] of Object.entries(streamed)) out.push(`streamed ${t} ${n}`);
+    out.push(`decoded ${decoded}`);
+    const st = reader.statistics;
+    if (st) out.push(`statistics ${st.messageCount} ${st.channelCount} ${st.chunkCount}`);
+    for (const f of fields) {
+      const colon = f.lastIndexOf(":");
+      const topic = f.slice(0, colon);
+      let v = first[topic];
+      for (const key of f.slice(colon + 1).split(".")) v = v?.[key];
+      out.push(`value ${topic} ${f.slice(colon + 1)} ${json(v)}`);
+    }
+    console.log(out.join("\n"));
+    process.exit(0);
   }
   console.log(
     json({

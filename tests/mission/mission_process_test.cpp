@@ -1,13 +1,19 @@
 // The whole stack in SITL as separate processes over real DDS (deploy/fly_mission.sh: simulator,
 // estimator, safety monitor, tracker, inference service with the expert; the operator CLI flies
-// the mission): the vehicle reaches the named object without a collision, then lands.
+// the mission): the vehicle reaches the named object without a collision, then lands. The flight
+// is recorded (aeroact-record): the official MCAP reader reads it, and every chunk's stage stamps
+// (the tracker's LatencyReports in it) are in order within the chunk and increase chunk by chunk.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
+#include "../support/official_mcap.hpp"
 #include "../support/test_files.hpp"
 #include "../transport/test_support.hpp"
+#include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
+#include "aeroact/recording/mcap.hpp"
+#include "aeroact/time/time.hpp"
 
 namespace {
 
@@ -33,6 +39,42 @@ TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
   EXPECT_NE(safety.find("land -> disarmed"), std::string::npos) << safety;
   const std::string inference = test::read_file(dir / "inference.log");
   EXPECT_NE(inference.find("0 failures"), std::string::npos) << inference;
+
+  // The recording: our reader and the official one agree on every topic's count.
+  const auto file = recording::read_mcap((dir / "flight.mcap").string());
+  EXPECT_FALSE(file.truncated) << file.truncation;
+  const auto official = test::read_with_official_reader((dir / "flight.mcap").string());
+  ASSERT_EQ(official.exit_code, 0) << official.output;
+  std::map<std::string, uint64_t> ours;
+  for (const auto& m : file.messages) ++ours[file.channels.at(m.channel_id).topic];
+  for (const auto& [topic, n] : ours) EXPECT_EQ(official.counts.count(topic) ? official.counts.at(topic) : 0, n) << topic;
+  EXPECT_EQ(official.decoded, file.messages.size());
+  EXPECT_GT(ours["/drone0/camera/image/compressed"], 100u);
+
+  // Stage stamps: capture <= sent <= received offboard <= inference start <= end <= received
+  // onboard <= first command within each accepted chunk (offboard stamps may be off by the clock
+  // offset's uncertainty: both clocks are this host's), and every stage later chunk by chunk.
+  std::vector<std::array<int64_t, 7>> accepted;
+  for (const auto& m : file.messages) {
+    if (file.channels.at(m.channel_id).topic != "/drone0/latency/report") continue;
+    aeroact_msgs::msg::LatencyReport r;
+    ASSERT_EQ(transport::deserialize(m.data, r), "");
+    if (!r.accepted()) continue;
+    accepted.push_back({time::to_ns(r.capture()), time::to_ns(r.sent_onboard()), time::to_ns(r.received_offboard()),
+                        time::to_ns(r.inference_start()), time::to_ns(r.inference_end()),
+                        time::to_ns(r.received_onboard()), time::to_ns(r.first_action_applied())});
+    const int64_t slack = r.clock_offset_uncertainty_s() >= 0 ? time::from_seconds(r.clock_offset_uncertainty_s()) : 0;
+    const auto& s = accepted.back();
+    for (int k = 0; k + 1 < 7; ++k) {
+      EXPECT_GT(s[k], 0) << "chunk " << r.chunk_sequence() << " stamp " << k;
+      EXPECT_GE(s[k + 1] + slack, s[k]) << "chunk " << r.chunk_sequence() << " stage " << k;
+    }
+    EXPECT_LT(s[6] - s[0], time::from_seconds(0.5)) << "chunk " << r.chunk_sequence() << " end to end";
+  }
+  EXPECT_GE(accepted.size(), 20u);  // 2 Hz over a 20 s episode
+  for (size_t i = 1; i < accepted.size(); ++i)
+    for (int k = 0; k < 7; ++k) EXPECT_GT(accepted[i][k], accepted[i - 1][k]) << "report " << i << " stamp " << k;
+  EXPECT_NE(test::read_file(dir / "latency" / "latency.md").find("end to end"), std::string::npos);
 }
 
 }  // namespace

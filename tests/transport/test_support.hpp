@@ -36,6 +36,9 @@ enum Domain : uint32_t {
   kMissionProcess = 159,
   kClockSyncProcess = 160,
   kClockSyncStep = 161,
+  kRecordProcess = 162,
+  kReplayProcess = 163,
+  kSourceTimestamps = 164,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -61,7 +61,8 @@ RecordedTopic parse_topic_spec(const std::string& spec, const std::vector<Catalo
   RecordedTopic t;
   t.topic = spec.substr(0, colon);
   std::string rest = spec.substr(colon + 1);
-  if (const auto q = rest.find(':'); q != std::string::npos) {
+  // Type names are scoped ("a::msg::dds_::T_"): only a last single colon starts the QoS.
+  if (const auto q = rest.rfind(':'); q != std::string::npos && q > 0 && rest[q - 1] != ':') {
     t.qos = rest.substr(q + 1);
     rest = rest.substr(0, q);
     qos_by_name(t.qos);  // throws naming it
