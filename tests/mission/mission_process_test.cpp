@@ -47,7 +47,8 @@ TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
   ASSERT_EQ(official.exit_code, 0) << official.output;
   std::map<std::string, uint64_t> ours;
   for (const auto& m : file.messages) ++ours[file.channels.at(m.channel_id).topic];
-  for (const auto& [topic, n] : ours) EXPECT_EQ(official.counts.count(topic) ? official.counts.at(topic) : 0, n) << topic;
+  for (const auto& [topic, n] : ours)
+    EXPECT_EQ(official.counts.count(topic) ? official.counts.at(topic) : 0, n) << topic;
   EXPECT_EQ(official.decoded, file.messages.size());
   EXPECT_GT(ours["/drone0/camera/image/compressed"], 100u);
 

@@ -8,12 +8,12 @@
 
 #include "../support/official_mcap.hpp"
 #include "../support/test_files.hpp"
+#include "aeroact/config/config.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
-#include "aeroact/config/config.hpp"
 #include "aeroact/recording/catalog.hpp"
-#include "aeroact/recording/recorder.hpp"
 #include "aeroact/recording/mcap.hpp"
+#include "aeroact/recording/recorder.hpp"
 #include "aeroact/recording/replay.hpp"
 #include "aeroact/transport/cdr.hpp"
 
@@ -136,9 +136,9 @@ TEST(Mcap, TheOfficialReaderReadsOurFileAndDecodesEveryMessageFromTheEmbeddedIdl
   const auto path = dir / "b.mcap";
   const auto written = write_sample_file(path, 8 * 1024);
   const auto r = test::read_with_official_reader(
-      path.string(), {"/v/policy/action_chunk:sequence_number", "/v/policy/action_chunk:actions.5",
-                      "/v/policy/action_chunk:model_id", "/v/offboard/heartbeat:node_name",
-                      "/v/offboard/heartbeat:node_id", "/v/camera/image/compressed:format"});
+      path.string(),
+      {"/v/policy/action_chunk:sequence_number", "/v/policy/action_chunk:actions.5", "/v/policy/action_chunk:model_id",
+       "/v/offboard/heartbeat:node_name", "/v/offboard/heartbeat:node_id", "/v/camera/image/compressed:format"});
   ASSERT_EQ(r.exit_code, 0) << r.output << "\n(needs Node.js and `npm ci --prefix tests/mcap`)";
   EXPECT_EQ(r.schema_encoding.at("aeroact_msgs::msg::dds_::ActionChunk_"), "omgidl");
   EXPECT_EQ(r.schema_encoding.at("aeroact_msgs::msg::dds_::Heartbeat_"), "omgidl");

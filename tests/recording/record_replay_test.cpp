@@ -62,16 +62,18 @@ class RecordReplay : public ::testing::Test {
  protected:
   // Records 60 chunks every 20 ms and 20 heartbeats (two types, one keyed) with aeroact-record.
   void SetUp() override {
-    dir_ = test::temp_dir("record-replay");
+    // Each test of the fixture records on a domain of its own (ctest runs them in parallel).
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    const uint32_t domain = name.rfind("Replay", 0) == 0 ? test::kReplayRecording : test::kRecordProcess;
+    dir_ = test::temp_dir("record-replay-" + name.substr(0, 12));
     path_ = dir_ / "flight.mcap";
-    process::ChildProcess recorder(
-        {AEROACT_RECORD_BIN, "--network", "loopback", "--domain", std::to_string(test::kRecordProcess), "--quiet",
-         "--implementation", "cyclonedds", "-o", path_.string(), "t/chunk:" + kChunkType + ":control",
-         "t/heartbeat:" + kHeartbeatType + ":control"},
-        {}, (dir_ / "recorder.log").string());
+    process::ChildProcess recorder({AEROACT_RECORD_BIN, "--network", "loopback", "--domain", std::to_string(domain),
+                                    "--quiet", "--implementation", "cyclonedds", "-o", path_.string(),
+                                    "t/chunk:" + kChunkType + ":control", "t/heartbeat:" + kHeartbeatType + ":control"},
+                                   {}, (dir_ / "recorder.log").string());
     ASSERT_TRUE(wait_for_log(dir_ / "recorder.log", "aeroact-record ready", std::chrono::seconds(15)))
         << test::read_file(dir_ / "recorder.log");
-    auto opts = test::loopback_options("source", Implementation::FastDds, test::kRecordProcess);
+    auto opts = test::loopback_options("source", Implementation::FastDds, domain);
     opts.ns = "drone0";  // the recorder's namespace (its default)
     transport::Node node(opts);
     auto chunks = node.create_publisher<aeroact_msgs::msg::ActionChunk>("t/chunk", Qos::control(100));
@@ -154,10 +156,10 @@ Arrivals replay(const fs::path& dir, const fs::path& path, const std::string& ra
         std::lock_guard lock(m);
         ++a.heartbeats;
       });
-  process::ChildProcess player({AEROACT_REPLAY_BIN, path.string(), "--network", "loopback", "--domain",
-                                std::to_string(test::kReplayProcess), "--rate", rate, "--wait-subscribers", "10",
-                                "--quiet", "--implementation", "fastdds"},
-                               {}, (dir / ("replay-" + rate + ".log")).string());
+  process::ChildProcess player(
+      {AEROACT_REPLAY_BIN, path.string(), "--network", "loopback", "--domain", std::to_string(test::kReplayProcess),
+       "--rate", rate, "--wait-subscribers", "10", "--quiet", "--implementation", "fastdds"},
+      {}, (dir / ("replay-" + rate + ".log")).string());
   const auto code = player.wait(std::chrono::seconds(30));
   EXPECT_EQ(code.value_or(-1), 0) << test::read_file(dir / ("replay-" + rate + ".log"));
   test::eventually(
@@ -174,7 +176,8 @@ TEST_F(RecordReplay, ReplayRepublishesInTheRecordedOrderWithTheOriginalTimingOrF
   const auto file = recording::read_mcap(path_.string());
   std::vector<double> recorded;  // log times of the chunks, s
   for (const auto& m : file.messages)
-    if (file.channels.at(m.channel_id).topic == "/drone0/t/chunk") recorded.push_back(static_cast<double>(m.log_time) * 1e-9);
+    if (file.channels.at(m.channel_id).topic == "/drone0/t/chunk")
+      recorded.push_back(static_cast<double>(m.log_time) * 1e-9);
   ASSERT_EQ(recorded.size(), 60u);
   for (const std::string rate : {"1", "4"}) {
     SCOPED_TRACE("rate " + rate);

@@ -15,10 +15,10 @@ namespace aeroact::test {
 struct OfficialRead {
   int exit_code = -1;
   std::string output;
-  std::map<std::string, std::string> schema_encoding;  // schema name -> encoding
-  std::map<std::string, std::string> channel_schema;   // topic -> schema name
-  std::map<std::string, std::string> channel_encoding; // topic -> message encoding
-  std::map<std::string, uint64_t> counts, streamed;    // topic -> messages (indexed / streamed)
+  std::map<std::string, std::string> schema_encoding;   // schema name -> encoding
+  std::map<std::string, std::string> channel_schema;    // topic -> schema name
+  std::map<std::string, std::string> channel_encoding;  // topic -> message encoding
+  std::map<std::string, uint64_t> counts, streamed;     // topic -> messages (indexed / streamed)
   uint64_t decoded = 0;
   uint64_t statistics_messages = 0;
   std::map<std::string, std::string> values;  // "topic:path" -> JSON of the first message's field

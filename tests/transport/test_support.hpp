@@ -39,6 +39,7 @@ enum Domain : uint32_t {
   kRecordProcess = 162,
   kReplayProcess = 163,
   kSourceTimestamps = 164,
+  kReplayRecording = 165,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -3,8 +3,8 @@
 #include <malloc.h>
 
 #include <algorithm>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <deque>
 
 #include "aeroact/config/config.hpp"
@@ -154,7 +154,8 @@ InferenceNode::~InferenceNode() {
   if (scheduler_.joinable()) scheduler_.join();
   if (heartbeat_.joinable()) heartbeat_.join();
   for (auto& v : vehicles_)
-    v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->sim_status_sub.reset(), v->offset_sub.reset();
+    v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->sim_status_sub.reset(),
+        v->offset_sub.reset();
   clock_sub_.reset();
 }
 
@@ -217,7 +218,8 @@ bool InferenceNode::run_one(Vehicle& v) {
   c.model_id(r.model_id);
   c.t_obs(time::from_ns(r.t_obs_ns));
   for (const auto& a : v.arrivals)
-    if (a.stamp_ns == r.t_obs_ns) c.frame_sent(time::from_ns(a.sent_ns)), c.frame_received(time::from_ns(a.received_ns));
+    if (a.stamp_ns == r.t_obs_ns)
+      c.frame_sent(time::from_ns(a.sent_ns)), c.frame_received(time::from_ns(a.received_ns));
   auto& st = c.state();
   st.stamp(time::from_ns(r.state.stamp_ns));
   st.position(msg::to_point(r.state.position));

@@ -168,7 +168,8 @@ uint16_t McapWriter::add_schema(const std::string& name, const std::string& enco
 
 uint16_t McapWriter::add_channel(const std::string& topic, uint16_t schema_id, const std::string& message_encoding,
                                  const std::map<std::string, std::string>& metadata) {
-  if (schema_id > schemas_.size()) throw McapError("channel " + topic + ": unknown schema id " + std::to_string(schema_id));
+  if (schema_id > schemas_.size())
+    throw McapError("channel " + topic + ": unknown schema id " + std::to_string(schema_id));
   McapChannel c{static_cast<uint16_t>(channels_.size()), schema_id, topic, message_encoding, metadata};
   Bytes b;
   b.u16(c.id).u16(c.schema_id).str(c.topic).str(c.message_encoding).string_map(c.metadata);
@@ -360,7 +361,8 @@ void read_record(uint8_t opcode, std::span<const uint8_t> content, McapFile& out
       auto d = c.rest();
       m.data.assign(d.begin(), d.end());
       if (!out.channels.count(m.channel_id))
-        throw McapError(where + ": message on channel " + std::to_string(m.channel_id) + ", which comes nowhere before it");
+        throw McapError(where + ": message on channel " + std::to_string(m.channel_id) +
+                        ", which comes nowhere before it");
       out.messages.push_back(std::move(m));
       break;
     }
@@ -435,7 +437,8 @@ McapFile read_mcap(const std::string& path) {
     if (opcode == kDataEnd) {
       Cursor c(content, where);
       const uint32_t expected = c.u32();
-      if (expected != 0 && expected != crc) throw McapError(where + ": data section CRC mismatch (the file is damaged)");
+      if (expected != 0 && expected != crc)
+        throw McapError(where + ": data section CRC mismatch (the file is damaged)");
       in_summary = true;
       out.has_summary = true;
     } else if (!in_summary) {

@@ -55,7 +55,8 @@ ReplayStats Player::run(const std::atomic<bool>& stop, const std::function<void(
         if (pub->matched() == 0) return false;
       return true;
     };
-    while (!stop && !all_matched() && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while (!stop && !all_matched() && Clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const auto start = Clock::now();
   auto last_progress = start;
@@ -63,8 +64,8 @@ ReplayStats Player::run(const std::atomic<bool>& stop, const std::function<void(
   for (const McapMessage* m : order_) {
     if (stop) break;
     if (options_.rate > 0) {
-      const auto due = start + std::chrono::nanoseconds(
-                                   static_cast<int64_t>(static_cast<double>(m->log_time - t0) / options_.rate));
+      const auto due =
+          start + std::chrono::nanoseconds(static_cast<int64_t>(static_cast<double>(m->log_time - t0) / options_.rate));
       std::this_thread::sleep_until(due);
       stats.max_lag_s = std::max(stats.max_lag_s, std::chrono::duration<double>(Clock::now() - due).count());
     }
@@ -103,8 +104,9 @@ RecordingSummary summarize(const McapFile& file, double gap_factor) {
   for (const auto& [id, ch] : file.channels) {
     ChannelSummary c;
     c.topic = ch.topic;
-    c.type = ch.metadata.count("dds_type") ? ch.metadata.at("dds_type")
-                                           : (file.schemas.count(ch.schema_id) ? file.schemas.at(ch.schema_id).name : "");
+    c.type = ch.metadata.count("dds_type")
+                 ? ch.metadata.at("dds_type")
+                 : (file.schemas.count(ch.schema_id) ? file.schemas.at(ch.schema_id).name : "");
     c.qos = ch.metadata.count("qos") ? ch.metadata.at("qos") : "";
     auto t = times[id];
     std::sort(t.begin(), t.end());

@@ -149,7 +149,8 @@ class FastDdsWriter : public RawWriter {
     if (source_timestamp_ns <= 0) return writer_->write(&bytes);
     eprosima::fastrtps::Time_t stamp(static_cast<int32_t>(source_timestamp_ns / 1000000000),
                                      static_cast<uint32_t>(source_timestamp_ns % 1000000000));
-    return writer_->write_w_timestamp(&bytes, fdds::HANDLE_NIL, stamp) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    return writer_->write_w_timestamp(&bytes, fdds::HANDLE_NIL, stamp) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   int matched() const override {
     fdds::PublicationMatchedStatus s;

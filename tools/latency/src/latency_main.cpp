@@ -1,10 +1,10 @@
 // aeroact-latency: live latency view of the stack, and latency reports.
+#include <unistd.h>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <thread>
-#include <unistd.h>
 
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
@@ -120,7 +120,8 @@ int main(int argc, char** argv) {
     }
     subs.clear();
     if (!report_dir.empty())
-      for (const auto& p : latency::write_report(report_dir, all, "live, " + std::to_string(namespaces.size()) + " vehicle(s)"))
+      for (const auto& p :
+           latency::write_report(report_dir, all, "live, " + std::to_string(namespaces.size()) + " vehicle(s)"))
         std::cout << "wrote " << p << "\n";
     std::lock_guard lock(mutex);
     return live.vehicles().empty() ? 1 : 0;

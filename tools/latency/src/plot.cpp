@@ -11,10 +11,9 @@ namespace aeroact::latency {
 namespace {
 
 const cv::Scalar kBlack(0, 0, 0), kGrey(200, 200, 200), kWhite(255, 255, 255);
-const std::array<cv::Scalar, kStages> kColours{cv::Scalar(180, 119, 31), cv::Scalar(14, 127, 255),
-                                               cv::Scalar(44, 160, 44),  cv::Scalar(40, 39, 214),
-                                               cv::Scalar(189, 103, 148), cv::Scalar(75, 86, 140),
-                                               cv::Scalar(0, 0, 0)};
+const std::array<cv::Scalar, kStages> kColours{
+    cv::Scalar(180, 119, 31),  cv::Scalar(14, 127, 255), cv::Scalar(44, 160, 44), cv::Scalar(40, 39, 214),
+    cv::Scalar(189, 103, 148), cv::Scalar(75, 86, 140),  cv::Scalar(0, 0, 0)};
 
 void text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.4, cv::Scalar c = kBlack) {
   cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, c, 1, cv::LINE_AA);

@@ -14,8 +14,9 @@ LoadedReports load_reports(const recording::McapFile& file) {
   std::map<uint16_t, bool> wanted;
   for (const auto& [id, ch] : file.channels) {
     const auto it = ch.metadata.find("dds_type");
-    const std::string t = it != ch.metadata.end() ? it->second
-                                                  : (file.schemas.count(ch.schema_id) ? file.schemas.at(ch.schema_id).name : "");
+    const std::string t = it != ch.metadata.end()
+                              ? it->second
+                              : (file.schemas.count(ch.schema_id) ? file.schemas.at(ch.schema_id).name : "");
     wanted[id] = t == type && ch.message_encoding == "cdr";
     if (wanted[id]) out.topics.push_back(ch.topic);
   }
@@ -31,7 +32,8 @@ LoadedReports load_reports(const recording::McapFile& file) {
   return out;
 }
 
-std::vector<std::string> write_report(const std::string& dir, const LatencyAccumulator& acc, const std::string& source) {
+std::vector<std::string> write_report(const std::string& dir, const LatencyAccumulator& acc,
+                                      const std::string& source) {
   std::filesystem::create_directories(dir);
   std::vector<std::string> written;
   const auto summaries = acc.summarize();

@@ -18,9 +18,12 @@ ChunkLatency from_report(const aeroact_msgs::msg::LatencyReport& r) {
   c.refusal = r.refusal();
   c.clock_offset_s = r.clock_offset_s();
   c.clock_offset_uncertainty_s = r.clock_offset_uncertainty_s();
-  const std::array<int64_t, kStamps> t{time::to_ns(r.capture()),          time::to_ns(r.sent_onboard()),
-                                       time::to_ns(r.received_offboard()), time::to_ns(r.inference_start()),
-                                       time::to_ns(r.inference_end()),     time::to_ns(r.received_onboard()),
+  const std::array<int64_t, kStamps> t{time::to_ns(r.capture()),
+                                       time::to_ns(r.sent_onboard()),
+                                       time::to_ns(r.received_offboard()),
+                                       time::to_ns(r.inference_start()),
+                                       time::to_ns(r.inference_end()),
+                                       time::to_ns(r.received_onboard()),
                                        time::to_ns(r.first_action_applied())};
   c.capture_ns = t[0];
   // Stamps across the two hosts can be off by the offset's error; within one host never.
@@ -63,7 +66,8 @@ void LatencyAccumulator::add(const ChunkLatency& c) {
   v.first_seq = std::min(v.first_seq, c.sequence);
   v.last_seq = std::max(v.last_seq, c.sequence);
   ++v.reports;
-  if (c.accepted) ++v.accepted;
+  if (c.accepted)
+    ++v.accepted;
   else {
     ++v.refused;
     v.last_refusal = "chunk " + std::to_string(c.sequence) + ": " + c.refusal;

@@ -27,8 +27,7 @@ options:
   --original-stamps      publish with the recorded DDS source timestamps
   --quiet                no progress line
 )";
-const char* kExitCodes =
-    "\nexit codes: 0 replayed (or stopped by a signal), 2 usage, 3 file/configuration/DDS error\n";
+const char* kExitCodes = "\nexit codes: 0 replayed (or stopped by a signal), 2 usage, 3 file/configuration/DDS error\n";
 
 }  // namespace
 

@@ -13,10 +13,10 @@
 namespace aeroact::recording {
 
 struct ReplayOptions {
-  double rate = 1.0;                   // 2: twice as fast; 0: as fast as possible
-  std::vector<std::string> topics;     // recorded topic names to replay; empty: all
-  double wait_for_subscribers_s = 0;   // before starting, wait up to this long for a reader per topic
-  bool original_stamps = false;        // publish with the recorded source timestamps
+  double rate = 1.0;                  // 2: twice as fast; 0: as fast as possible
+  std::vector<std::string> topics;    // recorded topic names to replay; empty: all
+  double wait_for_subscribers_s = 0;  // before starting, wait up to this long for a reader per topic
+  bool original_stamps = false;       // publish with the recorded source timestamps
 };
 
 struct ReplayStats {

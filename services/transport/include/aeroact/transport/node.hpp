@@ -96,6 +96,22 @@ class RawPublisher {
   std::unique_ptr<RawWriter> writer_;
 };
 
+// A subscription's counters with its reader's match count. matched() is asked outside `mutex`:
+// the vendor may hold its reader lock while it calls on_data() (which takes `mutex`), and
+// matched() takes that same vendor lock. The reader is set once, by attach(), before any other
+// thread can see the subscription.
+inline EndpointStatus reader_status(const EndpointMonitor& monitor, const std::unique_ptr<RawReader>& reader_slot,
+                                    std::recursive_mutex& mutex) {
+  auto s = monitor.status();
+  const RawReader* reader = nullptr;
+  {
+    std::lock_guard lock(mutex);
+    reader = reader_slot.get();
+  }
+  s.matched = reader ? reader->matched() : 0;
+  return s;
+}
+
 // Delivers payloads as they came off the wire, undecoded (the recorder). The callback runs on
 // the vendor's receive thread.
 class RawSubscription {
@@ -113,16 +129,7 @@ class RawSubscription {
     std::lock_guard lock(mutex_);
     drain();
   }
-  EndpointStatus status() const {
-    auto s = monitor_->status();
-    const RawReader* reader = nullptr;
-    {
-      std::lock_guard lock(mutex_);
-      reader = reader_.get();
-    }
-    s.matched = reader ? reader->matched() : 0;
-    return s;
-  }
+  EndpointStatus status() const { return reader_status(*monitor_, reader_, mutex_); }
   const std::string& topic() const { return monitor_->topic(); }
   EndpointMonitor& monitor() { return *monitor_; }
 
@@ -174,19 +181,7 @@ class Subscription {
     }
   }
 
-  EndpointStatus status() const {
-    auto s = monitor_->status();
-    // Not under take_mutex_: the vendor may hold its reader lock while it calls on_data()
-    // (which takes take_mutex_), and matched() takes that same vendor lock. The reader is set
-    // once, by attach(), before any other thread can see this subscription.
-    const RawReader* reader = nullptr;
-    {
-      std::lock_guard lock(take_mutex_);
-      reader = reader_.get();
-    }
-    s.matched = reader ? reader->matched() : 0;
-    return s;
-  }
+  EndpointStatus status() const { return reader_status(*monitor_, reader_, take_mutex_); }
   const std::string& topic() const { return monitor_->topic(); }
 
   // Vendor thread: new data. Delivers to the callback, or wakes wait_for().

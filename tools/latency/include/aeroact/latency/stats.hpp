@@ -17,8 +17,8 @@ namespace aeroact::latency {
 // The stamps of a report, in order, and the stages between them.
 inline constexpr int kStamps = 7;
 inline constexpr std::array<const char*, kStamps> kStampNames{
-    "capture", "sent_onboard", "received_offboard", "inference_start", "inference_end", "received_onboard",
-    "first_action_applied"};
+    "capture",       "sent_onboard",     "received_offboard",   "inference_start",
+    "inference_end", "received_onboard", "first_action_applied"};
 inline constexpr int kStages = kStamps;  // six consecutive stages + end to end
 inline constexpr std::array<const char*, kStages> kStageNames{
     "onboard send",  // capture -> sent onboard (encode, queue)
@@ -57,7 +57,7 @@ struct VehicleSummary {
   uint64_t reports = 0, accepted = 0, refused = 0;
   uint64_t missing = 0;  // chunk sequence numbers never reported (lost before the tracker)
   uint64_t out_of_order = 0;
-  double rate_hz = 0;    // reports per second over the window
+  double rate_hz = 0;  // reports per second over the window
   std::array<Percentiles, kStages> stages{};
   double clock_offset_s = 0, clock_offset_uncertainty_s = -1;
   std::string last_refusal;
@@ -83,7 +83,7 @@ class LatencyAccumulator {
   std::map<uint32_t, Vehicle> vehicles_;
 };
 
-std::string format_table(const std::vector<VehicleSummary>& s);       // terminal view
-std::string format_markdown(const std::vector<VehicleSummary>& s);    // report summary
+std::string format_table(const std::vector<VehicleSummary>& s);     // terminal view
+std::string format_markdown(const std::vector<VehicleSummary>& s);  // report summary
 
 }  // namespace aeroact::latency
