@@ -137,6 +137,13 @@ void SimNode::publish_outputs(int64_t stamp_ns) {
   }
   if (renderer_ && t + 1e-9 >= next_frame_t_) {
     next_frame_t_ += 1.0 / sim_.settings().camera.rate_hz;
+    // Real time: the stamps are the epoch plus simulated time, paced on the steady clock; the
+    // system clock may lag them by a fraction of a millisecond (and slews). A camera cannot
+    // send a frame before it captured it: wait until the system clock has reached the stamp.
+    if (settings_.mode != ClockMode::Lockstep) {
+      const int64_t ahead = stamp_ns - time::SystemClock().now_ns();
+      if (ahead > 0 && ahead < 50'000'000) std::this_thread::sleep_for(std::chrono::nanoseconds(ahead));
+    }
     const auto image = renderer_->render(sim_.scene(), sim_.truth().p, sim_.truth().q);
     sensor_msgs::msg::CompressedImage msg;
     msg.header().stamp(time::from_ns(stamp_ns));
