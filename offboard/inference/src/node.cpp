@@ -217,9 +217,10 @@ bool InferenceNode::run_one(Vehicle& v) {
   c.sequence_number(r.sequence);
   c.model_id(r.model_id);
   c.t_obs(time::from_ns(r.t_obs_ns));
-  for (const auto& a : v.arrivals)
-    if (a.stamp_ns == r.t_obs_ns)
-      c.frame_sent(time::from_ns(a.sent_ns)), c.frame_received(time::from_ns(a.received_ns));
+  const auto arrival = std::find_if(v.arrivals.begin(), v.arrivals.end(),
+                                    [&](const Vehicle::Arrival& a) { return a.stamp_ns == r.t_obs_ns; });
+  if (arrival != v.arrivals.end())
+    c.frame_sent(time::from_ns(arrival->sent_ns)), c.frame_received(time::from_ns(arrival->received_ns));
   auto& st = c.state();
   st.stamp(time::from_ns(r.state.stamp_ns));
   st.position(msg::to_point(r.state.position));
@@ -242,8 +243,8 @@ bool InferenceNode::run_one(Vehicle& v) {
   ChunkTiming timing;
   timing.start_to_publish_s = std::chrono::duration<double>(published - started).count();
   timing.receive_to_publish_s = timing.start_to_publish_s;
-  for (const auto& a : v.arrivals)
-    if (a.stamp_ns == r.t_obs_ns) timing.receive_to_publish_s = std::chrono::duration<double>(published - a.at).count();
+  if (arrival != v.arrivals.end())
+    timing.receive_to_publish_s = std::chrono::duration<double>(published - arrival->at).count();
   timing.model_s = r.model_s;
   timing.emulated_wait_s = r.emulated_wait_s;
   if (v.timings.size() >= 10000) v.timings.erase(v.timings.begin());

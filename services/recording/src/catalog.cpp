@@ -98,4 +98,15 @@ std::vector<CatalogTopic> stack_topics(const config::Config& cfg) {
   return out;
 }
 
+std::string channel_type(const McapFile& file, const McapChannel& channel) {
+  if (auto it = channel.metadata.find(kTypeKey); it != channel.metadata.end()) return it->second;
+  if (auto it = file.schemas.find(channel.schema_id); it != file.schemas.end()) return it->second.name;
+  return "";
+}
+
+std::string channel_qos(const McapChannel& channel, const std::string& fallback) {
+  auto it = channel.metadata.find(kQosKey);
+  return it != channel.metadata.end() ? it->second : fallback;
+}
+
 }  // namespace aeroact::recording

@@ -121,6 +121,18 @@ class Cursor {
   std::string what_;
 };
 
+std::vector<uint8_t> schema_record(const McapSchema& s) {
+  Bytes b;
+  b.u16(s.id).str(s.name).str(s.encoding).str(s.data);
+  return b.record(kSchema);
+}
+
+std::vector<uint8_t> channel_record(const McapChannel& c) {
+  Bytes b;
+  b.u16(c.id).u16(c.schema_id).str(c.topic).str(c.message_encoding).string_map(c.metadata);
+  return b.record(kChannel);
+}
+
 }  // namespace
 
 uint32_t crc32(std::span<const uint8_t> data, uint32_t crc) {
@@ -152,15 +164,13 @@ void McapWriter::put(const std::vector<uint8_t>& bytes) {
   if (!file_) throw McapError(path_ + " is closed");
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size())
     throw McapError("cannot write " + path_ + ": " + std::strerror(errno));
-  data_crc_ = crc32(bytes, data_crc_);
+  crc_ = crc32(bytes, crc_);
   offset_ += bytes.size();
 }
 
 uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
   McapSchema s{static_cast<uint16_t>(schemas_.size() + 1), name, encoding, data};  // 0 means "no schema"
-  Bytes b;
-  b.u16(s.id).str(s.name).str(s.encoding).str(s.data);
-  const auto rec = b.record(kSchema);
+  const auto rec = schema_record(s);
   chunk_.insert(chunk_.end(), rec.begin(), rec.end());
   schemas_.push_back(std::move(s));
   return schemas_.back().id;
@@ -171,9 +181,7 @@ uint16_t McapWriter::add_channel(const std::string& topic, uint16_t schema_id, c
   if (schema_id > schemas_.size())
     throw McapError("channel " + topic + ": unknown schema id " + std::to_string(schema_id));
   McapChannel c{static_cast<uint16_t>(channels_.size()), schema_id, topic, message_encoding, metadata};
-  Bytes b;
-  b.u16(c.id).u16(c.schema_id).str(c.topic).str(c.message_encoding).string_map(c.metadata);
-  const auto rec = b.record(kChannel);
+  const auto rec = channel_record(c);
   chunk_.insert(chunk_.end(), rec.begin(), rec.end());
   channels_.push_back(std::move(c));
   return channels_.back().id;
@@ -241,12 +249,12 @@ void McapWriter::close() {
   if (!file_) return;
   finish_chunk();
   Bytes end;
-  end.u32(data_crc_);
+  end.u32(crc_);
   put(end.record(kDataEnd));
 
   // Summary: each group of records, then an offset record per group, then the footer.
   const uint64_t summary_start = offset_;
-  data_crc_ = 0;  // from here on it accumulates the summary CRC
+  crc_ = 0;  // from here on: the summary's CRC
   std::vector<std::tuple<uint8_t, uint64_t, uint64_t>> groups;
   auto group = [&](uint8_t opcode, const std::vector<std::vector<uint8_t>>& records) {
     if (records.empty()) return;
@@ -255,18 +263,10 @@ void McapWriter::close() {
     groups.emplace_back(opcode, start, offset_ - start);
   };
   std::vector<std::vector<uint8_t>> recs;
-  for (const auto& s : schemas_) {
-    Bytes b;
-    b.u16(s.id).str(s.name).str(s.encoding).str(s.data);
-    recs.push_back(b.record(kSchema));
-  }
+  for (const auto& s : schemas_) recs.push_back(schema_record(s));
   group(kSchema, recs);
   recs.clear();
-  for (const auto& c : channels_) {
-    Bytes b;
-    b.u16(c.id).u16(c.schema_id).str(c.topic).str(c.message_encoding).string_map(c.metadata);
-    recs.push_back(b.record(kChannel));
-  }
+  for (const auto& c : channels_) recs.push_back(channel_record(c));
   group(kChannel, recs);
   recs.clear();
   {
@@ -305,7 +305,7 @@ void McapWriter::close() {
   // The footer's CRC covers the summary up to and including its own summary_offset_start.
   Bytes head;
   head.u8(kFooter).u64(20).u64(summary_start).u64(summary_offset_start);
-  const uint32_t summary_crc = crc32(head.data(), data_crc_);
+  const uint32_t summary_crc = crc32(head.data(), crc_);
   Bytes footer = head;
   footer.u32(summary_crc);
   put(footer.data());

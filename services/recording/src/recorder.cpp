@@ -6,7 +6,7 @@
 
 namespace aeroact::recording {
 
-Recorder::Recorder(transport::Node& node, McapWriter& writer, const std::vector<RecordedTopic>& topics)
+Recorder::Recorder(transport::Node& node, McapWriter& writer, const std::vector<CatalogTopic>& topics)
     : writer_(writer) {
   std::map<std::string, uint16_t> schema_ids;
   std::lock_guard lock(mutex_);
@@ -19,7 +19,7 @@ Recorder::Recorder(transport::Node& node, McapWriter& writer, const std::vector<
     const std::string dds_topic = transport::dds_topic_name(node.options().ns, t.topic);
     const std::string ros_topic = dds_topic.substr(2);  // "rt/drone0/x" -> "/drone0/x"
     auto ch = std::make_unique<Channel>();
-    ch->id = writer_.add_channel(ros_topic, it->second, "cdr", {{"dds_type", type->name}, {"qos", t.qos}});
+    ch->id = writer_.add_channel(ros_topic, it->second, "cdr", {{kTypeKey, type->name}, {kQosKey, t.qos}});
     ch->counts.topic = ros_topic;
     Channel* raw = ch.get();
     channels_.push_back(std::move(ch));
@@ -50,16 +50,17 @@ std::vector<TopicCounts> Recorder::counts() const {
   return out;
 }
 
-RecordedTopic parse_topic_spec(const std::string& spec, const std::vector<CatalogTopic>& catalog) {
+CatalogTopic parse_topic_spec(const std::string& spec, const std::vector<CatalogTopic>& catalog) {
   const auto colon = spec.find(':');
   if (colon == std::string::npos) {
     for (const auto& c : catalog)
-      if (c.topic == spec || c.config_key == spec) return {c.topic, c.type, c.qos};
+      if (c.topic == spec || c.config_key == spec) return c;
     throw std::invalid_argument("topic '" + spec +
                                 "' is not one of the stack's (aeroact-record --list); give its type as topic:Type");
   }
-  RecordedTopic t;
+  CatalogTopic t;
   t.topic = spec.substr(0, colon);
+  t.qos = "sensor";  // hears every publisher
   std::string rest = spec.substr(colon + 1);
   // Type names are scoped ("a::msg::dds_::T_"): only a last single colon starts the QoS.
   if (const auto q = rest.rfind(':'); q != std::string::npos && q > 0 && rest[q - 1] != ':') {

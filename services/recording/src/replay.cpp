@@ -24,12 +24,11 @@ Player::Player(const McapFile& file, transport::Node& node, ReplayOptions option
       continue;
     if (ch.message_encoding != "cdr")
       throw McapError("channel " + ch.topic + " is '" + ch.message_encoding + "', not cdr: it cannot go onto DDS");
-    std::string type = ch.metadata.count("dds_type") ? ch.metadata.at("dds_type") : "";
-    if (type.empty() && file_.schemas.count(ch.schema_id)) type = file_.schemas.at(ch.schema_id).name;
+    const std::string type = channel_type(file_, ch);
     if (type.empty()) throw McapError("channel " + ch.topic + " names no type");
     transport::TypeSupport support{type};
     if (const auto* ours = find_type(type)) support = ours->support;
-    const std::string qos = ch.metadata.count("qos") ? ch.metadata.at("qos") : "sensor";
+    const std::string qos = channel_qos(ch, "sensor");
     transport::Qos profile;
     try {
       profile = qos_by_name(qos);
@@ -104,10 +103,8 @@ RecordingSummary summarize(const McapFile& file, double gap_factor) {
   for (const auto& [id, ch] : file.channels) {
     ChannelSummary c;
     c.topic = ch.topic;
-    c.type = ch.metadata.count("dds_type")
-                 ? ch.metadata.at("dds_type")
-                 : (file.schemas.count(ch.schema_id) ? file.schemas.at(ch.schema_id).name : "");
-    c.qos = ch.metadata.count("qos") ? ch.metadata.at("qos") : "";
+    c.type = channel_type(file, ch);
+    c.qos = channel_qos(ch, "");
     auto t = times[id];
     std::sort(t.begin(), t.end());
     c.messages = t.size();

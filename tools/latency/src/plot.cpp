@@ -71,7 +71,7 @@ void write_histograms(const std::string& path, const std::deque<ChunkLatency>& c
   for (int k = 0; k < kStages; ++k) {
     std::vector<double> ms;
     for (const auto& c : chunks)
-      if (c.stage_s[k] && (k != kStages - 1 || c.accepted)) ms.push_back(*c.stage_s[k] * 1e3);
+      if (c.stage_s[k]) ms.push_back(*c.stage_s[k] * 1e3);
     const int r = k / cols, col = k % cols;
     const cv::Rect area(col * pw + 60, 40 + r * ph + 40, pw - 90, ph - 90);
     const auto p = percentiles(ms);
@@ -120,7 +120,7 @@ void write_time_series(const std::string& path, const std::deque<ChunkLatency>& 
   for (int k = 0; k < kStages; ++k) {
     std::vector<cv::Point> pts;
     for (const auto& c : chunks)
-      if (c.stage_s[k] && (k != kStages - 1 || c.accepted))
+      if (c.stage_s[k])
         pts.emplace_back(ax.px(static_cast<double>(c.capture_ns - t0) * 1e-9), ax.py(*c.stage_s[k] * 1e3));
     if (pts.size() >= 2) cv::polylines(img, pts, false, kColours[k], k == kStages - 1 ? 2 : 1, cv::LINE_AA);
     for (const auto& p : pts) cv::circle(img, p, 2, kColours[k], cv::FILLED);

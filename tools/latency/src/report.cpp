@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "aeroact/latency/plot.hpp"
+#include "aeroact/recording/catalog.hpp"
 #include "aeroact/transport/cdr.hpp"
 
 namespace aeroact::latency {
@@ -13,11 +14,7 @@ LoadedReports load_reports(const recording::McapFile& file) {
   LoadedReports out;
   std::map<uint16_t, bool> wanted;
   for (const auto& [id, ch] : file.channels) {
-    const auto it = ch.metadata.find("dds_type");
-    const std::string t = it != ch.metadata.end()
-                              ? it->second
-                              : (file.schemas.count(ch.schema_id) ? file.schemas.at(ch.schema_id).name : "");
-    wanted[id] = t == type && ch.message_encoding == "cdr";
+    wanted[id] = recording::channel_type(file, ch) == type && ch.message_encoding == "cdr";
     if (wanted[id]) out.topics.push_back(ch.topic);
   }
   for (const auto& m : file.messages) {

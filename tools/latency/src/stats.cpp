@@ -35,7 +35,9 @@ ChunkLatency from_report(const aeroact_msgs::msg::LatencyReport& r) {
     if (d < -slack && c.out_of_order.empty())
       c.out_of_order = std::string(kStampNames[k + 1]) + " before " + kStampNames[k];
   }
-  if (t[0] != 0 && t[kStamps - 1] != 0) c.stage_s[kStages - 1] = static_cast<double>(t[kStamps - 1] - t[0]) * 1e-9;
+  // End to end only for chunks that flew (a refused one has no first command).
+  if (c.accepted && t[0] != 0 && t[kStamps - 1] != 0)
+    c.stage_s[kStages - 1] = static_cast<double>(t[kStamps - 1] - t[0]) * 1e-9;
   return c;
 }
 
@@ -106,7 +108,7 @@ std::vector<VehicleSummary> LatencyAccumulator::summarize() const {
     std::array<std::vector<double>, kStages> values;
     for (const auto& c : v.chunks)
       for (int k = 0; k < kStages; ++k)
-        if (c.stage_s[k] && (k != kStages - 1 || c.accepted)) values[k].push_back(*c.stage_s[k]);
+        if (c.stage_s[k]) values[k].push_back(*c.stage_s[k]);
     for (int k = 0; k < kStages; ++k) s.stages[k] = percentiles(values[k]);
     if (v.chunks.size() >= 2) {
       const double span = static_cast<double>(v.chunks.back().capture_ns - v.chunks.front().capture_ns) * 1e-9;

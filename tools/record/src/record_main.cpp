@@ -75,9 +75,8 @@ int main(int argc, char** argv) {
         std::printf("%-32s %-45s %-8s %s\n", t.topic.c_str(), t.type.c_str(), t.qos.c_str(), t.config_key.c_str());
       return 0;
     }
-    std::vector<recording::RecordedTopic> topics;
-    if (specs.empty())
-      for (const auto& t : catalog) topics.push_back({t.topic, t.type, t.qos});
+    std::vector<recording::CatalogTopic> topics;
+    if (specs.empty()) topics = catalog;
     for (const auto& s : specs) topics.push_back(recording::parse_topic_spec(s, catalog));
     auto options = transport::NodeOptions::from_config(cfg, "aeroact_record", transport::process_environment());
     transport::Node node(options);

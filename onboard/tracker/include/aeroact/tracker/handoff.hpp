@@ -1,8 +1,9 @@
 #pragma once
 // The chunk hand-off: from ActionChunks to the time-indexed world-frame reference the MPC samples.
 //   - Time is absolute: action k belongs to t_obs + k t_data (t_obs is the newest frame's capture
-//     stamp: the onboard clock with an onboard camera; converted with clock_offset_s otherwise). Actions whose time has
-//     passed when the chunk arrives are skipped, never executed late; a chunk whose whole horizon is past is refused.
+//     stamp: the onboard clock with an onboard camera; converted with clock_offset_s otherwise).
+//     Actions whose time has passed when the chunk arrives are skipped, never executed late; a
+//     chunk whose whole horizon is past is refused.
 //   - Anchor: `committed` builds the chunk from the position, velocity and acceleration of the
 //     reference that was being flown at t_obs (so consecutive chunks agree where they overlap);
 //     `estimated` from the state the policy saw (the chunk's StateSnapshot). The local frame's

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "aeroact/recording/mcap.hpp"
 #include "aeroact/transport/cdr.hpp"
 #include "aeroact/transport/qos.hpp"
 
@@ -37,5 +38,13 @@ struct CatalogTopic {
 
 // The stack's topics of one vehicle as configured (names from *.topics.*).
 std::vector<CatalogTopic> stack_topics(const config::Config& cfg);
+
+// What the recorder notes on each channel: its DDS type and QoS profile name.
+inline constexpr const char* kTypeKey = "dds_type";
+inline constexpr const char* kQosKey = "qos";
+// A channel's DDS type: the recorder's note, else its schema's name ("" without either).
+std::string channel_type(const McapFile& file, const McapChannel& channel);
+// A channel's QoS profile name: the recorder's note, else `fallback`.
+std::string channel_qos(const McapChannel& channel, const std::string& fallback);
 
 }  // namespace aeroact::recording

@@ -88,7 +88,7 @@ class McapWriter {
   McapWriterOptions options_;
   std::FILE* file_ = nullptr;
   uint64_t offset_ = 0;
-  uint32_t data_crc_ = 0;
+  uint32_t crc_ = 0;  // running CRC of the section being written (data, then summary)
   std::vector<McapSchema> schemas_;
   std::vector<McapChannel> channels_;
   std::vector<uint8_t> chunk_;

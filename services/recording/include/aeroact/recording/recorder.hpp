@@ -16,12 +16,6 @@
 
 namespace aeroact::recording {
 
-struct RecordedTopic {
-  std::string topic;  // relative to the node's namespace, or absolute ("/drone1/...")
-  std::string type;   // DDS type name: one of ours (find_type)
-  std::string qos = "sensor";
-};
-
 struct TopicCounts {
   std::string topic;  // the ROS name as recorded ("/drone0/estimator/state")
   uint64_t messages = 0, bytes = 0;
@@ -29,8 +23,9 @@ struct TopicCounts {
 
 class Recorder {
  public:
-  // Throws std::invalid_argument naming a topic whose type we do not know.
-  Recorder(transport::Node& node, McapWriter& writer, const std::vector<RecordedTopic>& topics);
+  // Topics relative to the node's namespace, or absolute ("/drone1/..."); throws
+  // std::invalid_argument naming a topic whose type we do not know.
+  Recorder(transport::Node& node, McapWriter& writer, const std::vector<CatalogTopic>& topics);
   ~Recorder();  // unsubscribes; the writer is closed by its owner
   std::vector<TopicCounts> counts() const;
   uint64_t messages() const { return messages_.load(); }
@@ -50,7 +45,7 @@ class Recorder {
   std::atomic<uint64_t> messages_{0};
 };
 
-// "name" of the catalog, or "topic:Type[:qos]" for anything else of ours.
-RecordedTopic parse_topic_spec(const std::string& spec, const std::vector<CatalogTopic>& catalog);
+// "name" of the catalog, or "topic:Type[:qos]" for anything else of ours (qos default sensor).
+CatalogTopic parse_topic_spec(const std::string& spec, const std::vector<CatalogTopic>& catalog);
 
 }  // namespace aeroact::recording
