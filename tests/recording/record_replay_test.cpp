@@ -45,7 +45,9 @@ TEST(SourceTimestamps, APublishersOwnStampReachesTheSubscriberOnBothVendors) {
     transport::Node b(test::loopback_options("reader", sub_impl, test::kSourceTimestamps));
     auto sub = b.create_subscription<aeroact_msgs::msg::ActionChunk>("stamps", Qos::control());
     auto pub = a.create_publisher<aeroact_msgs::msg::ActionChunk>("stamps", Qos::control());
-    ASSERT_TRUE(test::eventually([&] { return pub->status().matched > 0; }, std::chrono::seconds(10)));
+    // Both ends: a reader drops samples from a writer it has not discovered yet.
+    ASSERT_TRUE(test::eventually([&] { return pub->status().matched > 0 && sub->status().matched > 0; },
+                                 std::chrono::seconds(10)));
     const int64_t given = 1'234'567'890'123'456'789;
     ASSERT_TRUE(pub->publish(chunk(1), given));
     transport::SampleInfo info;

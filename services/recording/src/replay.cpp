@@ -56,6 +56,9 @@ ReplayStats Player::run(const std::atomic<bool>& stop, const std::function<void(
     };
     while (!stop && !all_matched() && Clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    // The writer sees a reader before the reader sees the writer, and a reader drops samples
+    // from writers it has not discovered: let discovery settle (as aeroact-sim does).
+    if (all_matched()) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
   const auto start = Clock::now();
   auto last_progress = start;
@@ -77,6 +80,11 @@ ReplayStats Player::run(const std::atomic<bool>& stop, const std::function<void(
     }
   }
   stats.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  // Flat out, the last samples are still being resent when the loop ends: wait for the readers.
+  const auto deadline = Clock::now() + std::chrono::seconds(5);
+  for (const auto& [id, pub] : publishers_)
+    if (!pub->wait_for_acknowledgments(std::max<Clock::duration>(deadline - Clock::now(), Clock::duration::zero())))
+      stats.unacknowledged.push_back(file_.channels.at(id).topic);
   return stats;
 }
 

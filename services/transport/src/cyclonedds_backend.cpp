@@ -317,6 +317,9 @@ class CycloneWriter : public RawWriter {
     dds_get_publication_matched_status(writer_, &s);
     return static_cast<int>(s.current_count);
   }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    return dds_wait_for_acks(writer_, timeout.count()) == DDS_RETCODE_OK;
+  }
 
   std::unique_ptr<EndpointEvents> events_;
   dds_entity_t topic_ = 0;

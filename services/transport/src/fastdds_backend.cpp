@@ -157,6 +157,11 @@ class FastDdsWriter : public RawWriter {
     writer_->get_publication_matched_status(s);
     return s.current_count;
   }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) override {
+    const eprosima::fastrtps::Duration_t max_wait(static_cast<int32_t>(timeout.count() / 1000000000),
+                                                  static_cast<uint32_t>(timeout.count() % 1000000000));
+    return writer_->wait_for_acknowledgments(max_wait) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
 
  private:
   FastDdsBackend& owner_;

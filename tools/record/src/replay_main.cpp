@@ -74,6 +74,8 @@ int main(int argc, char** argv) {
     if (!quiet) std::fprintf(stderr, "\n");
     std::printf("aeroact-replay: %llu messages in %.3f s (worst lateness %.1f ms)\n",
                 static_cast<unsigned long long>(stats.messages), stats.wall_s, stats.max_lag_s * 1e3);
+    for (const auto& t : stats.unacknowledged)
+      std::cerr << "aeroact-replay: warning: a reader of " << t << " had not acknowledged everything after 5 s\n";
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "aeroact-replay: " << e.what() << "\n";

@@ -22,7 +22,8 @@ struct ReplayOptions {
 struct ReplayStats {
   uint64_t messages = 0;
   double wall_s = 0;
-  double max_lag_s = 0;  // worst lateness of a publish against its schedule
+  double max_lag_s = 0;                     // worst lateness of a publish against its schedule
+  std::vector<std::string> unacknowledged;  // reliable topics some reader had not acknowledged at the end
 };
 
 class Player {

@@ -2,6 +2,7 @@
 // The vendor boundary. A backend moves CDR payloads between DDS endpoints and reports endpoint
 // events; it knows nothing of message types beyond TypeSupport, so adding a message never
 // touches a backend.
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -40,6 +41,10 @@ class RawWriter {
   // simulation time, or a replayed original); 0: the vendor stamps it with the wall clock.
   virtual bool write(std::span<const uint8_t> cdr, int64_t source_timestamp_ns = 0) = 0;
   virtual int matched() const = 0;
+  // Blocks until every matched reader acknowledged what was written (reliable writers), at most
+  // `timeout`; false if some did not. A process that exits right after writing calls it, or
+  // samples still waiting for a resend are lost with it.
+  virtual bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) = 0;
 };
 
 class RawReader {

@@ -90,6 +90,7 @@ class RawPublisher {
     return true;
   }
   int matched() const { return writer_->matched(); }
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) { return writer_->wait_for_acknowledgments(timeout); }
 
  private:
   std::unique_ptr<EndpointMonitor> monitor_;
