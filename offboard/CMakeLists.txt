@@ -71,7 +71,7 @@ add_custom_command(
   COMMENT "Generating the worker protocol (Python)")
 add_custom_target(aeroact_worker_python ALL DEPENDS ${AEROACT_WORKER_PY_OUT} ${AEROACT_PYTHON_DIR}/aeroact_worker/aeroact_worker_pb2.py)
 
-add_library(aeroact_inference STATIC inference/src/engine.cpp)
+add_library(aeroact_inference STATIC inference/src/engine.cpp inference/src/execution.cpp)
 target_include_directories(aeroact_inference PUBLIC inference/include)
 target_link_libraries(aeroact_inference PUBLIC aeroact_model aeroact_time PRIVATE aeroact_config aeroact_log aeroact_warnings)
 

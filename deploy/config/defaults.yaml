@@ -260,6 +260,7 @@ tracker:
     max_iterations: 100
   # Chunk hand-off (onboard/tracker/include/aeroact/tracker/handoff.hpp).
   handoff:
+    late_tolerance_s: 0.02       # a planned chunk (t_exec set) may start this long after its t_exec; later: refused as late
     anchor: committed            # committed (reference flown at t_obs) | estimated (state the policy saw)
     blend_time_s: 0.2            # switch to a new chunk over this long, continuous in p, v, a
     stop_time_s: 2.0             # when a chunk runs out, brake to rest over this long
@@ -302,9 +303,27 @@ inference:
     seed: 1
   guidance:
     mode: self                   # none | self (the paper's) | rtc (needs the model's VJP) | rtc_hard
-    # t_infer in the guidance index arithmetic: 0 = the measured duration of the previous
-    # inference (the paper's t_infer); > 0 a fixed value, e.g. the end-to-end latency 0.8.
+    # t_infer in the guidance index arithmetic: 0 = the expected end-to-end latency L
+    # (inference.execution below, measured); > 0 a fixed value, e.g. 0.8.
     latency_s: 0.0
+    # With execution.plan_ahead the chunk already starts at t_exec: guidance only keeps chunks
+    # consistent, over at most this many rows (0: floor(t_infer / t_data), the paper's prefix).
+    max_prefix_actions: 2
+  execution:
+    # Plan each chunk from where the vehicle will be: it starts at t_exec = t_obs + L, from the
+    # reference the previously sent chunk sets there (offboard/inference/.../execution.hpp); the
+    # tracker switches to it at t_exec. false: planned from the observation, executed from t_obs
+    # with the past actions skipped and a blend (the older hand-off).
+    plan_ahead: true
+    # L, capture -> chunk received onboard: > 0 fixed; 0 = measured from the tracker's
+    # LatencyReports (tracker.topics.latency): this percentile over the last `window` reports
+    # plus the margin; latency_initial_s until the first report (generous: a chunk planned for
+    # too short a latency arrives late and is refused).
+    latency_s: 0.0
+    latency_percentile: 95
+    latency_margin_s: 0.01
+    latency_initial_s: 1.0
+    latency_window: 50
   model:
     kind: hover                  # hover (built in: brakes to a hover) | worker | expert (SITL, see `expert`)
     emulated_latency_s: 0.0      # SITL: each inference takes at least this long (0.184, 0.8 in the paper)

@@ -16,6 +16,8 @@
 #include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/settings.hpp"
 #include "aeroact/trajectory/validity.hpp"
 
 namespace {
@@ -128,7 +130,7 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
   stream({&a, &b}, milliseconds(3000));
 
   const trajectory::ChunkSpec spec;
-  model::HoverModel hover(spec);
+  model::HoverModel hover(spec, trajectory::TrajectorySettings::from_config(config::Config::defaults()).yaw);
   for (FakeVehicle* v : {&a, &b}) {
     std::vector<aeroact_msgs::msg::ActionChunk> got;
     while (auto c = v->chunks->take()) got.push_back(*c);

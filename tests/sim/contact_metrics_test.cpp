@@ -191,3 +191,53 @@ TEST(Metrics, TablesAverageOverEpisodesPerFrequency) {
 }
 
 }  // namespace
+
+namespace {
+
+// Flies level along +x at 5 m/s towards `episode`'s wall (or down into the floor) until the
+// episode ends; the far box (the target) stays ahead in view the whole time.
+EpisodeResult fly_into(Episode episode, const Vec3& velocity) {
+  const auto settings = simtest::default_settings();
+  Simulator sim(settings, std::move(episode));
+  sim.mutable_truth().v = velocity;
+  while (!sim.finished()) {
+    sim.command(settings.vehicle.mass * 9.81, Vec3::Zero(), true);
+    sim.step();
+  }
+  return sim.result();
+}
+
+}  // namespace
+
+TEST(Scoring, AWallHitBetweenMetricTicksIsACollisionAndTheRestIsOutOfView) {
+  const auto settings = simtest::default_settings();
+  const double tick = 1.0 / settings.metrics.sample_rate_hz;
+  auto episode = simtest::empty_episode(Vec3(0, 0, 2), true, 2.0);
+  // Contact at x + radius = face: 0.5 m + a third of a metric tick of flight at 5 m/s.
+  const double face = settings.vehicle.radius + 0.5 + 5.0 * tick / 3;
+  episode.scene.objects.push_back(wall("wall", Vec3(face + 0.05, 0, 2), Vec3(0.1, 4, 4)));
+  const auto r = fly_into(episode, Vec3(5, 0, 0));
+  const double hit_t = (face - settings.vehicle.radius) / 5.0;
+  ASSERT_GT(std::fmod(hit_t, tick), 0.2 * tick);  // the contact is off a metric tick
+  EXPECT_TRUE(r.collided);
+  EXPECT_TRUE(r.ended_early);
+  EXPECT_NEAR(r.end_time_s, hit_t, 2e-3);  // sampled on the physics step of the contact
+  // In view from the start to the contact, out of view for the 2 s episode's remaining time.
+  const double expected_in_view = (std::floor(hit_t / tick) + 1) / (2.0 / tick + 1);
+  EXPECT_NEAR(r.in_view_rate, expected_in_view, 0.5 / (2.0 / tick));
+  EXPECT_LT(r.in_view_rate, 0.2);
+}
+
+TEST(Scoring, AHardFloorImpactBetweenTicksIsACollision) {
+  const auto settings = simtest::default_settings();
+  const double tick = 1.0 / settings.metrics.sample_rate_hz;
+  // Falling at 4 m/s from a height that reaches the floor a third of a tick after a tick.
+  const double z0 = settings.vehicle.ground_clearance + 4.0 * (5 * tick + tick / 3);
+  auto episode = simtest::empty_episode(Vec3(0, 0, z0), true, 2.0);
+  episode.task = Task::Track;
+  const auto r = fly_into(episode, Vec3(0, 0, -4));
+  EXPECT_TRUE(r.collided);
+  EXPECT_TRUE(r.ended_early);
+  EXPECT_FALSE(r.success);
+  EXPECT_NEAR(r.end_time_s, 5 * tick + tick / 3, 3e-3);
+}

@@ -37,7 +37,8 @@ ChunkInput chunk_at(double t_obs, uint64_t seq, const tracker::HandoffSettings& 
   ChunkInput c;
   c.sequence = seq;
   c.t_obs = t_obs;
-  c.rows = trajectory::actions_to_rows(trajectory::label_chunk([&](double t) { return circle(t_obs + t); }, s.spec));
+  c.rows = trajectory::actions_to_rows(
+      trajectory::encode_chunk([&](double t) { return circle(t_obs + t); }, s.spec, s.yaw));
   const auto q = circle(t_obs);
   c.observed.p = q.p, c.observed.v = q.v, c.observed.a = q.a, c.observed.yaw = q.yaw;
   return c;
@@ -173,12 +174,12 @@ TEST(Handoff, CommittedAnchorKeepsEstimationErrorOutOfTheReference) {
     ChunkInput c;
     c.sequence = 2;
     c.t_obs = 9.6;
-    c.rows = trajectory::actions_to_rows(trajectory::label_chunk(
+    c.rows = trajectory::actions_to_rows(trajectory::encode_chunk(
         [&](double t) {
           const auto f = before.sample(9.6 + t);
           return trajectory::TrajectoryPoint{f.p, f.v, f.a, f.yaw};
         },
-        s.spec));
+        s.spec, s.yaw));
     const auto f0 = before.sample(9.6);
     c.observed.p = f0.p + Vec3(0.05, 0, 0), c.observed.v = f0.v, c.observed.a = f0.a, c.observed.yaw = f0.yaw;
     ASSERT_TRUE(m.accept(9.9, c).accepted);

@@ -85,13 +85,13 @@ TEST(TrackerProcess, FliesChunksRefusesBadOnesAndHoldsWhenTheyStop) {
     const double T = std::max(0.5, 4.0 - 0.5 * static_cast<double>(seq));
     const auto path = trajectory::Quintic3D::from_boundary(p, v, trajectory::Vec3::Zero(), goal,
                                                            trajectory::Vec3::Zero(), trajectory::Vec3::Zero(), T);
-    const auto labels = trajectory::label_chunk(
+    const auto labels = trajectory::encode_chunk(
         [&](double tau) {
           const auto k = path.sample(std::min(tau, T));
           return trajectory::TrajectoryPoint{k.p, tau < T ? k.v : trajectory::Vec3::Zero(),
                                              tau < T ? k.a : trajectory::Vec3::Zero(), 0.0};
         },
-        spec);
+        spec, trajectory::YawRule{});
     aeroact_msgs::msg::ActionChunk c;
     c.header().stamp(time::from_ns(time::SystemClock().now_ns()));
     c.sequence_number(++seq);

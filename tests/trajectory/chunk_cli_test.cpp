@@ -59,7 +59,7 @@ TEST(ChunkCli, ExampleIsValidAndCsvMatchesLibrary) {
   std::getline(lines, header);
   EXPECT_EQ(header.rfind("t,segment,extrapolated,px,py,pz", 0), 0u);
   const auto settings = trajectory::TrajectorySettings::from_config(config::Config::defaults());
-  const auto chunk = chunk_tool::example_chunk(settings.spec);
+  const auto chunk = chunk_tool::example_chunk(settings.spec, settings.yaw);
   const auto reference = trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), chunk.start,
                                                              settings.spec, settings.yaw);
   int rows = 0;
@@ -103,7 +103,7 @@ TEST(ChunkCli, DumpedExampleReadsBackIdentically) {
 
 TEST(ChunkCli, InvalidChunksAreRefusedWithTheirReason) {
   const auto settings = trajectory::TrajectorySettings::from_config(config::Config::defaults());
-  auto chunk = chunk_tool::example_chunk(settings.spec);
+  auto chunk = chunk_tool::example_chunk(settings.spec, settings.yaw);
   auto nan_chunk = chunk;
   nan_chunk.rows[5 * 9 + 4] = std::nanf("");
   CliRun r = run_cli({"--file", write_temp("nan.yaml", chunk_tool::to_yaml(nan_chunk)).string(), "--check"});

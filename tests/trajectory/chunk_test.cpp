@@ -2,6 +2,7 @@
 // action switch, absolute-time indexing, and action -> trajectory -> action round trips.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "aeroact/trajectory/chunk.hpp"
@@ -130,30 +131,49 @@ TrajectoryPoint circle(double t) {
   return x;
 }
 
-TEST(Labels, HindsightLabelsReproduceTheFlownTrajectory) {
+TEST(Labels, EncodedChunksDecodeBackToTheFlownTrajectoryForEveryYawRule) {
   const ChunkSpec spec;
-  const auto labels = label_chunk(circle, spec);
-  ASSERT_EQ(labels.size(), 24u);
-  std::vector<Anchor> anchors;
-  for (size_t k = 0; k < 24; ++k) {
-    const double t = static_cast<double>(k) * spec.t_data;
-    const auto s = circle(t);
-    anchors.push_back({t, s.p, s.v, s.a, s.yaw});
+  for (auto mode : {YawRule::Mode::Hold, YawRule::Mode::Velocity, YawRule::Mode::Endpoint}) {
+    YawRule rule;
+    rule.mode = mode;
+    // Start facing away from the motion, so that the rules' frames differ from the circle's own
+    // heading (the frame a hindsight label would use) and from each other.
+    const auto c0 = circle(0);
+    const Anchor start{0, c0.p, c0.v, c0.a, c0.yaw + 1.0};
+    const auto labels = encode_chunk(circle, start, spec, rule);
+    ASSERT_EQ(labels.size(), 24u);
+    const auto ref = ChunkReference::chained(labels, start, spec, rule);
+    double worst = 0;
+    for (size_t k = 0; k < 24; ++k) {
+      const auto& seg = ref.segments()[k];
+      const auto end = seg.world(spec.segment_duration);
+      const auto truth = circle(static_cast<double>(k) * spec.t_data + spec.segment_duration);
+      worst = std::max({worst, (end.p - truth.p).norm(), (end.v - truth.v).norm(), (end.a - truth.a).norm()});
+      // The decoder's anchor k is the encoder's: segment k-1 after t_data, the rule's yaw there.
+      if (k > 0) {
+        const auto& prev = ref.segments()[k - 1];
+        const auto reached = prev.world(spec.t_data);
+        EXPECT_LT((seg.anchor.p - reached.p).norm(), 1e-12) << k;
+        const double expected_yaw =
+            rule.next_yaw(prev.anchor.yaw, reached.v, reached.p, prev.endpoint_world(), spec.t_data);
+        EXPECT_NEAR(seg.anchor.yaw, expected_yaw, 1e-12) << k;
+      }
+    }
+    EXPECT_LT(worst, 1e-6) << "yaw rule " << static_cast<int>(mode);
+    // Labelled in the trajectory's own heading instead (what the expert once did), the same
+    // decoding ends elsewhere: the frames disagree.
+    std::vector<Action> hindsight;
+    for (size_t k = 0; k < 24; ++k) {
+      const double t = static_cast<double>(k) * spec.t_data;
+      const auto a = circle(t), e = circle(t + spec.segment_duration);
+      hindsight.push_back(label_action(Anchor{t, a.p, a.v, a.a, a.yaw}, e.p, e.v, e.a));
+    }
+    const auto wrong = ChunkReference::chained(hindsight, start, spec, rule);
+    EXPECT_GT((wrong.segments()[5].world(spec.segment_duration).p - circle(0.5 + spec.segment_duration).p).norm(), 0.1);
   }
-  const auto ref = ChunkReference::anchored(labels, anchors, spec);
-  for (size_t k = 0; k < 24; ++k) {
-    const auto end = ref.segments()[k].world(spec.segment_duration);
-    const auto truth = circle(anchors[k].t + spec.segment_duration);
-    EXPECT_LT((end.p - truth.p).norm(), 1e-9) << k;
-    EXPECT_LT((end.v - truth.v).norm(), 1e-9) << k;
-    EXPECT_LT((end.a - truth.a).norm(), 1e-9) << k;
-    // Labels of the rebuilt segments are the labels we started from.
-    const Action again = label_action(anchors[k], end.p, end.v, end.a);
-    EXPECT_LT((again.to_vector() - labels[k].to_vector()).norm(), 1e-9) << k;
-  }
-  // At 1 rad/s over T = 2 s the endpoint is 2 rad around the circle: r = 2 * 3 sin(1) (chord)
-  // plus the climb.
-  EXPECT_NEAR(labels[0].r, std::hypot(6 * std::sin(1.0), 0.4), 1e-9);
+  // At 1 rad/s over T = 2 s the first endpoint is 2 rad around the circle: r = 2 * 3 sin(1)
+  // (chord) plus the climb, whatever the frame.
+  EXPECT_NEAR(encode_chunk(circle, spec, YawRule{})[0].r, std::hypot(6 * std::sin(1.0), 0.4), 1e-9);
 }
 
 TEST(YawRule, VelocityModeTurnsTowardMotionAtTheRateLimit) {

@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
   if (!std::getenv("AEROACT_BENCH_DEFAULT_MALLOC"))
     inference::keep_frame_buffers_in_heap();  // as aeroact-inference does
   try {
-    model::HoverModel hover(trajectory::ChunkSpec{});
+    model::HoverModel hover(trajectory::ChunkSpec{}, trajectory::YawRule{});
     run("in-process model (hover), guidance self", hover, sampler::GuidanceMode::Self, frames);
     if (with_worker) {
       const auto dir = std::filesystem::temp_directory_path() / ("aeroact-bench-inference-" + std::to_string(getpid()));

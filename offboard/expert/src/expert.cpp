@@ -107,20 +107,19 @@ struct Flown {
 };
 
 template <class Carrot>
-Flown follow(const observation::VehicleState& s, double yaw0, double horizon, double max_accel, Carrot carrot) {
-  // Critically damped follower: a = w^2 (c - x) + 2 w (c' - v), bounded.
+Flown follow(const trajectory::Anchor& start, double horizon, double max_accel, Carrot carrot) {
+  // Critically damped follower: a = w^2 (c - x) + 2 w (c' - v), bounded. Its yaw is not used:
+  // the chunk is encoded in the decoder's frames (trajectory::encode_chunk).
   const double w = 2.5;
   Flown f;
-  Vec3 x = s.position, v = s.velocity;
-  double yaw = yaw0;
+  Vec3 x = start.p, v = start.v;
   const int n = static_cast<int>(horizon / f.dt) + 2;
   for (int k = 0; k < n; ++k) {
     const double t = k * f.dt;
     const auto [c, cd] = carrot(t);
     Vec3 a = w * w * (c - x) + 2 * w * (cd - v);
     if (a.norm() > max_accel) a *= max_accel / a.norm();
-    if (std::hypot(v.x(), v.y()) > 0.3) yaw = std::atan2(v.y(), v.x());
-    f.q.push_back({x, v, a, yaw});
+    f.q.push_back({x, v, a, start.yaw});
     v += a * f.dt;
     x += v * f.dt;
   }
@@ -213,8 +212,10 @@ const sim::Episode& ExpertModel::episode_for(const observation::Observation& obs
 std::vector<Candidate> ExpertModel::candidates(const observation::Observation& obs) {
   std::lock_guard lock(mutex_);
   const auto& ep = episode_for(obs);
-  const auto& s = obs.state;
-  const double yaw0 = trajectory::heading_of(s.orientation.toRotationMatrix());
+  // Planned from where the chunk will start (the service's plan start at t_exec), else the
+  // observed state; `lead` is how far t_exec lies after t_obs.
+  const trajectory::Anchor start = model::planning_start(obs);
+  const double lead = obs.plan.valid ? static_cast<double>(obs.plan.t_exec_ns - obs.t_obs_ns) * 1e-9 : 0.0;
   const double horizon =
       static_cast<double>(settings_.spec.num_actions) * settings_.spec.t_data + settings_.spec.segment_duration + 0.1;
   // Obstacles: everything solid but the target itself (it moves, or is what we fly to).
@@ -237,12 +238,12 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
   std::vector<std::pair<std::vector<Vec3>, Flown>> flown;
   if (ep.task == sim::Task::Search) {
     const Vec3 centre = target->shape.centre;
-    Vec3 away = s.position - centre;
+    Vec3 away = start.p - centre;
     away.z() = 0;
     if (away.norm() < 1e-3) away = Vec3(-1, 0, 0);
     away.normalize();
     PlanRequest req;
-    req.start = s.position;
+    req.start = start.p;
     req.lower = Vec3(-obstacles.floor_size / 2, -obstacles.floor_size / 2, 0.3);
     req.upper = Vec3(obstacles.floor_size / 2, obstacles.floor_size / 2, 2.5);
     req.clearance = settings_.clearance;
@@ -264,17 +265,17 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     }
     const auto paths = found_goal ? plan_paths(obstacles, req) : std::vector<std::vector<Vec3>>{};
     for (auto path : paths) {
-      path.front() = s.position;
+      path.front() = start.p;
       const SmoothPath sp = smooth(path, 0.8);
       const double L = sp.length(), v = settings_.cruise_speed;
-      flown.emplace_back(path, follow(s, yaw0, horizon, 0.7 * settings_.limits.max_accel, [&](double t) {
+      flown.emplace_back(path, follow(start, horizon, 0.7 * settings_.limits.max_accel, [&](double t) {
                            const double arc = std::min(L, v * t);
                            return std::make_pair(sp.at(arc), arc < L ? Vec3(v * sp.tangent(arc)) : Vec3::Zero());
                          }));
     }
   } else {
     // Behind the target along its path, centred and at +- track_lateral.
-    const double t0 = obs.privileged.episode_time_s;
+    const double t0 = obs.privileged.episode_time_s + lead;
     const double speed = std::max(0.1, ep.target_path.velocity(t0).norm());
     const double delay = settings_.track_standoff / speed;
     for (double side : {0.0, 1.0, -1.0}) {
@@ -288,27 +289,20 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
       };
       std::vector<Vec3> path;
       for (double t = 0; t <= horizon; t += 0.5) path.push_back(carrot(t).first);
-      flown.emplace_back(path, follow(s, yaw0, horizon, 0.7 * settings_.limits.max_accel, carrot));
+      flown.emplace_back(path, follow(start, horizon, 0.7 * settings_.limits.max_accel, carrot));
     }
   }
 
   std::vector<Candidate> out;
-  trajectory::Anchor anchor{0, s.position, s.velocity, s.acceleration, yaw0};
   for (auto& [path, f] : flown) {
     // The flown trajectory must keep (most of) the clearance: the follower rounds corners.
     bool clear = true;
     for (size_t k = 20; k < f.q.size() && clear; k += 20)
       clear = !obstacles.swept(f.q[k - 20].p, f.q[k].p, 0.6 * settings_.clearance).touching;
     if (!clear) continue;
-    auto labels = trajectory::label_chunk(
-        [&](double t) {
-          auto q = f.at(t);
-          if (t == 0) q.yaw = yaw0;
-          return q;
-        },
-        settings_.spec);
+    const auto labels = trajectory::encode_chunk([&](double t) { return f.at(t); }, start, settings_.spec, settings_.yaw);
     const auto rows = trajectory::actions_to_rows(labels);
-    if (!trajectory::validate_chunk(rows, anchor, settings_.spec, settings_.yaw, settings_.limits).ok) continue;
+    if (!trajectory::validate_chunk(rows, start, settings_.spec, settings_.yaw, settings_.limits).ok) continue;
     Candidate c;
     c.path = path;
     for (size_t i = 1; i < path.size(); ++i) c.length += (path[i] - path[i - 1]).norm();
@@ -335,7 +329,8 @@ std::unique_ptr<model::ModelContext> ExpertModel::encode(const observation::Obse
   std::vector<sampler::MixtureComponent> comps;
   if (cands.empty()) {
     // Nothing valid: brake to a hover where we are (one component, the safe choice).
-    comps.push_back({model::brake_to_hover(obs.state, settings_.spec), settings_.chunk_std, 1.0});
+    comps.push_back(
+        {model::brake_to_hover(model::planning_start(obs), settings_.spec, settings_.yaw), settings_.chunk_std, 1.0});
   } else {
     double shortest = INFINITY;
     for (const auto& c : cands) shortest = std::min(shortest, c.length);

@@ -9,6 +9,7 @@
 #include "aeroact/config/checked.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/trajectory/action.hpp"
+#include "aeroact/trajectory/frames.hpp"
 #include "aeroact/trajectory/settings.hpp"
 
 namespace aeroact::inference {
@@ -53,6 +54,16 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
     throw config::ConfigError("config key 'inference.guidance.mode': '" + mode +
                               "' is not none | self | rtc | rtc_hard");
   s.guidance_latency_s = config::get_number(cfg, b + "guidance.latency_s", Bound::NonNegative);
+  s.guidance_max_prefix = static_cast<int>(config::get_number(cfg, b + "guidance.max_prefix_actions", Bound::NonNegative));
+  s.plan_ahead = cfg.get<bool>(b + "execution.plan_ahead");
+  s.latency.fixed_s = config::get_number(cfg, b + "execution.latency_s", Bound::NonNegative);
+  s.latency.percentile = config::get_number(cfg, b + "execution.latency_percentile", Bound::NonNegative);
+  if (s.latency.percentile > 100)
+    throw config::ConfigError("config key 'inference.execution.latency_percentile': must be 0..100");
+  s.latency.margin_s = config::get_number(cfg, b + "execution.latency_margin_s", Bound::NonNegative);
+  s.latency.initial_s = config::get_number(cfg, b + "execution.latency_initial_s", Bound::NonNegative);
+  s.latency.window = static_cast<int>(config::get_number(cfg, b + "execution.latency_window", Bound::Positive));
+  s.yaw = traj.yaw;
   s.emulated_latency_s = config::get_number(cfg, b + "model.emulated_latency_s", Bound::NonNegative);
   s.model_kind = cfg.get<std::string>(b + "model.kind");
   if (s.model_kind != "hover" && s.model_kind != "worker" && s.model_kind != "expert")
@@ -67,10 +78,19 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
   return s;
 }
 
+trajectory::ChunkSpec InferenceSettings::spec() const {
+  trajectory::ChunkSpec s;
+  s.num_actions = static_cast<size_t>(num_actions);
+  s.t_data = t_data;
+  s.segment_duration = segment_duration;
+  return s;
+}
+
 VehicleChannel::VehicleChannel(VehicleEntry entry, const InferenceSettings& settings)
     : entry_(std::move(entry)),
       state_tolerance_s_(settings.state_tolerance_s),
       history_(settings.history),
+      memory_(settings.latency),
       rng_(settings.seed * 1000003ULL + entry_.id) {}
 
 std::string VehicleChannel::on_frame(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data,
@@ -157,17 +177,30 @@ std::variant<Job, std::string> VehicleChannel::prepare() const {
   if (auto* why = std::get_if<std::string>(&obs)) return *why;
   Job j;
   j.obs = std::move(std::get<observation::Observation>(obs));
-  j.previous = last_chunk_;
-  j.previous_t_obs_ns = last_t_obs_ns_;
-  j.previous_inference_s = last_inference_s_;
+  memory_.fill(j);
   return j;
 }
 
 uint64_t VehicleChannel::commit(const ChunkResult& r) {
+  memory_.commit(r);
+  last_t_obs_ns_ = r.t_obs_ns;
+  return ++sequence_;
+}
+
+void ChunkMemory::fill(Job& j) const {
+  j.previous = last_chunk_;
+  j.previous_t_obs_ns = last_t_obs_ns_;
+  j.previous_sent = last_sent_;
+  j.expected_latency_s = latency_.expected();
+}
+
+void ChunkMemory::commit(const ChunkResult& r) {
   last_chunk_ = r.actions;
   last_t_obs_ns_ = r.t_obs_ns;
-  last_inference_s_ = static_cast<double>(r.end_ns - r.start_ns) * 1e-9;
-  return ++sequence_;
+  if (r.t_exec_ns > 0)
+    last_sent_ = SentChunk{r.actions, r.t_exec_ns, r.start};
+  else
+    last_sent_.reset();
 }
 
 std::variant<ChunkResult, std::string> InferenceEngine::infer(VehicleChannel& ch) {
@@ -179,7 +212,7 @@ std::variant<ChunkResult, std::string> InferenceEngine::infer(VehicleChannel& ch
 }
 
 std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std::mt19937_64& rng) {
-  const auto& obs = job.obs;
+  observation::Observation obs = job.obs;  // frames are shared, the copy is small
   ChunkResult r;
   r.start_ns = clock_.now_ns();
   r.t_obs_ns = obs.t_obs_ns;
@@ -193,9 +226,27 @@ std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std:
     g.mode = settings_.guidance;
     if (g.mode == sampler::GuidanceMode::Rtc && !info.supports_vjp)
       return "guidance rtc needs a VJP and model '" + info.id + "' has none (use rtc_hard)";
-    if (job.previous && g.mode != sampler::GuidanceMode::None) {
+    const double t_infer = settings_.guidance_latency_s > 0 ? settings_.guidance_latency_s : job.expected_latency_s;
+    const trajectory::Anchor observed{0, obs.state.position, obs.state.velocity, obs.state.acceleration,
+                                      trajectory::heading_of(obs.state.orientation.toRotationMatrix())};
+    r.start = observed;
+    if (settings_.plan_ahead) {
+      // Planned from where the vehicle will be at t_exec: the reference the previous chunk sets
+      // there, else the observed state carried forward.
+      const auto ps = plan_start(obs.t_obs_ns, observed, job.expected_latency_s, job.previous_sent, settings_.spec(),
+                                 settings_.yaw);
+      r.t_exec_ns = ps.t_exec_ns;
+      r.start = ps.start;
+      obs.plan = {true, ps.t_exec_ns, ps.start.p, ps.start.v, ps.start.a, ps.start.yaw};
+      if (ps.shift >= 0 && g.mode != sampler::GuidanceMode::None) {
+        // Both chunks are expressed from consecutive points of one reference: new action i and
+        // previous action shift + i start (within a fraction of t_data) at the same time.
+        g.previous = &job.previous_sent->actions;
+        g.overlap = sampler::planned_overlap(g.mode, t_infer, ps.shift, settings_.t_data, settings_.num_actions,
+                                             settings_.guidance_max_prefix);
+      }
+    } else if (job.previous && g.mode != sampler::GuidanceMode::None) {
       const double interval = static_cast<double>(obs.t_obs_ns - job.previous_t_obs_ns) * 1e-9;
-      const double t_infer = settings_.guidance_latency_s > 0 ? settings_.guidance_latency_s : job.previous_inference_s;
       g.previous = &*job.previous;
       g.overlap = g.mode == sampler::GuidanceMode::Self
                       ? sampler::self_guidance_overlap(t_infer, interval, settings_.t_data, settings_.num_actions)

@@ -6,6 +6,7 @@
 
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/settings.hpp"
 #include "aeroact/expert/expert.hpp"
 #include "aeroact/inference/node.hpp"
 #include "aeroact/model/builtin.hpp"
@@ -102,7 +103,7 @@ int main(int argc, char** argv) {
     } else if (settings.model_kind == "expert") {
       model = std::make_unique<expert::ExpertModel>(expert::ExpertSettings::from_config(cfg));
     } else {
-      model = std::make_unique<model::HoverModel>(spec);
+      model = std::make_unique<model::HoverModel>(spec, trajectory::TrajectorySettings::from_config(cfg).yaw);
     }
     auto options = transport::NodeOptions::from_config(cfg, "aeroact_inference", transport::process_environment());
     transport::Node node(options);

@@ -24,6 +24,39 @@ void keep_frame_buffers_in_heap() {
   mallopt(M_TRIM_THRESHOLD, 128 << 20);
 }
 
+aeroact_msgs::msg::ActionChunk chunk_message(const ChunkResult& r, uint32_t vehicle_id,
+                                             const InferenceSettings& settings, int64_t now_ns) {
+  aeroact_msgs::msg::ActionChunk c;
+  c.header().stamp(time::from_ns(now_ns));
+  c.header().frame_id("local");
+  c.vehicle_id(vehicle_id);
+  c.sequence_number(r.sequence);
+  c.model_id(r.model_id);
+  c.t_obs(time::from_ns(r.t_obs_ns));
+  auto& st = c.state();
+  st.stamp(time::from_ns(r.state.stamp_ns));
+  st.position(msg::to_point(r.state.position));
+  st.orientation(msg::to_quaternion(r.state.orientation));
+  st.velocity(msg::to_vector3(r.state.velocity));
+  st.acceleration(msg::to_vector3(r.state.acceleration));
+  for (size_t i = 0; i < 9; ++i) st.proprioception()[i] = r.state.proprioception[i];
+  c.inference_start(time::from_ns(r.start_ns));
+  c.inference_end(time::from_ns(r.end_ns));
+  c.guidance_mode(static_cast<uint8_t>(r.guidance));
+  c.guided_prefix(static_cast<uint16_t>(r.guided_prefix));
+  c.t_exec(time::from_ns(r.t_exec_ns));
+  c.anchor().position(msg::to_point(r.start.p));
+  c.anchor().velocity(msg::to_vector3(r.start.v));
+  c.anchor().acceleration(msg::to_vector3(r.start.a));
+  c.anchor().yaw(r.start.yaw);
+  c.t_data(static_cast<float>(settings.t_data));
+  c.segment_duration(static_cast<float>(settings.segment_duration));
+  for (int k = 0; k < settings.num_actions; ++k)
+    for (int d = 0; d < settings.action_dim; ++d)
+      c.actions()[static_cast<size_t>(k * settings.action_dim + d)] = static_cast<float>(r.actions(k, d));
+  return c;
+}
+
 InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
   InferenceTopics t;
   t.camera = cfg.get<std::string>("sim.topics.camera");
@@ -33,6 +66,7 @@ InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
   t.heartbeat = cfg.get<std::string>("safety.topics.offboard_heartbeat");
   t.sim_status = cfg.get<std::string>("sim.topics.status");
   t.clock_offset = cfg.get<std::string>("clocksync.topics.offset");
+  t.latency = cfg.get<std::string>("tracker.topics.latency");
   return t;
 }
 
@@ -63,6 +97,7 @@ struct InferenceNode::Vehicle {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Instruction>> instruction_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::SimStatus>> sim_status_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockOffset>> offset_sub;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::LatencyReport>> latency_sub;
 };
 
 InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics, model::ActionModel& model,
@@ -143,6 +178,15 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
           std::lock_guard lock(vp->mutex);
           vp->clock_offset_ns = time::from_seconds(m.offset_s());
         });
+    // The expected latency: capture -> chunk received onboard, both on the onboard clock, of
+    // every chunk the tracker saw (refused ones too: a late chunk is the measurement that matters).
+    v->latency_sub = node.create_subscription<aeroact_msgs::msg::LatencyReport>(
+        base + topics_.latency, Qos::control(), [vp](const aeroact_msgs::msg::LatencyReport& m, const SampleInfo&) {
+          const int64_t capture = time::to_ns(m.capture()), received = time::to_ns(m.received_onboard());
+          if (capture <= 0 || received <= 0 || m.vehicle_id() != vp->channel.entry().id) return;
+          std::lock_guard lock(vp->mutex);
+          vp->channel.on_latency(static_cast<double>(received - capture) * 1e-9);
+        });
     vehicles_.push_back(std::move(v));
   }
   scheduler_ = std::thread([this] { schedule_loop(); });
@@ -155,7 +199,7 @@ InferenceNode::~InferenceNode() {
   if (heartbeat_.joinable()) heartbeat_.join();
   for (auto& v : vehicles_)
     v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->sim_status_sub.reset(),
-        v->offset_sub.reset();
+        v->offset_sub.reset(), v->latency_sub.reset();
   clock_sub_.reset();
 }
 
@@ -210,33 +254,11 @@ bool InferenceNode::run_one(Vehicle& v) {
   const auto& r = std::get<ChunkResult>(out);
   if (!v.stats.last_error.empty()) log::info(kLog, v.channel.entry().ns, ": model answers again");
   v.stats.last_error.clear();
-  aeroact_msgs::msg::ActionChunk c;
-  c.header().stamp(time::from_ns(now_ns()));
-  c.header().frame_id("local");
-  c.vehicle_id(v.channel.entry().id);
-  c.sequence_number(r.sequence);
-  c.model_id(r.model_id);
-  c.t_obs(time::from_ns(r.t_obs_ns));
+  auto c = chunk_message(r, v.channel.entry().id, settings_, now_ns());
   const auto arrival = std::find_if(v.arrivals.begin(), v.arrivals.end(),
                                     [&](const Vehicle::Arrival& a) { return a.stamp_ns == r.t_obs_ns; });
   if (arrival != v.arrivals.end())
     c.frame_sent(time::from_ns(arrival->sent_ns)), c.frame_received(time::from_ns(arrival->received_ns));
-  auto& st = c.state();
-  st.stamp(time::from_ns(r.state.stamp_ns));
-  st.position(msg::to_point(r.state.position));
-  st.orientation(msg::to_quaternion(r.state.orientation));
-  st.velocity(msg::to_vector3(r.state.velocity));
-  st.acceleration(msg::to_vector3(r.state.acceleration));
-  for (size_t i = 0; i < 9; ++i) st.proprioception()[i] = r.state.proprioception[i];
-  c.inference_start(time::from_ns(r.start_ns));
-  c.inference_end(time::from_ns(r.end_ns));
-  c.guidance_mode(static_cast<uint8_t>(r.guidance));
-  c.guided_prefix(static_cast<uint16_t>(r.guided_prefix));
-  c.t_data(static_cast<float>(settings_.t_data));
-  c.segment_duration(static_cast<float>(settings_.segment_duration));
-  for (int k = 0; k < settings_.num_actions; ++k)
-    for (int d = 0; d < settings_.action_dim; ++d)
-      c.actions()[static_cast<size_t>(k * settings_.action_dim + d)] = static_cast<float>(r.actions(k, d));
   v.chunk_pub->publish(c);
   ++v.stats.chunks;
   const auto published = std::chrono::steady_clock::now();

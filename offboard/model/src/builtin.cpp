@@ -24,25 +24,32 @@ ModelInfo HoverModel::info() {
   return i;
 }
 
-Chunk brake_to_hover(const observation::VehicleState& s, const trajectory::ChunkSpec& spec, double T) {
-  const trajectory::Vec3 p0 = s.position, v0 = s.velocity, a0 = s.acceleration;
+trajectory::Anchor planning_start(const observation::Observation& obs) {
+  if (obs.plan.valid)
+    return {0, obs.plan.position, obs.plan.velocity, obs.plan.acceleration, obs.plan.yaw};
+  const auto& s = obs.state;
+  return {0, s.position, s.velocity, s.acceleration, trajectory::heading_of(s.orientation.toRotationMatrix())};
+}
+
+Chunk brake_to_hover(const trajectory::Anchor& start, const trajectory::ChunkSpec& spec,
+                     const trajectory::YawRule& yaw, double T) {
+  const trajectory::Vec3 p0 = start.p, v0 = start.v, a0 = start.a;
   const auto brake = trajectory::Quintic3D::from_boundary(p0, v0, a0, p0 + 0.5 * T * v0, trajectory::Vec3::Zero(),
                                                           trajectory::Vec3::Zero(), T);
-  const double yaw = trajectory::heading_of(s.orientation.toRotationMatrix());
-  const auto actions = trajectory::label_chunk(
+  const auto actions = trajectory::encode_chunk(
       [&](double t) {
         trajectory::TrajectoryPoint q;
         const auto k = brake.sample(std::min(t, T));
-        q.p = k.p, q.yaw = yaw;
+        q.p = k.p;
         if (t < T) q.v = k.v, q.a = k.a;
         return q;
       },
-      spec);
+      start, spec, yaw);
   return chunk_from_rows(trajectory::actions_to_rows(actions));
 }
 
 Chunk HoverModel::target(const observation::Observation& obs) const {
-  return brake_to_hover(obs.state, spec_, brake_time_s_);
+  return brake_to_hover(planning_start(obs), spec_, yaw_, brake_time_s_);
 }
 
 std::unique_ptr<ModelContext> HoverModel::encode(const observation::Observation& obs) {

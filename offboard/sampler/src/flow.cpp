@@ -69,6 +69,18 @@ Overlap rtc_overlap(double t_infer, double t_interval, double t_data, int num_ac
   return o;
 }
 
+Overlap planned_overlap(GuidanceMode mode, double t_infer, int shift, double t_data, int num_actions, int max_prefix) {
+  Overlap o;
+  if (mode == GuidanceMode::None || !(t_data > 0) || !(t_infer >= 0) || shift < 0 || shift >= num_actions) return o;
+  o.executed = shift;
+  const bool rtc = mode == GuidanceMode::Rtc || mode == GuidanceMode::RtcHard;
+  o.prefix = rtc ? static_cast<int>(std::ceil(t_infer / t_data - 1e-9)) : static_cast<int>(std::floor(t_infer / t_data + 1e-9));
+  if (max_prefix > 0) o.prefix = std::min(o.prefix, max_prefix);
+  o.prefix = std::clamp(o.prefix, 0, num_actions - shift);
+  if (rtc) o.prefix = std::clamp(o.prefix, std::min(1, shift), std::min(shift, num_actions - shift));
+  return o;
+}
+
 Eigen::VectorXd rtc_mask(int num_actions, const Overlap& overlap) {
   const int H = num_actions, d = overlap.prefix, s = overlap.executed;
   Eigen::VectorXd w = Eigen::VectorXd::Zero(H);

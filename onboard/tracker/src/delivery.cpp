@@ -8,19 +8,25 @@ void DelayedDelivery::deliver(double now, TrajectoryManager& manager, bool compe
   while (!in_flight_.empty() && in_flight_.front().arrival <= now + 1e-9) {
     auto c = std::move(in_flight_.front().chunk);
     in_flight_.pop_front();
-    if (!compensate) c.t_obs = now;  // executed from arrival, as if it were fresh
-    const auto before = manager.sample(now);
+    if (!compensate) c.t_obs = now, c.t_exec = 0;  // executed from arrival, as if it were fresh
     const auto v = manager.accept(now, c);
     if (v.accepted) {
       ++accepted;
-      const auto after = manager.sample(now);
-      peak_accel_jump = std::max(peak_accel_jump, (after.a - before.a).norm());
-      peak_jerk_jump = std::max(peak_jerk_jump, (after.j - before.j).norm());
+      const auto& g = v.gap;
+      peak = {std::max(peak.p, g.p), std::max(peak.v, g.v), std::max(peak.a, g.a), std::max(peak.j, g.j),
+              std::max(peak.yaw, g.yaw)};
+      sum = {sum.p + g.p, sum.v + g.v, sum.a + g.a, sum.j + g.j, sum.yaw + g.yaw};
     } else {
       ++refused;
+      late += v.late;
       if (first_refusal.empty()) first_refusal = v.reason;
     }
   }
+}
+
+SwitchGap DelayedDelivery::mean() const {
+  const double n = std::max(1, accepted);
+  return {sum.p / n, sum.v / n, sum.a / n, sum.j / n, sum.yaw / n};
 }
 
 }  // namespace aeroact::tracker

@@ -27,6 +27,9 @@ HandoffSettings HandoffSettings::from_config(const config::Config& cfg) {
     throw config::ConfigError("config key 'tracker.handoff.anchor': '" + anchor + "' is not committed | estimated");
   s.blend_time_s = cfg.get<double>("tracker.handoff.blend_time_s");
   s.stop_time_s = cfg.get<double>("tracker.handoff.stop_time_s");
+  s.late_tolerance_s = cfg.get<double>("tracker.handoff.late_tolerance_s");
+  if (!(s.late_tolerance_s >= 0))
+    throw config::ConfigError("config key 'tracker.handoff.late_tolerance_s': must be >= 0");
   s.clock_offset_s = cfg.get<double>("tracker.handoff.clock_offset_s");
   s.use_clock_offset_estimate = cfg.get<bool>("tracker.handoff.use_clock_offset_estimate");
   if (!(s.blend_time_s > 0) || !(s.stop_time_s > 0))
@@ -55,7 +58,7 @@ trajectory::FlatOutput TrajectoryManager::sample_active(const Active& a, double 
     return f;
   }
   if (t < a.chunk_end) {
-    const auto r = a.reference.sample(t - a.t_obs);
+    const auto r = a.reference.sample(t - a.origin);
     f.p = r.kin.p, f.v = r.kin.v, f.a = r.kin.a, f.j = r.kin.j;
     f.yaw = r.yaw, f.yaw_rate = r.yaw_rate;
     return f;
@@ -79,9 +82,10 @@ trajectory::FlatOutput TrajectoryManager::sample(double t) const {
   if (const Active* a = active_at(t)) {
     auto f = sample_active(*a, t);
     // Jerk becomes body-rate feedforward: a blend that closes a gap quickly can ask for more than
-    // the vehicle may do, so it is limited to the configured peak jerk.
+    // the vehicle may do, so within a blend it is limited to the configured peak jerk. A chunk's
+    // own reference is never clipped: its p, v, a need the jerk it has.
     const double j = f.j.norm();
-    if (j > settings_.limits.max_jerk) f.j *= settings_.limits.max_jerk / j;
+    if (t < a->blend_end && j > settings_.limits.max_jerk) f.j *= settings_.limits.max_jerk / j;
     return f;
   }
   trajectory::FlatOutput f;
@@ -91,15 +95,99 @@ trajectory::FlatOutput TrajectoryManager::sample(double t) const {
 }
 
 ReferenceState TrajectoryManager::state(double t) const {
-  if (!active_) return holding_ ? ReferenceState::Hover : ReferenceState::Idle;
-  if (t < active_->blend_end) return ReferenceState::Blending;
-  if (t < active_->chunk_end) return ReferenceState::Tracking;
-  if (t < active_->stop_end) return ReferenceState::Decelerating;
+  const Active* a = active_at(t);
+  if (!a) return holding_ || active_ ? ReferenceState::Hover : ReferenceState::Idle;
+  if (t < a->blend_end) return ReferenceState::Blending;
+  if (t < a->chunk_end) return ReferenceState::Tracking;
+  if (t < a->stop_end) return ReferenceState::Decelerating;
   return ReferenceState::Hover;
 }
 
 double TrajectoryManager::reference_age(double now) const {
-  return active_ ? now - active_->t_obs : 0.0;
+  const Active* a = active_at(now);
+  return a ? now - a->t_obs : 0.0;
+}
+
+uint64_t TrajectoryManager::sequence_at(double t) const {
+  const Active* a = active_at(t);
+  return a ? a->sequence : 0;
+}
+
+namespace {
+SwitchGap gap_between(const trajectory::FlatOutput& before, const trajectory::FlatOutput& after) {
+  return {(after.p - before.p).norm(), (after.v - before.v).norm(), (after.a - before.a).norm(),
+          (after.j - before.j).norm(), std::abs(trajectory::wrap_angle(after.yaw - before.yaw))};
+}
+
+std::string invalid_reason(const trajectory::Verdict& verdict) {
+  return "invalid: " + (verdict.action >= 0 ? "action " + std::to_string(verdict.action) + " " : std::string()) +
+         verdict.field + ": " + verdict.reason;
+}
+}  // namespace
+
+HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& chunk, double t_obs) {
+  HandoffVerdict v;
+  const auto& spec = settings_.spec;
+  const double horizon = static_cast<double>(spec.num_actions) * spec.t_data;
+  const double t_exec = chunk.t_exec - settings_.clock_offset_s;
+  if (!(t_exec >= t_obs - 1e-6) || t_exec > t_obs + horizon) {
+    v.reason = "t_exec is " + std::to_string(t_exec - t_obs) + " s after t_obs (must be within 0 .. " +
+               std::to_string(horizon) + " s)";
+    return v;
+  }
+  if (now > t_exec + settings_.late_tolerance_s) {
+    v.late = true;
+    v.reason = "late: arrived " + std::to_string(now - t_exec) +
+               " s after its execution time (planned for a latency it exceeded)";
+    return v;
+  }
+  if (active_ && t_exec <= active_->switch_t + 1e-6) {
+    v.reason = "out of order: it starts at or before chunk " + std::to_string(active_->sequence) + "'s execution time";
+    return v;
+  }
+  // Planned from the reference this tracker will be flying at t_exec: its p, v, a and its yaw
+  // (the frame the actions are expressed in). Decoded from there, the chunk continues it exactly.
+  const double switch_t = std::max(t_exec, now);
+  const trajectory::FlatOutput committed = sample(t_exec);
+  trajectory::Anchor anchor{0, committed.p, committed.v, committed.a, committed.yaw};
+  const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
+  if (!verdict.ok) {
+    v.reason = invalid_reason(verdict);
+    return v;
+  }
+  if (chunk.planned) v.plan_mismatch_m = (chunk.planned->p - committed.p).norm();
+  Active a;
+  a.sequence = chunk.sequence;
+  a.t_obs = t_obs;
+  a.origin = t_exec;
+  a.reference =
+      trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, spec, settings_.yaw);
+  a.reference.t_obs_ns = static_cast<int64_t>(std::llround(t_exec * 1e9));
+  a.switch_t = switch_t;
+  a.blend_end = switch_t;  // no blend: the reference is continuous at t_exec
+  a.chunk_end = t_exec + horizon;
+  v.switch_t = switch_t;
+  const auto before = sample(switch_t);
+  v.gap = gap_between(before, sample_active(a, switch_t));
+  install(std::move(a));
+  v.accepted = true;
+  v.reason = "accepted";
+  return v;
+}
+
+void TrajectoryManager::install(Active a) {
+  const double horizon = static_cast<double>(settings_.spec.num_actions) * settings_.spec.t_data;
+  const auto end = a.reference.sample(horizon - 1e-9);
+  const double T = settings_.stop_time_s;
+  a.stop = trajectory::Quintic3D::from_boundary(end.kin.p, end.kin.v, end.kin.a, end.kin.p + 0.5 * T * end.kin.v,
+                                                Vec3::Zero(), Vec3::Zero(), T);
+  a.stop_end = a.chunk_end + T;
+  a.stop_yaw = end.yaw;
+  if (active_) {
+    history_.push_back(std::move(*active_));
+    if (history_.size() > 16) history_.erase(history_.begin());
+  }
+  active_ = std::move(a);
 }
 
 HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
@@ -123,6 +211,7 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
     v.reason = "not tracking (no hold point yet: the tracker is not in control)";
     return v;
   }
+  if (chunk.t_exec != 0) return accept_planned(now, chunk, t_obs);
   // Anchor: the committed plan at t_obs, or the state the policy saw. The committed plan is the
   // newest accepted chunk's own reference (a chunk observed before that chunk was switched to
   // still continues that plan, not the older one that was being flown), else what was flown.
@@ -130,8 +219,8 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
   trajectory::Anchor anchor = chunk.observed;
   if (settings_.anchor == HandoffSettings::Anchor::Committed && active_) {
     trajectory::Vec3 p, vel, acc;
-    if (t_obs >= active_->t_obs) {
-      const auto r = active_->reference.sample(t_obs - active_->t_obs);
+    if (t_obs >= active_->origin) {
+      const auto r = active_->reference.sample(t_obs - active_->origin);
       p = r.kin.p, vel = r.kin.v, acc = r.kin.a;
     } else {
       const auto f = sample(t_obs);
@@ -144,13 +233,13 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
   anchor.t = 0;
   const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
   if (!verdict.ok) {
-    v.reason = "invalid: " + (verdict.action >= 0 ? "action " + std::to_string(verdict.action) + " " : std::string()) +
-               verdict.field + ": " + verdict.reason;
+    v.reason = invalid_reason(verdict);
     return v;
   }
   Active a;
   a.sequence = chunk.sequence;
   a.t_obs = t_obs;
+  a.origin = t_obs;
   a.reference =
       trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, spec, settings_.yaw);
   a.reference.t_obs_ns = static_cast<int64_t>(std::llround(t_obs * 1e9));
@@ -173,18 +262,10 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
     for (int i = 0; i <= 16; ++i) peak = std::max(peak, a.blend.sample(T * i / 16.0).a.norm());
     if (peak <= settings_.limits.max_accel || T >= longest) break;
   }
-  // Brake to rest after the last action window.
-  const auto end = a.reference.sample(horizon - 1e-9);
-  const double T = settings_.stop_time_s;
-  a.stop = trajectory::Quintic3D::from_boundary(end.kin.p, end.kin.v, end.kin.a, end.kin.p + 0.5 * T * end.kin.v,
-                                                Vec3::Zero(), Vec3::Zero(), T);
-  a.stop_end = a.chunk_end + T;
-  a.stop_yaw = end.yaw;
-  if (active_) {
-    history_.push_back(std::move(*active_));
-    if (history_.size() > 16) history_.erase(history_.begin());
-  }
-  active_ = std::move(a);
+  v.switch_t = now;
+  const auto before = sample(now);
+  v.gap = gap_between(before, sample_active(a, now));
+  install(std::move(a));
   v.accepted = true;
   v.reason = "accepted";
   return v;

@@ -82,6 +82,25 @@ void TrackerNode::on_mode(const aeroact_msgs::msg::FlightMode& msg) {
   in_control_ = policy && state_.has_value();
 }
 
+ChunkInput chunk_input(const aeroact_msgs::msg::ActionChunk& msg) {
+  ChunkInput c;
+  c.sequence = msg.sequence_number();
+  c.t_obs = time::to_seconds(msg.t_obs());
+  c.t_exec = time::to_ns(msg.t_exec()) == 0 ? 0.0 : time::to_seconds(msg.t_exec());
+  if (c.t_exec != 0) {
+    const auto& an = msg.anchor();
+    c.planned = trajectory::Anchor{0, msg::from_msg(an.position()), msg::from_msg(an.velocity()),
+                                   msg::from_msg(an.acceleration()), an.yaw()};
+  }
+  c.rows.assign(msg.actions().begin(), msg.actions().end());
+  const auto& st = msg.state();
+  c.observed.p = msg::from_msg(st.position());
+  c.observed.v = msg::from_msg(st.velocity());
+  c.observed.a = msg::from_msg(st.acceleration());
+  c.observed.yaw = trajectory::heading_of(msg::from_msg(st.orientation()).normalized().toRotationMatrix());
+  return c;
+}
+
 aeroact_msgs::msg::LatencyReport TrackerNode::latency_report(const aeroact_msgs::msg::ActionChunk& chunk,
                                                              int64_t received_ns) {
   // Offboard stamps onto our clock: onboard = offboard - (offboard minus onboard).
@@ -105,23 +124,29 @@ aeroact_msgs::msg::LatencyReport TrackerNode::latency_report(const aeroact_msgs:
   return r;
 }
 
-void TrackerNode::publish_pending_report(int64_t applied_ns, const std::string& refusal) {
-  if (!pending_report_) return;
-  auto& r = *pending_report_;
+void TrackerNode::publish_report(aeroact_msgs::msg::LatencyReport r, int64_t applied_ns, const std::string& refusal) {
   r.header().stamp(time::from_ns(now_ns()));
   r.first_action_applied(time::from_ns(applied_ns));
   r.accepted(refusal.empty());
   r.refusal(refusal);
   latency_pub_->publish(r);
-  pending_report_.reset();
+}
+
+void TrackerNode::publish_applied_reports(double t, int64_t applied_ns) {
+  // The chunk flown now had its first command; older ones never flew (a newer one took over first).
+  const uint64_t flown = tracker_.manager().sequence_at(t);
+  while (!pending_reports_.empty() && flown != 0 && pending_reports_.front().chunk_sequence() <= flown) {
+    const bool applied = pending_reports_.front().chunk_sequence() == flown;
+    publish_report(pending_reports_.front(), applied ? applied_ns : 0,
+                   applied ? "" : "superseded before its first command");
+    pending_reports_.pop_front();
+  }
 }
 
 void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
   const int64_t received = now_ns();
   std::lock_guard lock(mutex_);
-  // A chunk that never flew (the next one came before a command) is reported as such.
-  publish_pending_report(0, "superseded before its first command");
-  pending_report_ = latency_report(msg, received);
+  auto report = latency_report(msg, received);
   std::string reason;
   const double now = last_state_t_;
   if (msg.vehicle_id() != vehicle_id_) {
@@ -133,26 +158,20 @@ void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
   } else if (!in_control_) {
     reason = "not in policy mode";
   } else {
-    ChunkInput c;
-    c.sequence = msg.sequence_number();
-    c.t_obs = time::to_seconds(msg.t_obs());
-    c.rows.assign(msg.actions().begin(), msg.actions().end());
-    const auto& st = msg.state();
-    c.observed.p = Vec3(st.position().x(), st.position().y(), st.position().z());
-    c.observed.v = Vec3(st.velocity().x(), st.velocity().y(), st.velocity().z());
-    c.observed.a = Vec3(st.acceleration().x(), st.acceleration().y(), st.acceleration().z());
-    const Eigen::Quaterniond q(st.orientation().w(), st.orientation().x(), st.orientation().y(), st.orientation().z());
-    c.observed.yaw = trajectory::heading_of(q.normalized().toRotationMatrix());
+    const ChunkInput c = chunk_input(msg);
     const auto v = tracker_.manager().accept(now, c);
     if (v.accepted) {
       ++accepted_;  // its report goes out with the first command computed from it
-      log::debug(kLog, "chunk ", c.sequence, " accepted (", v.skipped_actions, " actions already past)");
+      pending_reports_.push_back(std::move(report));
+      if (pending_reports_.size() > 64) pending_reports_.pop_front();
+      log::debug(kLog, "chunk ", c.sequence, " accepted (switch in ", v.switch_t - now, " s, ", v.skipped_actions,
+                 " actions already past, plan start ", v.plan_mismatch_m, " m from the committed reference)");
       return;
     }
     reason = v.reason;
   }
   ++refused_;
-  publish_pending_report(0, reason);
+  publish_report(std::move(report), 0, reason);
   last_refusal_ = "chunk " + std::to_string(msg.sequence_number()) + ": " + reason;
   log::warn(kLog, "refused ", last_refusal_);
 }
@@ -197,8 +216,7 @@ void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
     c.arm(true);
     command_pub_->publish(c);
     ++commands_;
-    if (pending_report_ && tracker_.manager().active_sequence() == pending_report_->chunk_sequence())
-      publish_pending_report(now_ns(), "");
+    publish_applied_reports(t, now_ns());
   }
   publish_status(t, out);
 }
@@ -229,8 +247,8 @@ void TrackerNode::publish_status(double t, const TrackerOutput& out) {
   s.solver_converged(out.converged);
   s.solver_iterations(out.iterations);
   s.solve_time_s(out.solve_time_s);
-  s.active_chunk_sequence(tracker_.manager().active_sequence());
-  s.reference_age_s(tracker_.manager().active_sequence() ? tracker_.manager().reference_age(t) : 0.0);
+  s.active_chunk_sequence(tracker_.manager().sequence_at(t));
+  s.reference_age_s(tracker_.manager().sequence_at(t) ? tracker_.manager().reference_age(t) : 0.0);
   s.position_error(msg::to_vector3(out.position_error));
   s.velocity_error(msg::to_vector3(out.velocity_error));
   s.attitude_error_rad(out.attitude_error_rad);
@@ -244,7 +262,7 @@ void TrackerNode::publish_status(double t, const TrackerOutput& out) {
     r.header().stamp(s.header().stamp());
     r.header().frame_id("world");
     r.vehicle_id(vehicle_id_);
-    r.chunk_sequence(tracker_.manager().active_sequence());
+    r.chunk_sequence(tracker_.manager().sequence_at(t));
     for (int k = 0; k < 20; ++k) {
       const double tk = t + 0.05 * k;
       const auto f = tracker_.manager().sample(tk);

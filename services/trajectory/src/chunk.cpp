@@ -56,6 +56,20 @@ void check_spec(const ChunkSpec& spec, size_t actions) {
 }
 }  // namespace
 
+namespace {
+// The chaining step both the decoder and the encoder take: segment k from its anchor, its yaw
+// ramp, and anchor k+1 (the state it reaches after t_data, the yaw the rule gives there).
+Segment chain_segment(const Anchor& anchor, const Action& action, const ChunkSpec& spec, const YawRule& yaw,
+                      size_t k, Anchor& next_anchor) {
+  Segment seg{anchor, local_segment(anchor, action, spec.segment_duration), 0};
+  const KinematicSample next = seg.world(spec.t_data);
+  const double next_yaw = yaw.next_yaw(anchor.yaw, next.v, next.p, seg.endpoint_world(), spec.t_data);
+  seg.yaw_rate = (next_yaw - anchor.yaw) / spec.t_data;
+  next_anchor = Anchor{static_cast<double>(k + 1) * spec.t_data, next.p, next.v, next.a, next_yaw};
+  return seg;
+}
+}  // namespace
+
 ChunkReference ChunkReference::chained(const std::vector<Action>& actions, const Anchor& start, const ChunkSpec& spec,
                                        const YawRule& yaw) {
   check_spec(spec, actions.size());
@@ -64,12 +78,9 @@ ChunkReference ChunkReference::chained(const std::vector<Action>& actions, const
   Anchor anchor = start;
   anchor.t = 0;
   for (size_t k = 0; k < actions.size(); ++k) {
-    Segment seg{anchor, local_segment(anchor, actions[k], spec.segment_duration), 0};
-    const KinematicSample next = seg.world(spec.t_data);
-    const double next_yaw = yaw.next_yaw(anchor.yaw, next.v, next.p, seg.endpoint_world(), spec.t_data);
-    seg.yaw_rate = (next_yaw - anchor.yaw) / spec.t_data;
-    ref.segments_.push_back(seg);
-    anchor = Anchor{static_cast<double>(k + 1) * spec.t_data, next.p, next.v, next.a, next_yaw};
+    Anchor next;
+    ref.segments_.push_back(chain_segment(anchor, actions[k], spec, yaw, k, next));
+    anchor = next;
   }
   return ref;
 }
@@ -117,15 +128,25 @@ ReferenceSample ChunkReference::sample(double t) const {
   return out;
 }
 
-std::vector<Action> label_chunk(const Trajectory& trajectory, const ChunkSpec& spec) {
+std::vector<Action> encode_chunk(const Trajectory& trajectory, const Anchor& start, const ChunkSpec& spec,
+                                 const YawRule& yaw) {
+  check_spec(spec, spec.num_actions);
   std::vector<Action> out;
+  Anchor anchor = start;
+  anchor.t = 0;
   for (size_t k = 0; k < spec.num_actions; ++k) {
-    const double t = static_cast<double>(k) * spec.t_data;
-    const TrajectoryPoint s = trajectory(t);
-    const TrajectoryPoint e = trajectory(t + spec.segment_duration);
-    out.push_back(label_action(Anchor{t, s.p, s.v, s.a, s.yaw}, e.p, e.v, e.a));
+    const TrajectoryPoint e = trajectory(static_cast<double>(k) * spec.t_data + spec.segment_duration);
+    out.push_back(label_action(anchor, e.p, e.v, e.a));
+    Anchor next;
+    chain_segment(anchor, out.back(), spec, yaw, k, next);
+    anchor = next;
   }
   return out;
+}
+
+std::vector<Action> encode_chunk(const Trajectory& trajectory, const ChunkSpec& spec, const YawRule& yaw) {
+  const TrajectoryPoint s = trajectory(0);
+  return encode_chunk(trajectory, Anchor{0, s.p, s.v, s.a, s.yaw}, spec, yaw);
 }
 
 }  // namespace aeroact::trajectory

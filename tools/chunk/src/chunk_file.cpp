@@ -73,7 +73,7 @@ ChunkFile parse_chunk_yaml(const std::string& text, const std::string& origin) {
   return chunk;
 }
 
-ChunkFile example_chunk(const trajectory::ChunkSpec& spec) {
+ChunkFile example_chunk(const trajectory::ChunkSpec& spec, const trajectory::YawRule& yaw) {
   // Climb at 0.2 m/s while turning left on a 4 m radius circle at 1 m/s.
   const double radius = 4.0, speed = 1.0, climb = 0.2, w = speed / radius;
   auto point = [=](double t) {
@@ -90,7 +90,7 @@ ChunkFile example_chunk(const trajectory::ChunkSpec& spec) {
   chunk.start.v = p0.v;
   chunk.start.a = p0.a;
   chunk.start.yaw = p0.yaw;
-  chunk.rows = trajectory::actions_to_rows(trajectory::label_chunk(point, spec));
+  chunk.rows = trajectory::actions_to_rows(trajectory::encode_chunk(point, spec, yaw));
   return chunk;
 }
 

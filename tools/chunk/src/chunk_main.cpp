@@ -104,11 +104,11 @@ int main(int argc, char** argv) {
     for (const auto& assignment : sets) cfg.set(assignment);
     settings = trajectory::TrajectorySettings::from_config(cfg);
     if (dump_example) {
-      std::cout << chunk_tool::to_yaml(chunk_tool::example_chunk(settings.spec));
+      std::cout << chunk_tool::to_yaml(chunk_tool::example_chunk(settings.spec, settings.yaw));
       return 0;
     }
     if (example) {
-      chunk = chunk_tool::example_chunk(settings.spec);
+      chunk = chunk_tool::example_chunk(settings.spec, settings.yaw);
     } else {
       std::stringstream text;
       if (file == "-") {

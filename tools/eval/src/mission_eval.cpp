@@ -12,7 +12,9 @@
 #include "aeroact/expert/expert.hpp"
 #include "aeroact/inference/engine.hpp"
 #include "aeroact/sim/simulator.hpp"
+#include "aeroact/inference/node.hpp"
 #include "aeroact/tracker/delivery.hpp"
+#include "aeroact/tracker/node.hpp"
 #include "aeroact/tracker/tracker.hpp"
 #include "aeroact/trajectory/frames.hpp"
 
@@ -32,8 +34,12 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   const auto tracker_settings = tracker::TrackerSettings::from_config(cfg);
   auto inference_settings = inference::InferenceSettings::from_config(cfg);
   inference_settings.guidance = cell.guidance;
-  inference_settings.guidance_latency_s = std::max(cell.latency_s, 1e-3);  // t_infer of the index arithmetic
-  inference_settings.emulated_latency_s = 0;                               // delivery is delayed below
+  // Compensation on: planned from where the vehicle will be (t_exec = t_obs + the expected
+  // latency, measured from the chunks' arrivals as the live service measures it from the
+  // tracker's reports) and executed against time. Off: planned from the observation and
+  // executed from arrival, as if it were fresh.
+  inference_settings.plan_ahead = cell.compensate;
+  inference_settings.emulated_latency_s = 0;  // delivery is delayed below
   const auto scenario = sim::Scenario::load(cell.scenario_file);
   const auto episode = scenario.make_episode(seed);
   sim::Simulator sim(sim_settings, episode);
@@ -45,8 +51,11 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   std::mt19937_64 rng(seed * 7919 + 17);
 
   tracker::DelayedDelivery delivered;
-  std::optional<sampler::Chunk> previous;
-  int64_t previous_t_obs = 0;
+  inference::ChunkMemory memory(inference_settings.latency);
+  std::deque<std::pair<double, double>> arrivals;  // (arrival, latency) not yet measured
+  std::optional<inference::SentChunk> last_sent;
+  double consistency_sum = 0;
+  int consistency_n = 0;
   EpisodeOutcome out;
   const double dt = 1.0 / tracker_settings.rate_hz;
   const double period = 1.0 / cell.rate_hz;
@@ -56,7 +65,11 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   while (!sim.finished()) {
     const double t = sim.time();
     const auto& truth = sim.truth();
-    const double yaw = trajectory::heading_of(truth.q.toRotationMatrix());
+    // Latency reports reach the service when their chunk has arrived onboard.
+    while (!arrivals.empty() && arrivals.front().first <= t + 1e-9) {
+      memory.on_latency(arrivals.front().second);
+      arrivals.pop_front();
+    }
     if (t + 1e-9 >= next_inference) {
       inference::Job job;
       auto& o = job.obs;
@@ -70,20 +83,24 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
       o.privileged.seed = episode.seed;
       o.privileged.episode_time_s = sim.episode_time();
       o.privileged.target_position = sim.target_position();
-      job.previous = previous;
-      job.previous_t_obs_ns = previous_t_obs;
-      job.previous_inference_s = cell.latency_s;
+      memory.fill(job);
       clock.set(o.t_obs_ns);
       auto r = engine.run(job, rng);
       if (auto* chunk = std::get_if<inference::ChunkResult>(&r)) {
-        previous = chunk->actions;
-        previous_t_obs = o.t_obs_ns;
-        tracker::ChunkInput c;
-        c.sequence = ++sequence;
-        c.t_obs = t;
-        c.rows = model::rows_of(chunk->actions);
-        c.observed = trajectory::Anchor{0, truth.p, truth.v, sim.acceleration(), yaw};
+        chunk->sequence = ++sequence;
+        memory.commit(*chunk);
+        // The wire conversions of the live path, both ways (float rows, t_exec, plan start).
+        const auto c = tracker::chunk_input(inference::chunk_message(*chunk, 0, inference_settings, o.t_obs_ns));
         delivered.send(t + cell.latency_s, c);
+        arrivals.emplace_back(t + cell.latency_s, cell.latency_s);
+        const inference::SentChunk sent{chunk->actions, chunk->t_exec_ns > 0 ? chunk->t_exec_ns : chunk->t_obs_ns,
+                                        chunk->start};
+        if (last_sent) {
+          const double rms = inference::chunk_consistency_rms(*last_sent, sent, inference_settings.spec(),
+                                                              inference_settings.yaw);
+          if (rms >= 0) consistency_sum += rms, ++consistency_n;
+        }
+        last_sent = sent;
       } else {
         ++out.chunks_refused;
         if (out.first_refusal.empty()) out.first_refusal = std::get<std::string>(r);
@@ -99,8 +116,12 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   }
   out.chunks_accepted = delivered.accepted;
   out.chunks_refused += delivered.refused;
+  out.chunks_late = delivered.late;
   if (out.first_refusal.empty()) out.first_refusal = delivered.first_refusal;
-  out.peak_accel_jump = delivered.peak_accel_jump, out.peak_jerk_jump = delivered.peak_jerk_jump;
+  out.peak_gap = delivered.peak;
+  out.mean_gap = delivered.mean();
+  out.peak_accel_jump = delivered.peak.a, out.peak_jerk_jump = delivered.peak.j;
+  out.consistency_m = consistency_n ? consistency_sum / consistency_n : -1;
   out.result = sim.result();
   out.result.frequency_hz = cell.rate_hz;
   out.result.label = cell.label();
@@ -111,24 +132,33 @@ std::vector<CellSummary> summarise(const std::vector<std::pair<Cell, EpisodeOutc
   std::vector<CellSummary> cells;
   std::map<std::string, size_t> index;
   std::map<std::string, std::vector<sim::EpisodeResult>> results;
+  std::map<std::string, int> consistency_n;
   for (const auto& [cell, o] : outcomes) {
     const std::string key = cell.scenario_file + "|" + std::to_string(cell.rate_hz) + "|" + cell.label();
     if (!index.count(key)) {
       index[key] = cells.size();
-      cells.push_back({cell, {}, 0, 0, 0});
+      CellSummary fresh;
+      fresh.cell = cell;
+      cells.push_back(fresh);
     }
     auto& c = cells[index[key]];
     results[key].push_back(o.result);
     c.peak_accel_jump += o.peak_accel_jump;
     c.peak_jerk_jump += o.peak_jerk_jump;
+    c.mean_dp += o.mean_gap.p;
+    c.mean_dv += o.mean_gap.v;
+    if (o.consistency_m >= 0) c.consistency_m += o.consistency_m, ++consistency_n[key];
     c.refused_per_episode += o.chunks_refused;
+    c.late_per_episode += o.chunks_late;
   }
   for (const auto& [key, i] : index) {
     auto& c = cells[i];
     const auto rows = sim::aggregate(results[key]);
     c.row = rows.front();
     const double n = static_cast<double>(results[key].size());
-    c.peak_accel_jump /= n, c.peak_jerk_jump /= n, c.refused_per_episode /= n;
+    c.peak_accel_jump /= n, c.peak_jerk_jump /= n, c.refused_per_episode /= n, c.late_per_episode /= n;
+    c.mean_dp /= n, c.mean_dv /= n;
+    c.consistency_m = consistency_n[key] ? c.consistency_m / consistency_n[key] : -1;
   }
   return cells;
 }
@@ -140,13 +170,16 @@ void write_markdown(std::ostream& out, const std::vector<CellSummary>& cells) {
     for (const auto& c : cells) any |= c.row.task == task;
     if (!any) continue;
     if (task == sim::Task::Track) {
-      out << "Tracking (percent; distance in m; jumps: mean per-episode peak at chunk switches)\n\n"
+      out << "Tracking (percent; distance in m; switch gaps: Δp, Δv mean per switch, Δa, Δj mean per-episode peak; "
+             "consistency: RMS world distance of consecutive chunks over their overlap)\n\n"
           << "| Guidance, latency, compensation | Freq. | Episodes | View succ. | In-view | Centered | Dist. | Coll. "
-             "| Accel jump m/s² | Jerk jump m/s³ | Refused/ep. |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+             "| Δp m | Δv m/s | Δa m/s² | Δj m/s³ | Consist. m | Refused/ep. | Late/ep. |\n"
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     } else {
-      out << "Searching (percent; distance in m; jumps: mean per-episode peak at chunk switches)\n\n"
+      out << "Searching (percent; distance in m; switch gaps and consistency as above)\n\n"
           << "| Guidance, latency, compensation | Freq. | Episodes | Success | Collision | Final dist. "
-             "| Accel jump m/s² | Jerk jump m/s³ | Refused/ep. |\n|---|---|---|---|---|---|---|---|---|\n";
+             "| Δp m | Δv m/s | Δa m/s² | Δj m/s³ | Consist. m | Refused/ep. | Late/ep. |\n"
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     }
     for (const auto& c : cells) {
       if (c.row.task != task) continue;
@@ -158,8 +191,9 @@ void write_markdown(std::ostream& out, const std::vector<CellSummary>& cells) {
             << r.final_distance << " | " << std::setprecision(1) << r.collision;
       else
         out << r.success << " | " << r.collision << " | " << std::setprecision(3) << r.final_distance;
-      out << std::setprecision(2) << " | " << c.peak_accel_jump << " | " << c.peak_jerk_jump << " | "
-          << std::setprecision(1) << c.refused_per_episode << " |\n";
+      out << std::setprecision(3) << " | " << c.mean_dp << " | " << c.mean_dv << std::setprecision(2) << " | "
+          << c.peak_accel_jump << " | " << c.peak_jerk_jump << " | " << std::setprecision(3) << c.consistency_m
+          << " | " << std::setprecision(1) << c.refused_per_episode << " | " << c.late_per_episode << " |\n";
     }
     out << "\n";
   }
@@ -167,14 +201,17 @@ void write_markdown(std::ostream& out, const std::vector<CellSummary>& cells) {
 
 void write_csv(std::ostream& out, const std::vector<std::pair<Cell, EpisodeOutcome>>& outcomes) {
   out << "scenario,task,seed,rate_hz,guidance,latency_s,compensate,success,collided,in_view_rate,centered_rate,"
-         "view_success,final_distance,peak_accel_jump,peak_jerk_jump,chunks_accepted,chunks_refused\n";
+         "view_success,final_distance,ended_early,end_time_s,mean_dp,mean_dv,mean_da,mean_dj,peak_accel_jump,"
+         "peak_jerk_jump,consistency_m,chunks_accepted,chunks_refused,chunks_late\n";
   for (const auto& [cell, o] : outcomes) {
     const auto& r = o.result;
     out << r.scenario << "," << sim::to_string(r.task) << "," << r.seed << "," << cell.rate_hz << ","
         << sampler::to_string(cell.guidance) << "," << cell.latency_s << "," << (cell.compensate ? 1 : 0) << ","
         << r.success << "," << r.collided << "," << r.in_view_rate << "," << r.centered_rate << "," << r.view_success
-        << "," << r.final_distance << "," << o.peak_accel_jump << "," << o.peak_jerk_jump << "," << o.chunks_accepted
-        << "," << o.chunks_refused << "\n";
+        << "," << r.final_distance << "," << r.ended_early << "," << r.end_time_s << "," << o.mean_gap.p << ","
+        << o.mean_gap.v << "," << o.mean_gap.a << "," << o.mean_gap.j << "," << o.peak_accel_jump << ","
+        << o.peak_jerk_jump << "," << o.consistency_m << "," << o.chunks_accepted << "," << o.chunks_refused << ","
+        << o.chunks_late << "\n";
   }
 }
 

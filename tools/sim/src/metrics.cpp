@@ -25,11 +25,19 @@ MetricParams MetricParams::from_config(const config::Config& cfg) {
   return p;
 }
 
-EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task, const MetricParams& params) {
+EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task, const MetricParams& params,
+                            double duration_s) {
   EpisodeResult r;
   r.task = task;
   r.steps = static_cast<int>(samples.size());
   if (samples.empty()) return r;
+  r.end_time_s = samples.back().t;
+  // Metric ticks the episode still had after its last sample (its end, e.g. a crash between ticks).
+  const double period = 1.0 / params.sample_rate_hz;
+  int missing = 0;
+  if (duration_s > 0 && samples.back().t < duration_s - 0.5 * period)
+    missing = static_cast<int>(std::floor((duration_s - samples.back().t) / period + 1e-6));
+  r.ended_early = missing > 0;
   int view = 0, centre = 0;
   bool env_success = false, within = false;
   r.min_distance = samples.front().distance;
@@ -42,8 +50,9 @@ EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task,
     r.min_distance = std::min(r.min_distance, s.distance);
   }
   r.final_distance = samples.back().distance;  // d(T), T = K - 1
-  r.in_view_rate = static_cast<double>(view) / r.steps;
-  r.centered_rate = static_cast<double>(centre) / r.steps;
+  const int scored = r.steps + missing;         // the episode's own length, not the samples taken
+  r.in_view_rate = static_cast<double>(view) / scored;
+  r.centered_rate = static_cast<double>(centre) / scored;
   r.view_success = r.in_view_rate >= params.view_success_ratio;
   r.reached = env_success || within;
   r.success = task == Task::Search ? (r.reached && !r.collided) : r.view_success;
@@ -113,13 +122,13 @@ void print_tables(std::ostream& out, const std::vector<TableRow>& rows) {
 
 void write_csv(std::ostream& out, const std::vector<EpisodeResult>& results) {
   out << "scenario,task,seed,frequency_hz,label,steps,final_distance,min_distance,in_view_rate,centered_rate,"
-         "view_success,collided,reached,success\n";
+         "view_success,collided,reached,success,ended_early,end_time_s\n";
   out << std::setprecision(6);
   for (const auto& e : results)
     out << e.scenario << ',' << to_string(e.task) << ',' << e.seed << ',' << e.frequency_hz << ',' << e.label << ','
         << e.steps << ',' << e.final_distance << ',' << e.min_distance << ',' << e.in_view_rate << ','
         << e.centered_rate << ',' << e.view_success << ',' << e.collided << ',' << e.reached << ',' << e.success
-        << '\n';
+        << ',' << e.ended_early << ',' << e.end_time_s << '\n';
 }
 
 namespace {
@@ -144,7 +153,8 @@ void write_json(std::ostream& out, const std::vector<EpisodeResult>& results, co
         << ", \"min_distance\": " << e.min_distance << ", \"in_view_rate\": " << e.in_view_rate
         << ", \"centered_rate\": " << e.centered_rate << ", \"view_success\": " << (e.view_success ? "true" : "false")
         << ", \"collided\": " << (e.collided ? "true" : "false") << ", \"reached\": " << (e.reached ? "true" : "false")
-        << ", \"success\": " << (e.success ? "true" : "false") << "}" << (i + 1 < results.size() ? "," : "") << "\n";
+        << ", \"success\": " << (e.success ? "true" : "false")
+        << ", \"ended_early\": " << (e.ended_early ? "true" : "false") << ", \"end_time_s\": " << e.end_time_s << "}" << (i + 1 < results.size() ? "," : "") << "\n";
   }
   out << "  ],\n  \"tables\": [\n";
   for (size_t i = 0; i < rows.size(); ++i) {

@@ -83,7 +83,11 @@ void Simulator::step() {
   ++step_count_;
   if (target_index_ < scene_.objects.size())
     scene_.objects[target_index_].shape.centre = episode_.target_position(episode_time());
+  const bool collided_before = events_.collided;
   handle_contacts(previous);
+  // A contact is scored on the physics step it happens, not on the next metric tick (after a
+  // crash no further step samples anything).
+  const bool contact_now = events_.collided && !collided_before;
   mocap_.update(t_, vehicle_.state());
   // Resting on the floor, the contact force cancels gravity: the accelerometer reads +g up.
   const Vec3 specific_force =
@@ -91,7 +95,7 @@ void Simulator::step() {
                         : vehicle_.specific_force_body();
   touchdown_velocity_.setZero();
   imu_.update(t_, specific_force, vehicle_.state().w);
-  if (step_count_ % metric_every_ == 0 && !waiting_for_mission_ && scoring_) sample_metrics();
+  if ((contact_now || step_count_ % metric_every_ == 0) && !waiting_for_mission_ && scoring_) sample_metrics();
 }
 
 void Simulator::start_mission() {
@@ -159,7 +163,8 @@ void Simulator::sample_metrics() {
 }
 
 EpisodeResult Simulator::result() const {
-  EpisodeResult r = score_episode(samples_, episode_.task, settings_.metrics);
+  // Scored over the whole episode: an early end (a crash) counts its remaining time out of view.
+  EpisodeResult r = score_episode(samples_, episode_.task, settings_.metrics, episode_.duration_s);
   r.scenario = episode_.scenario;
   r.seed = episode_.seed;
   return r;

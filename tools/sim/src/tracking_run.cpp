@@ -128,7 +128,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       const Vec3 dp = delivery.correct_offset ? Vec3(sim.truth().p - path.path(t).p) : Vec3::Zero();
       const Vec3 dv = delivery.correct_offset ? Vec3(sim.truth().v - path.path(t).v) : Vec3::Zero();
       const double fade = 1.0;
-      c.rows = trajectory::actions_to_rows(trajectory::label_chunk(
+      c.rows = trajectory::actions_to_rows(trajectory::encode_chunk(
           [&](double tau) {
             auto q = path.path(t + tau);
             // Offset e(tau) = (dp + dv tau) s(tau) with s a C2 smoothstep from 1 to 0.
@@ -143,7 +143,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
             if (tau == 0) q.yaw = yaw;
             return q;
           },
-          spec));
+          spec, tracker_settings.handoff.yaw));
       c.observed.p = sim.truth().p, c.observed.v = sim.truth().v, c.observed.a = sim.acceleration();
       c.observed.yaw = yaw;
       delivered.send(t + delivery.latency, c);
@@ -180,7 +180,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   r.reference_rmse = n ? std::sqrt(ref2 / n) : 0;
   r.fallbacks = tracker.fallbacks();
   r.accepted = delivered.accepted, r.refused = delivered.refused, r.first_refusal = delivered.first_refusal;
-  r.peak_accel_jump = delivered.peak_accel_jump, r.peak_jerk_jump = delivered.peak_jerk_jump;
+  r.peak_accel_jump = delivered.peak.a, r.peak_jerk_jump = delivered.peak.j;
   r.collided = sim.events().collided;
   return r;
 }

@@ -11,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "aeroact/inference/execution.hpp"
 #include "aeroact/model/model.hpp"
 #include "aeroact/observation/history.hpp"
 #include "aeroact/sampler/flow.hpp"
@@ -35,12 +36,19 @@ struct InferenceSettings {
   sampler::SamplerSettings sampler;
   uint64_t seed = 1;
   sampler::GuidanceMode guidance = sampler::GuidanceMode::Self;
-  // t_infer of the guidance index arithmetic: > 0 a fixed value (e.g. the end-to-end latency),
-  // 0: the measured duration of the vehicle's previous inference (the paper's t_infer).
+  // t_infer of the guidance index arithmetic: > 0 a fixed value, 0: the expected end-to-end
+  // latency (the vehicle's LatencyEstimate), which is what the paper's t_infer stands for.
   double guidance_latency_s = 0;
+  // With plan_ahead, guidance keeps chunks consistent rather than covering the latency (the
+  // chunk starts at t_exec already): at most this many rows are guided (0: no cap).
+  int guidance_max_prefix = 2;
+  bool plan_ahead = true;  // plan each chunk from where the vehicle will be at t_exec (execution.hpp)
+  LatencySettings latency;
+  trajectory::YawRule yaw;  // the decoder's (trajectory section), to replay what was sent
   double emulated_latency_s = 0;  // SITL: an inference takes at least this long on the node's clock
   int num_actions = 24, action_dim = 9;
   double t_data = 0.1, segment_duration = 2.0;
+  trajectory::ChunkSpec spec() const;
   std::string model_kind = "hover";  // hover | worker
   std::string worker_endpoint;
   double worker_call_timeout_s = 1.0, worker_encode_timeout_s = 5.0;
@@ -55,6 +63,8 @@ struct ChunkResult {
   std::string model_id;
   sampler::Chunk actions;
   int64_t t_obs_ns = 0;
+  int64_t t_exec_ns = 0;     // when action 0 starts (0: planned from the observation, at t_obs)
+  trajectory::Anchor start;  // what it was planned from (world frame), with t_exec
   observation::VehicleState state;
   int64_t start_ns = 0, end_ns = 0;  // on the node's clock
   sampler::GuidanceMode guidance = sampler::GuidanceMode::None;
@@ -69,7 +79,26 @@ struct Job {
   observation::Observation obs;
   std::optional<sampler::Chunk> previous;  // the vehicle's previous clean chunk
   int64_t previous_t_obs_ns = 0;
-  double previous_inference_s = 0;
+  std::optional<SentChunk> previous_sent;  // the same with where it started (plan_ahead)
+  double expected_latency_s = 0;           // L: capture -> chunk onboard, expected
+};
+
+// What one vehicle's next inference needs from the ones before it: the previous chunk (guidance),
+// where it started (plan_ahead) and the expected latency. The service's channel and the batch
+// evaluation keep it alike.
+class ChunkMemory {
+ public:
+  explicit ChunkMemory(const LatencySettings& latency) : latency_(latency) {}
+  void fill(Job& job) const;          // previous chunk, its start, the expected latency
+  void commit(const ChunkResult& r);  // r was published
+  void on_latency(double latency_s) { latency_.add(latency_s); }
+  double expected_latency_s() const { return latency_.expected(); }
+
+ private:
+  std::optional<sampler::Chunk> last_chunk_;
+  int64_t last_t_obs_ns_ = 0;
+  std::optional<SentChunk> last_sent_;
+  LatencyEstimate latency_;
 };
 
 // Everything the service knows about one vehicle.
@@ -84,6 +113,9 @@ class VehicleChannel {
   std::string on_instruction(const std::string& text, uint8_t task_kind);
   // The simulator's ground truth at `stamp_ns` (privileged models only).
   void on_privileged(int64_t stamp_ns, const observation::Privileged& p);
+  // A measured capture -> chunk-onboard latency (the tracker's LatencyReport).
+  void on_latency(double latency_s) { memory_.on_latency(latency_s); }
+  double expected_latency_s() const { return memory_.expected_latency_s(); }
 
   // What is missing before an inference can run ("" when ready): frames, state, instruction.
   std::string not_ready() const;
@@ -108,10 +140,8 @@ class VehicleChannel {
   observation::Privileged privileged_;
   int64_t privileged_stamp_ns_ = 0;
   bool has_instruction_ = false;
-  // Previous chunk (clean) for guidance.
-  std::optional<sampler::Chunk> last_chunk_;
-  int64_t last_t_obs_ns_ = 0;
-  double last_inference_s_ = 0;
+  ChunkMemory memory_;         // the previous chunk (guidance, plan start), the expected latency
+  int64_t last_t_obs_ns_ = 0;  // newest frame inferred on
   uint64_t sequence_ = 0;
   uint64_t frames_refused_ = 0;
   std::mt19937_64 rng_;

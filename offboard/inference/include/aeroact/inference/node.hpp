@@ -23,6 +23,7 @@ struct InferenceTopics {
   std::string camera, state, instruction, chunk, heartbeat;  // relative to each vehicle's namespace
   std::string sim_status;                                    // privileged models only
   std::string clock_offset;  // aeroact_msgs/ClockOffset of the vehicle (aeroact-clocksync --client)
+  std::string latency;       // aeroact_msgs/LatencyReport of the vehicle's tracker (the expected latency)
   static InferenceTopics from_config(const config::Config& cfg);
 };
 
@@ -46,6 +47,11 @@ struct ChunkTiming {
 // and the page faults of touching them cost ~1 ms per frame on a small VM (measured with
 // aeroact-bench-inference). Process-wide; called by aeroact-inference at start.
 void keep_frame_buffers_in_heap();
+
+// The one conversion of an inference result to its wire message (frame_sent / frame_received
+// are the caller's: they come from the frame's arrival). The batch evaluation uses it too.
+aeroact_msgs::msg::ActionChunk chunk_message(const ChunkResult& r, uint32_t vehicle_id,
+                                             const InferenceSettings& settings, int64_t now_ns);
 
 class InferenceNode {
  public:

@@ -11,15 +11,20 @@
 
 namespace aeroact::model {
 
-// The chunk that brakes from the observed velocity and acceleration to rest over brake_time_s
+// The state a model plans its chunk from: the observation's plan start when the service gave
+// one (the predicted reference at t_exec), else the observed state (t = 0 is t_obs).
+trajectory::Anchor planning_start(const observation::Observation& obs);
+
+// The chunk that brakes from the start's velocity and acceleration to rest over brake_time_s
 // (a quintic to p + v T / 2), then holds: the safe choice of every model that has no better one.
-Chunk brake_to_hover(const observation::VehicleState& state, const trajectory::ChunkSpec& spec,
-                     double brake_time_s = 2.0);
+// Encoded with the decoder's yaw rule (trajectory::encode_chunk).
+Chunk brake_to_hover(const trajectory::Anchor& start, const trajectory::ChunkSpec& spec,
+                     const trajectory::YawRule& yaw, double brake_time_s = 2.0);
 
 class HoverModel : public ActionModel {
  public:
-  explicit HoverModel(trajectory::ChunkSpec spec, double brake_time_s = 2.0)
-      : spec_(spec), brake_time_s_(brake_time_s) {}
+  HoverModel(trajectory::ChunkSpec spec, trajectory::YawRule yaw, double brake_time_s = 2.0)
+      : spec_(spec), yaw_(yaw), brake_time_s_(brake_time_s) {}
   ModelInfo info() override;
   std::unique_ptr<ModelContext> encode(const observation::Observation& obs) override;
   Chunk velocity(ModelContext& ctx, const Chunk& x, double sigma) override;
@@ -29,6 +34,7 @@ class HoverModel : public ActionModel {
 
  private:
   trajectory::ChunkSpec spec_;
+  trajectory::YawRule yaw_;
   double brake_time_s_;
 };
 

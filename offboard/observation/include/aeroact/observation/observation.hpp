@@ -36,6 +36,17 @@ struct Privileged {
   Eigen::Vector3d target_position = Eigen::Vector3d::Zero();
 };
 
+// Where and when the chunk will start: the service's prediction of the reference the tracker
+// flies at t_exec = t_obs + the expected latency (world frame; yaw fixes the first local frame).
+// A model plans its chunk from here; not valid: from the observed state at t_obs.
+struct PlanStart {
+  bool valid = false;
+  int64_t t_exec_ns = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero(),
+                  acceleration = Eigen::Vector3d::Zero();
+  double yaw = 0;
+};
+
 struct Observation {
   uint32_t vehicle_id = 0;
   int64_t t_obs_ns = 0;                              // capture time of the newest frame
@@ -45,6 +56,7 @@ struct Observation {
   std::string instruction;
   uint8_t task_kind = 0;
   Privileged privileged;
+  PlanStart plan;
 };
 
 }  // namespace aeroact::observation

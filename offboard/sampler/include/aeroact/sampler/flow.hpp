@@ -58,6 +58,12 @@ Overlap self_guidance_overlap(double t_infer, double t_interval, double t_data, 
 // RTC's: d = ceil(t_infer / t_data) delayed actions, s = round(t_interval / t_data) executed,
 // with d <= s <= p - d (RTC's bound; d is lowered to fit when s is small).
 Overlap rtc_overlap(double t_infer, double t_interval, double t_data, int num_actions);
+// Planned chunks (the new one starts where the previous plan is at t_exec, execution.hpp):
+// s = shift, the whole actions of the previous chunk started by then; d from t_infer as above
+// (floor for self, ceil for RTC), at most max_prefix (0: no cap): the latency is absorbed by
+// t_exec already, so the guided rows only keep consecutive chunks consistent. RTC keeps
+// 1 <= d <= s; s + d <= p always.
+Overlap planned_overlap(GuidanceMode mode, double t_infer, int shift, double t_data, int num_actions, int max_prefix);
 // RTC soft mask: 1 for i < d; for d <= i < p - s, c = (p - s - i) / (p - s - d + 1) and
 // W_i = c (e^c - 1) / (e - 1); 0 for i >= p - s.
 Eigen::VectorXd rtc_mask(int num_actions, const Overlap& overlap);

@@ -2,8 +2,9 @@
 // Chunks in flight to the hand-off, for benchmarks and batch evaluation (no transport): each
 // arrives a latency after it was computed and is handed to the trajectory manager then. With
 // compensation off it is executed as if it had been observed on arrival (its t_obs replaced by
-// the arrival time) - the baseline latency compensation is measured against. Records what the
-// manager accepted or refused and the peak jump of the reference at the switches.
+// the arrival time, t_exec cleared) - the baseline latency compensation is measured against.
+// Records what the manager accepted or refused (late ones counted apart) and the reference's
+// jumps at the switches (peak and mean of |after - before| in p, v, a, j).
 #include <deque>
 #include <string>
 
@@ -18,9 +19,10 @@ class DelayedDelivery {
   void deliver(double now, TrajectoryManager& manager, bool compensate);
   size_t in_flight() const { return in_flight_.size(); }
 
-  int accepted = 0, refused = 0;
+  int accepted = 0, refused = 0, late = 0;
   std::string first_refusal;
-  double peak_accel_jump = 0, peak_jerk_jump = 0;  // |after - before| of the reference at a switch
+  SwitchGap peak, sum;  // of the reference at the accepted switches
+  SwitchGap mean() const;
 
  private:
   struct Pending {

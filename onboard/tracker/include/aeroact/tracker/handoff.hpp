@@ -1,9 +1,19 @@
 #pragma once
 // The chunk hand-off: from ActionChunks to the time-indexed world-frame reference the MPC samples.
-//   - Time is absolute: action k belongs to t_obs + k t_data (t_obs is the newest frame's capture
-//     stamp: the onboard clock with an onboard camera; converted with clock_offset_s otherwise).
-//     Actions whose time has passed when the chunk arrives are skipped, never executed late; a
-//     chunk whose whole horizon is past is refused.
+//   - Planned chunks (t_exec set; what aeroact-inference sends): planned from where the vehicle
+//     will be. Action k belongs to t_exec + k t_data, t_exec = t_obs + the service's expected
+//     latency, on the action grid of the previous chunk. The chunk is decoded from this tracker's
+//     committed reference at t_exec (p, v, a and yaw) and becomes the reference at t_exec, not on
+//     arrival: the switch is continuous in p, v, a and yaw by construction, with no blend and
+//     no jerk limit (the reported gap says what jerk the switch really has). A chunk that
+//     arrives more than late_tolerance_s after its t_exec is refused as late (its plan started
+//     from a state already flown past); one whose t_exec is not after the scheduled chunk's is
+//     refused as out of order.
+//   - Observation-anchored chunks (t_exec = 0): action k belongs to t_obs + k t_data (t_obs is the
+//     newest frame's capture stamp: the onboard clock with an onboard camera; converted with
+//     clock_offset_s otherwise). Actions whose time has passed when the chunk arrives are skipped,
+//     never executed late; a chunk whose whole horizon is past is refused; the switch blends
+//     (below).
 //   - Anchor: `committed` builds the chunk from the position, velocity and acceleration of the
 //     reference that was being flown at t_obs (so consecutive chunks agree where they overlap);
 //     `estimated` from the state the policy saw (the chunk's StateSnapshot). The local frame's
@@ -35,6 +45,7 @@ struct HandoffSettings {
   enum class Anchor { Committed, Estimated } anchor = Anchor::Committed;
   double blend_time_s = 0.2;
   double stop_time_s = 2.0;
+  double late_tolerance_s = 0.02;  // a planned chunk may switch this long after its t_exec
   // t_obs's clock minus ours: 0 when the camera stamps frames on our (onboard) clock.
   double clock_offset_s = 0;
   bool use_clock_offset_estimate = false;  // a camera stamped offboard: aeroact-clocksync's estimate
@@ -46,15 +57,26 @@ struct HandoffSettings {
 
 struct ChunkInput {
   uint64_t sequence = 0;
-  double t_obs = 0;  // publisher's clock, seconds
+  double t_obs = 0;   // publisher's clock, seconds
+  double t_exec = 0;  // publisher's clock; 0: an observation-anchored chunk
   std::vector<float> rows;
   trajectory::Anchor observed;  // the state the policy saw (world frame), t relative to t_obs = 0
+  std::optional<trajectory::Anchor> planned;  // the plan start the service used (world frame)
+};
+
+// The reference just before and just after a switch, at the switch time.
+struct SwitchGap {
+  double p = 0, v = 0, a = 0, j = 0, yaw = 0;  // norms of after - before
 };
 
 struct HandoffVerdict {
   bool accepted = false;
   std::string reason;
   int skipped_actions = 0;  // already in the past on arrival
+  bool late = false;        // refused for arriving after its t_exec
+  double switch_t = 0;      // when it becomes the reference (ours)
+  SwitchGap gap;
+  double plan_mismatch_m = 0;  // |plan start the service used - committed reference at t_exec|
 };
 
 enum class ReferenceState { Idle, Blending, Tracking, Decelerating, Hover };
@@ -70,8 +92,9 @@ class TrajectoryManager {
 
   trajectory::FlatOutput sample(double t) const;
   ReferenceState state(double t) const;
-  double reference_age(double now) const;  // now minus the active chunk's t_obs (0 without one)
-  uint64_t active_sequence() const { return active_ ? active_->sequence : 0; }
+  double reference_age(double now) const;  // now minus the t_obs of the chunk flown now (0 without one)
+  uint64_t sequence_at(double t) const;    // the chunk flown at t (0: none, the hold)
+  uint64_t newest_sequence() const { return active_ ? active_->sequence : 0; }  // accepted last
   const HandoffSettings& settings() const { return settings_; }
   // The clock offset estimate changes while flying (aeroact-clocksync); applies to later chunks.
   void set_clock_offset(double offset_s) { settings_.clock_offset_s = offset_s; }
@@ -79,7 +102,8 @@ class TrajectoryManager {
  private:
   struct Active {
     uint64_t sequence = 0;
-    double t_obs = 0;  // ours
+    double t_obs = 0;   // ours
+    double origin = 0;  // ours: t_exec, or t_obs for an observation-anchored chunk
     trajectory::ChunkReference reference;
     double switch_t = 0, blend_end = 0;
     trajectory::Quintic3D blend;
@@ -89,6 +113,9 @@ class TrajectoryManager {
     double stop_yaw = 0;
   };
   trajectory::FlatOutput sample_active(const Active& a, double t) const;
+  HandoffVerdict accept_planned(double now, const ChunkInput& chunk, double t_obs);
+  // The brake to rest after the chunk's last action window; installs `a` as the newest chunk.
+  void install(Active a);
 
   // The composite before the active chunk's switch, for sampling times before it (the committed
   // anchor at a t_obs that precedes the switch): the last few chunks, oldest first.

@@ -6,6 +6,7 @@
 // until the first chunk, and steps on every state sample (so it follows simulation time in
 // lockstep SITL and the IMU clock in flight), at most at tracker.rate_hz.
 #include <atomic>
+#include <deque>
 #include <memory>
 #include <mutex>
 
@@ -27,6 +28,10 @@ struct TrackerTopics {
 
 // The stage stamps of each chunk go out as a LatencyReport when its first command is computed
 // (or when it is refused), on this node's clock: the system clock, or /clock with use_sim_time.
+// The one conversion of a wire ActionChunk to the hand-off's input (float rows as they travelled,
+// t_exec and the plan start, the observed state). The batch evaluation uses it too.
+ChunkInput chunk_input(const aeroact_msgs::msg::ActionChunk& msg);
+
 class TrackerNode {
  public:
   TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node,
@@ -41,7 +46,8 @@ class TrackerNode {
   void publish_status(double t, const TrackerOutput& out);
   int64_t now_ns() const { return use_sim_time_ ? sim_clock_.now_ns() : system_clock_.now_ns(); }
   aeroact_msgs::msg::LatencyReport latency_report(const aeroact_msgs::msg::ActionChunk& chunk, int64_t received_ns);
-  void publish_pending_report(int64_t applied_ns, const std::string& refusal);
+  void publish_report(aeroact_msgs::msg::LatencyReport r, int64_t applied_ns, const std::string& refusal);
+  void publish_applied_reports(double t, int64_t applied_ns);
 
   Tracker tracker_;
   TrackerTopics topics_;
@@ -60,7 +66,9 @@ class TrackerNode {
   time::SimClock sim_clock_;
   // The newest ClockOffset (offboard minus onboard), for the reports' conversion.
   double offset_s_ = 0, offset_uncertainty_s_ = -1;
-  std::optional<aeroact_msgs::msg::LatencyReport> pending_report_;  // accepted, no command yet
+  // Accepted chunks with no command computed from them yet (a planned chunk waits for its
+  // t_exec), oldest first.
+  std::deque<aeroact_msgs::msg::LatencyReport> pending_reports_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ControlCommand>> command_pub_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::TrackerStatus>> status_pub_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::TrajectoryReference>> reference_pub_;

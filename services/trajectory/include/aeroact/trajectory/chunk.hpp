@@ -85,8 +85,15 @@ struct TrajectoryPoint {
 };
 using Trajectory = std::function<TrajectoryPoint(double t)>;
 
-// The labels a chunk starting at offset 0 would have had for this trajectory: action k joins the
-// state at k t_data to the state at k t_data + T, in the local frame at k t_data.
-std::vector<Action> label_chunk(const Trajectory& trajectory, const ChunkSpec& spec);
+// The one encode rule, the inverse of ChunkReference::chained: the actions whose chained decoding
+// from `start` (same spec, same yaw rule) ends segment k in the trajectory's state at
+// k t_data + T, for every k. Action k is labelled in the frame the decoder will have at anchor k
+// (the state segment k-1 reaches after t_data, the yaw the rule gives there), never in the
+// trajectory's own heading, so a producer (the expert, a dataset) and the tracker agree on every
+// frame. Every producer of chunks calls this; the decoder is ChunkReference::chained.
+std::vector<Action> encode_chunk(const Trajectory& trajectory, const Anchor& start, const ChunkSpec& spec,
+                                 const YawRule& yaw);
+// The same from the trajectory's own state at offset 0 (its p, v, a and yaw).
+std::vector<Action> encode_chunk(const Trajectory& trajectory, const ChunkSpec& spec, const YawRule& yaw);
 
 }  // namespace aeroact::trajectory

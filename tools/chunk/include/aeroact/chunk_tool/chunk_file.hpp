@@ -25,7 +25,7 @@ struct ChunkFile {
 // Throws ChunkFileError naming the key, row and column of anything missing or malformed.
 ChunkFile parse_chunk_yaml(const std::string& text, const std::string& origin);
 // A valid example: a gentle climbing left turn, labelled from an analytic trajectory.
-ChunkFile example_chunk(const trajectory::ChunkSpec& spec);
+ChunkFile example_chunk(const trajectory::ChunkSpec& spec, const trajectory::YawRule& yaw);
 std::string to_yaml(const ChunkFile& chunk);
 
 // CSV header and one row per sample from t0 to t1 (seconds after t_obs) every dt: kinematics,

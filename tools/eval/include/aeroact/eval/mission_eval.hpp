@@ -10,6 +10,7 @@
 
 #include "aeroact/sampler/flow.hpp"
 #include "aeroact/sim/metrics.hpp"
+#include "aeroact/tracker/handoff.hpp"
 
 namespace aeroact::config {
 class Config;
@@ -29,7 +30,9 @@ struct Cell {
 struct EpisodeOutcome {
   sim::EpisodeResult result;
   double peak_accel_jump = 0, peak_jerk_jump = 0;  // reference at chunk switches
-  int chunks_accepted = 0, chunks_refused = 0;
+  tracker::SwitchGap mean_gap, peak_gap;           // |after - before| of p, v, a, j at the switches
+  double consistency_m = -1;  // mean RMS world distance of consecutive chunks over their overlap
+  int chunks_accepted = 0, chunks_refused = 0, chunks_late = 0;
   std::string first_refusal;
 };
 
@@ -39,7 +42,9 @@ struct CellSummary {
   Cell cell;
   sim::TableRow row;
   double peak_accel_jump = 0, peak_jerk_jump = 0;  // mean over episodes of each one's peak
-  double refused_per_episode = 0;
+  double mean_dp = 0, mean_dv = 0;                 // mean over episodes of the mean switch gap
+  double consistency_m = 0;                        // mean over episodes (those with a value)
+  double refused_per_episode = 0, late_per_episode = 0;
 };
 
 std::vector<CellSummary> summarise(const std::vector<std::pair<Cell, EpisodeOutcome>>& outcomes);

@@ -47,9 +47,15 @@ struct EpisodeResult {
   bool collided = false;  // exists t: terminated or collision
   bool reached = false;   // env success or exists t: d <= tau_s
   bool success = false;   // search: reached and not collided; track: view_success
+  bool ended_early = false;  // the samples stop before the episode's duration (a crash)
+  double end_time_s = 0;     // episode time of the last sample
 };
 
-EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task, const MetricParams& params);
+// duration_s > 0: the episode's scheduled length. Samples that an early end left out (from the
+// last sample to duration_s, at sample_rate_hz) count as neither in view nor centered, and the
+// episode as terminated; the final distance stays d at the last valid sample.
+EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task, const MetricParams& params,
+                            double duration_s = 0);
 
 // One row of the paper's tables: the mean over episodes of one (task, frequency, label).
 struct TableRow {
