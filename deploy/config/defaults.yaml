@@ -33,8 +33,10 @@ trajectory:
   num_actions: 24
   t_data: 0.1
   segment_duration: 2.0
-  # Reference yaw (the actions carry none): hold | velocity | endpoint (see chunk.hpp).
-  yaw_rule: velocity
+  # Reference yaw (the actions carry none): hold | velocity | endpoint (see chunk.hpp). Chosen by
+  # evaluation (aeroact-mission-eval, README "Chunk execution"): endpoint keeps the camera on
+  # where the plan goes and so on a tracked target (centered 76-85 % vs 50-57 % for velocity).
+  yaw_rule: endpoint
   yaw_rate_limit: 1.5        # rad/s
   yaw_min_speed: 0.3         # m/s: below it, velocity mode holds the yaw
   yaw_min_distance: 0.3      # m: within it, endpoint mode holds the yaw
@@ -239,6 +241,13 @@ safety:
 tracker:
   controller: om_mpc             # om_mpc | se3 (the geometric baseline; also the MPC's fallback)
   rate_hz: 100                   # control loop (realtime); lockstep: every estimator output tick
+  # The command path as the tracker models it (tracker.hpp): each command acts this long after it
+  # is computed (transport + forwarding + FC), through the FC's first-order rate response; the
+  # OM-MPC controls the state predicted for then. 0: no prediction. Without it the OM-MPC falls
+  # into a limit cycle from ~5 ms of delay (aeroact-bench-tracker --delay-sweep).
+  delay_model:
+    command_delay_s: 0.02
+    rate_time_constant_s: [0.06, 0.06, 0.10]   # the FC's rate loop (sim.fc.rate_time_constant in SITL)
   # OM-MPC (on-manifold MPC) on the error state (dp, dv, dtheta); inputs collective acceleration
   # and body rates. The public re-implementations' weights (Q = 15000/40/80, R = 0.5/0.6 over
   # 20 x 10 ms) are too stiff for this simulator's motor lag and rate loop (they crash it: see
@@ -288,6 +297,11 @@ inference:
   vehicles:
     - {id: 0, namespace: drone0}
   rate_hz: 2.0                   # per vehicle; the paper evaluates 1, 2 and 5 Hz; 0: back to back
+  # Rate mode, real time: a due inference waits for the next camera frame when the newest one
+  # arrived more than frame_fresh_s ago (at most frame_wait_s), so it starts on a fresh frame
+  # instead of one up to a frame period old (the "queue" stage of the latency reports).
+  frame_fresh_s: 0.01
+  frame_wait_s: 0.11
   history:
     frames: 9                    # h (the paper compares 1 and 9)
     stride: 3                    # Delta, in actions (t_data each): 9 x 3 x 0.1 s = 2.4 s of context
@@ -308,7 +322,7 @@ inference:
     latency_s: 0.0
     # With execution.plan_ahead the chunk already starts at t_exec: guidance only keeps chunks
     # consistent, over at most this many rows (0: floor(t_infer / t_data), the paper's prefix).
-    max_prefix_actions: 2
+    max_prefix_actions: 1
   execution:
     # Plan each chunk from where the vehicle will be: it starts at t_exec = t_obs + L, from the
     # reference the previously sent chunk sets there (offboard/inference/.../execution.hpp); the

@@ -70,7 +70,17 @@ TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
       EXPECT_GT(s[k], 0) << "chunk " << r.chunk_sequence() << " stamp " << k;
       EXPECT_GE(s[k + 1] + slack, s[k]) << "chunk " << r.chunk_sequence() << " stage " << k;
     }
-    EXPECT_LT(s[6] - s[0], time::from_seconds(0.5)) << "chunk " << r.chunk_sequence() << " end to end";
+    // Planned from where the vehicle will be: the first command from a chunk is computed at its
+    // t_exec (within a control tick and the hand-off's late tolerance), so end to end is the
+    // expected latency it was planned for: 1 s before any report (latency_initial_s), then
+    // measured - on one host, well under 0.5 s.
+    const int64_t t_exec = time::to_ns(r.t_exec());
+    ASSERT_GT(t_exec, s[0]) << "chunk " << r.chunk_sequence();
+    EXPECT_GE(s[6], t_exec - time::from_seconds(0.011)) << "chunk " << r.chunk_sequence() << " applied before t_exec";
+    EXPECT_LT(s[6] - t_exec, time::from_seconds(0.03)) << "chunk " << r.chunk_sequence() << " applied late";
+    if (accepted.size() > 3) {
+      EXPECT_LT(s[6] - s[0], time::from_seconds(0.5)) << "chunk " << r.chunk_sequence() << " end to end";
+    }
   }
   EXPECT_GE(accepted.size(), 20u);  // 2 Hz over a 20 s episode
   for (size_t i = 1; i < accepted.size(); ++i)

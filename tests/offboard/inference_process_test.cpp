@@ -17,6 +17,7 @@
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/config/config.hpp"
+#include "aeroact/trajectory/execution.hpp"
 #include "aeroact/trajectory/settings.hpp"
 #include "aeroact/trajectory/validity.hpp"
 
@@ -102,7 +103,9 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
   const uint32_t domain = test::kInferenceProcess;
   const fs::path cfg = dir / "inference.yaml";
   std::ofstream(cfg) << "inference:\n  vehicles:\n    - {id: 0, namespace: drone0}\n"
-                        "    - {id: 7, namespace: drone7}\n  rate_hz: 5.0\n  guidance: {mode: self, latency_s: 0.3}\n";
+                        "    - {id: 7, namespace: drone7}\n  rate_hz: 5.0\n"
+                        "  guidance: {mode: self, latency_s: 0.3, max_prefix_actions: 0}\n"
+                        "  execution: {latency_s: 0.3}\n";
   process::ChildProcess service(
       {AEROACT_INFERENCE_BIN, "--config", cfg.string(), "--network", "loopback", "--domain", std::to_string(domain)},
       {}, (dir / "inference.log").string());
@@ -130,7 +133,8 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
   stream({&a, &b}, milliseconds(3000));
 
   const trajectory::ChunkSpec spec;
-  model::HoverModel hover(spec, trajectory::TrajectorySettings::from_config(config::Config::defaults()).yaw);
+  const auto settings = trajectory::TrajectorySettings::from_config(config::Config::defaults());
+  model::HoverModel hover(spec, settings.yaw);
   for (FakeVehicle* v : {&a, &b}) {
     std::vector<aeroact_msgs::msg::ActionChunk> got;
     while (auto c = v->chunks->take()) got.push_back(*c);
@@ -149,20 +153,47 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
       EXPECT_LE(time::to_ns(c.inference_start()), time::to_ns(c.inference_end()));
       EXPECT_NEAR(msg::from_msg(c.state().position()).x(), v->position.x(), 1e-12);
       if (i > 0) {
-        // t_infer fixed at 0.3 s: d = 3 actions from the previous chunk.
+        // t_infer fixed at 0.3 s, no cap: d = 3 actions from the previous chunk.
         EXPECT_EQ(c.guidance_mode(), aeroact_msgs::msg::ActionChunk_Constants::GUIDANCE_SELF);
         EXPECT_EQ(c.guided_prefix(), 3);
       }
+      // Planned from where the vehicle will be: t_exec = t_obs + 0.3 s (the fixed expected
+      // latency), at least t_data after the previous chunk's; from the observed state carried
+      // over the lead (the first chunk), else from the previous chunk decoded at t_exec.
+      std::optional<trajectory::SentChunk> previous;
+      if (i > 0)
+        previous = trajectory::SentChunk{std::vector<float>(got[i - 1].actions().begin(), got[i - 1].actions().end()),
+                                         time::to_ns(got[i - 1].t_exec()),
+                                         trajectory::Anchor{0, msg::from_msg(got[i - 1].anchor().position()),
+                                                            msg::from_msg(got[i - 1].anchor().velocity()),
+                                                            msg::from_msg(got[i - 1].anchor().acceleration()),
+                                                            got[i - 1].anchor().yaw()}};
+      const trajectory::Anchor observed{0, v->position, v->velocity, Eigen::Vector3d::Zero(),
+                                        trajectory::heading_of(msg::from_msg(c.state().orientation()).toRotationMatrix())};
+      const auto planned = trajectory::plan_start(t_obs, observed, 0.3, previous, spec, settings.yaw);
+      EXPECT_EQ(time::to_ns(c.t_exec()), planned.t_exec_ns) << "chunk " << i;
+      EXPECT_GE(planned.t_exec_ns, t_obs + 300'000'000LL);
+      EXPECT_LT((msg::from_msg(c.anchor().position()) - planned.start.p).norm(), 1e-9) << "chunk " << i;
+      EXPECT_LT((msg::from_msg(c.anchor().velocity()) - planned.start.v).norm(), 1e-9) << "chunk " << i;
+      if (i == 0) {
+        EXPECT_LT((planned.start.p - (v->position + 0.3 * v->velocity)).norm(), 1e-9);
+      }
       // The built-in model's flow carries every sample to its target (exactly: one point
-      // target); self-guidance replaces rows 0..d-1 by the previous chunk's rows s..s+d-1,
-      // s = floor((t_obs - previous t_obs) / t_data), d = 3.
+      // target, braking from the plan start); self-guidance replaces rows 0..d-1 by the
+      // previous chunk's rows s..s+d-1, s the previous chunk's whole actions started by t_exec.
       observation::Observation o;
+      o.t_obs_ns = t_obs;
       o.state.position = v->position;
       o.state.velocity = v->velocity;
       o.state.orientation = msg::from_msg(c.state().orientation());
-      const auto target = hover.target(o);
-      int s = 0;
-      if (i > 0) s = static_cast<int>(std::floor((t_obs - time::to_ns(got[i - 1].t_obs())) * 1e-8 + 1e-6));
+      o.plan = {true, planned.t_exec_ns, planned.start.p, planned.start.v, planned.start.a, planned.start.yaw};
+      auto target = hover.target(o);
+      for (int k = 0; k < 24; ++k)  // published in canonical ranges (the same endpoints)
+        target.row(k) = trajectory::Action::from_vector(target.row(k).transpose()).canonical().to_vector().transpose();
+      const int s = i > 0 ? planned.shift : 0;
+      if (i > 0) {
+        EXPECT_GE(s, 1);
+      }
       double worst = 0;
       for (int k = 0; k < 24; ++k)
         for (int d = 0; d < 9; ++d) {
@@ -172,12 +203,8 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
       EXPECT_LT(worst, 1e-5) << "chunk " << i << ", s " << s;
       EXPECT_GT(target.cwiseAbs().maxCoeff(), 0.1);  // a real braking chunk, not zeros
       // And the onboard side would accept it.
-      trajectory::Anchor anchor;
-      anchor.p = v->position;
-      anchor.v = v->velocity;
-      anchor.yaw = 0.3;
-      const auto verdict =
-          trajectory::validate_chunk(std::vector<float>(c.actions().begin(), c.actions().end()), anchor, spec, {}, {});
+      const auto verdict = trajectory::validate_chunk(std::vector<float>(c.actions().begin(), c.actions().end()),
+                                                      planned.start, spec, settings.yaw, settings.limits);
       EXPECT_TRUE(verdict.ok) << verdict.field << ": " << verdict.reason;
     }
     auto hb = v->latest_heartbeat();

@@ -259,3 +259,31 @@ TEST(Safety, StartsInHoverForAirborneSitlEpisodes) {
 }
 
 }  // namespace
+
+TEST(Safety, ForwardingOnReceiptSendsTheTrackersCommandOnceAndOnlyInPolicy) {
+  Rig rig;
+  rig.monitor->set_forward_on_receipt(true);
+  const safety::TrackerCommandInput cmd{3.0, Eigen::Vector3d(0.1, -0.2, 0.3)};
+  // Not in policy: nothing to forward, whatever the tracker says.
+  rig.monitor->on_tracker_command(rig.t(), cmd);
+  EXPECT_FALSE(rig.monitor->command_to_forward().has_value());
+  rig.tracker = true;
+  rig.fly_to_hover();
+  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
+  rig.run(0.5);
+  ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  rig.monitor->on_tracker_command(rig.t(), cmd);
+  const auto f = rig.monitor->command_to_forward();
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->collective_thrust_n, 3.0);
+  EXPECT_EQ(f->body_rates, cmd.body_rates);
+  EXPECT_TRUE(f->from_tracker);
+  // The loop adds no copy of it (the Rig's tick forwards nothing, so the vehicle gets none: the
+  // step is silent while the command is fresh).
+  const long silent = rig.silent_steps;
+  EXPECT_FALSE(rig.monitor->step(rig.t()).command.has_value());
+  EXPECT_EQ(rig.silent_steps, silent);
+  // An invalid command is not forwarded (and the trigger holds, as without forwarding).
+  rig.monitor->on_tracker_command(rig.t(), {NAN, Eigen::Vector3d::Zero()});
+  EXPECT_FALSE(rig.monitor->command_to_forward().has_value());
+}

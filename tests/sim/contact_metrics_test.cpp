@@ -194,9 +194,8 @@ TEST(Metrics, TablesAverageOverEpisodesPerFrequency) {
 
 namespace {
 
-// Flies level along +x at 5 m/s towards `episode`'s wall (or down into the floor) until the
-// episode ends; the far box (the target) stays ahead in view the whole time.
-EpisodeResult fly_into(Episode episode, const Vec3& velocity) {
+// Flies level (thrust = weight) with the given initial velocity until the episode ends.
+std::pair<EpisodeResult, SimEvents> fly_into(Episode episode, const Vec3& velocity) {
   const auto settings = simtest::default_settings();
   Simulator sim(settings, std::move(episode));
   sim.mutable_truth().v = velocity;
@@ -204,7 +203,7 @@ EpisodeResult fly_into(Episode episode, const Vec3& velocity) {
     sim.command(settings.vehicle.mass * 9.81, Vec3::Zero(), true);
     sim.step();
   }
-  return sim.result();
+  return {sim.result(), sim.events()};
 }
 
 }  // namespace
@@ -213,31 +212,38 @@ TEST(Scoring, AWallHitBetweenMetricTicksIsACollisionAndTheRestIsOutOfView) {
   const auto settings = simtest::default_settings();
   const double tick = 1.0 / settings.metrics.sample_rate_hz;
   auto episode = simtest::empty_episode(Vec3(0, 0, 2), true, 2.0);
-  // Contact at x + radius = face: 0.5 m + a third of a metric tick of flight at 5 m/s.
+  // The face 0.5 m + a third of a metric tick of flight at 5 m/s ahead of the vehicle's sphere;
+  // the far box (the target) stays ahead, in view, until the contact.
   const double face = settings.vehicle.radius + 0.5 + 5.0 * tick / 3;
   episode.scene.objects.push_back(wall("wall", Vec3(face + 0.05, 0, 2), Vec3(0.1, 4, 4)));
-  const auto r = fly_into(episode, Vec3(5, 0, 0));
-  const double hit_t = (face - settings.vehicle.radius) / 5.0;
-  ASSERT_GT(std::fmod(hit_t, tick), 0.2 * tick);  // the contact is off a metric tick
+  const auto [r, events] = fly_into(episode, Vec3(5, 0, 0));
+  ASSERT_TRUE(events.collided);
+  const double hit_t = events.collision_t;
+  ASSERT_GT(std::fmod(hit_t, tick), 0.1 * tick);  // the contact is off a metric tick
+  ASSERT_LT(std::fmod(hit_t, tick), 0.9 * tick);
   EXPECT_TRUE(r.collided);
   EXPECT_TRUE(r.ended_early);
-  EXPECT_NEAR(r.end_time_s, hit_t, 2e-3);  // sampled on the physics step of the contact
-  // In view from the start to the contact, out of view for the 2 s episode's remaining time.
-  const double expected_in_view = (std::floor(hit_t / tick) + 1) / (2.0 / tick + 1);
-  EXPECT_NEAR(r.in_view_rate, expected_in_view, 0.5 / (2.0 / tick));
-  EXPECT_LT(r.in_view_rate, 0.2);
+  EXPECT_NEAR(r.end_time_s, hit_t, 1e-9);  // sampled on the physics step of the contact
+  // In view on the ticks up to the contact and at the contact; out of view on every tick of the
+  // 2 s episode after it.
+  const double ticks_before = std::floor(hit_t / tick) + 1, ticks_after = std::floor((2.0 - hit_t) / tick);
+  EXPECT_NEAR(r.in_view_rate, (ticks_before + 1) / (ticks_before + 1 + ticks_after), 1e-12);
+  EXPECT_LT(r.in_view_rate, 0.1);
 }
 
 TEST(Scoring, AHardFloorImpactBetweenTicksIsACollision) {
   const auto settings = simtest::default_settings();
   const double tick = 1.0 / settings.metrics.sample_rate_hz;
-  // Falling at 4 m/s from a height that reaches the floor a third of a tick after a tick.
+  // Falling at about 4 m/s (over the crash speed; drag slows it a little) from a height that
+  // reaches the floor between two ticks (checked below).
   const double z0 = settings.vehicle.ground_clearance + 4.0 * (5 * tick + tick / 3);
-  auto episode = simtest::empty_episode(Vec3(0, 0, z0), true, 2.0);
-  episode.task = Task::Track;
-  const auto r = fly_into(episode, Vec3(0, 0, -4));
+  const auto [r, events] = fly_into(simtest::empty_episode(Vec3(0, 0, z0), true, 2.0), Vec3(0, 0, -4));
+  ASSERT_TRUE(events.collided);
+  EXPECT_EQ(events.collision_with, "ground");
+  ASSERT_GT(std::fmod(events.collision_t, tick), 0.1 * tick);
+  ASSERT_LT(std::fmod(events.collision_t, tick), 0.9 * tick);
   EXPECT_TRUE(r.collided);
   EXPECT_TRUE(r.ended_early);
   EXPECT_FALSE(r.success);
-  EXPECT_NEAR(r.end_time_s, 5 * tick + tick / 3, 3e-3);
+  EXPECT_NEAR(r.end_time_s, events.collision_t, 1e-9);
 }

@@ -38,16 +38,52 @@ TEST(TrackerClosedLoop, FollowsChunksDeliveredLateWhenCompensated) {
   // Executed from arrival instead of from t_obs, the same chunks put the vehicle far off the path.
   const auto without = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), {0.5, 0.2, false});
   EXPECT_GT(without.rmse, 3 * with.rmse);
-  // 0.8 s late (the paper's latency), with a policy that re-states the path: compensation keeps
-  // the vehicle on it, executing from arrival does not.
+  // 0.8 s late (the paper's latency), with a policy that re-states the path: planned from where
+  // the vehicle will be and switched to at t_exec, the chunks keep the vehicle on it, with
+  // switches continuous in p, v and a (the first one, after the hold, blends: excluded by the
+  // accel-jump figure, which is the reference's own jump at the switch); executed from arrival
+  // they do not.
   sim::Delivery late{0.5, 0.8, true};
   late.correct_offset = false;
+  late.plan_ahead = true;
   const auto late_with = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), late);
   late.compensate = false;
   const auto late_without = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), late);
   EXPECT_FALSE(late_with.collided);
-  EXPECT_LT(late_with.rmse, 1.0);
-  EXPECT_GT(late_without.rmse, 4 * late_with.rmse);
+  EXPECT_EQ(late_with.refused, 0) << late_with.first_refusal;
+  EXPECT_LT(late_with.rmse, 0.6);
+  EXPECT_LT(late_with.peak_accel_jump, 1e-6);
+  EXPECT_GT(late_without.rmse, 3 * late_with.rmse);
+  // On time (0.2 s) the planned chunks track as well as the observation-anchored ones.
+  sim::Delivery planned{0.5, 0.2, true};
+  planned.plan_ahead = true;
+  const auto on_time = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), planned);
+  EXPECT_LT(on_time.rmse, 1.5 * with.rmse + 0.02);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(TrackerClosedLoop, TheOmMpcStaysStableWith20msOfCommandDelay) {
+  const auto cfg = config::Config::defaults();
+  const auto sim_settings = sim::SimSettings::from_config(cfg);
+  auto settings = tracker::TrackerSettings::from_config(cfg);
+  ASSERT_EQ(settings.controller, tracker::TrackerSettings::Controller::OmMpc);
+  sim::Delivery direct{0.0, 0.0, true};  // the path itself as the reference: the controller alone
+  const auto undelayed = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), direct);
+  direct.command_delay_s = 0.02;
+  const auto delayed = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), direct);
+  EXPECT_FALSE(delayed.collided);
+  EXPECT_LT(delayed.rmse, 0.15);
+  // No limit cycle: the tilt stays within 5 degrees of what the reference demands (beyond the
+  // undelayed flight's own excess) and the roll/pitch rates stay calm.
+  EXPECT_LT(delayed.max_tilt_excess_deg, undelayed.max_tilt_excess_deg + 5) << undelayed.max_tilt_excess_deg;
+  EXPECT_LT(delayed.rms_roll_pitch_rate, 2 * undelayed.rms_roll_pitch_rate + 0.1);
+  // Without the delay model the same flight falls into the limit cycle (the test can fail).
+  settings.delay.command_delay_s = 0;
+  const auto unmodelled = sim::run_tracking(sim_settings, settings, sim::figure8_case(2.0), direct);
+  EXPECT_GT(unmodelled.max_tilt_excess_deg, 30);
 }
 
 }  // namespace

@@ -170,7 +170,7 @@ TEST(Settings, DefaultsLoadAndBadValuesNameTheirKey) {
   EXPECT_EQ(s.spec.num_actions, 24u);
   EXPECT_DOUBLE_EQ(s.spec.t_data, 0.1);
   EXPECT_DOUBLE_EQ(s.spec.segment_duration, 2.0);
-  EXPECT_EQ(s.yaw.mode, YawRule::Mode::Velocity);
+  EXPECT_EQ(s.yaw.mode, YawRule::Mode::Endpoint);
   cfg.set("trajectory.yaw_rule=spin");
   try {
     TrajectorySettings::from_config(cfg);

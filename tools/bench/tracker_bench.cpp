@@ -18,7 +18,11 @@ Prints (1) OM-MPC solve time p50/p99 against an unconstrained Riccati solve of t
 (target: p99 within 3x), (2) tracking RMSE in the simulator for OM-MPC and the SE(3) baseline on
 hover, circles, figure-8s and random paths (target: OM-MPC at most 0.7x), (3) chunk sequences
 delivered with 0, 0.2 and 0.8 s latency with and without compensation: position error and the
-peak acceleration / jerk jump of the reference at switches. --quick: fewer cases.
+peak acceleration / jerk jump of the reference at switches (compensated: observation-anchored
+and planned at t_exec), (4) a command-delay sweep (0, 5, 10, 20, 40 ms between the tracker and
+the flight controller) for OM-MPC with and without its delay model and for SE(3): RMSE, the
+largest tilt beyond the reference's and the RMS roll/pitch rate (a limit cycle shows in both).
+--quick: fewer cases.
 )";
 
 double percentile(std::vector<double> v, double q) {
@@ -129,19 +133,42 @@ int main(int argc, char** argv) {
             << "  policy       latency  compensated  RMSE (m)  max (m)  peak accel jump  peak jerk jump\n";
   for (bool closed_loop : {false, true}) {
     for (double latency : {0.0, 0.2, 0.8}) {
-      for (bool compensate : {true, false}) {
+      for (int mode : {0, 1, 2}) {  // planned at t_exec, observation-anchored, uncompensated
+        const bool compensate = mode < 2;
         if (latency == 0.0 && !compensate) continue;
         sim::Delivery d{0.5, latency, compensate};
         d.correct_offset = closed_loop;
+        d.plan_ahead = mode == 0;
         const auto r = sim::run_tracking(sim_settings, mpc_settings, sim::figure8_case(2.0), d);
         std::cout << "  " << (closed_loop ? "closed loop" : "open loop  ") << "  " << std::setw(5) << latency << "    "
-                  << (compensate ? "yes" : "no ") << "          " << std::setw(7) << r.rmse << "  " << std::setw(7)
+                  << (mode == 0 ? "t_exec" : mode == 1 ? "t_obs " : "no    ") << "       " << std::setw(7) << r.rmse
+                  << "  " << std::setw(7)
                   << r.max_error << "  " << std::setw(9) << r.peak_accel_jump << "        " << std::setw(9)
                   << r.peak_jerk_jump
                   << (r.refused ? "   (" + std::to_string(r.refused) + " refused, first: " + r.first_refusal + ")" : "")
                   << (r.collided ? "   CRASHED" : "") << "\n";
       }
     }
+  }
+
+  // (4) Command delay: the tracker's commands reach the flight controller late.
+  std::cout << "\ncommand delay, 2 m/s figure-8, the path as the reference (tilt+: largest tilt beyond the "
+               "reference's, deg; rate: RMS roll/pitch rate, rad/s):\n"
+            << "  delay ms   OM-MPC (model " << mpc_settings.delay.command_delay_s * 1e3
+            << " ms): RMSE tilt+ rate   OM-MPC (no model): RMSE tilt+ rate   SE(3): RMSE tilt+ rate\n";
+  auto unmodelled = mpc_settings;
+  unmodelled.delay.command_delay_s = 0;
+  for (double delay : {0.0, 0.005, 0.01, 0.02, 0.04}) {
+    sim::Delivery d{0.0, 0.0, true};
+    d.command_delay_s = delay;
+    std::cout << "  " << std::setw(6) << delay * 1e3;
+    for (const auto* s : {&mpc_settings, &unmodelled, &se3_settings}) {
+      const auto r = sim::run_tracking(sim_settings, *s, sim::figure8_case(2.0), d);
+      std::cout << "      " << std::setw(7) << r.rmse << " " << std::setw(6) << std::setprecision(1)
+                << r.max_tilt_excess_deg << " " << std::setw(5) << std::setprecision(2) << r.rms_roll_pitch_rate
+                << std::setprecision(3) << (r.collided ? " CRASHED" : "");
+    }
+    std::cout << "\n";
   }
   return 0;
 }

@@ -34,6 +34,8 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
     s.vehicles.push_back(e);
   }
   s.rate_hz = config::get_number(cfg, b + "rate_hz", Bound::NonNegative);
+  s.frame_fresh_s = config::get_number(cfg, b + "frame_fresh_s", Bound::NonNegative);
+  s.frame_wait_s = config::get_number(cfg, b + "frame_wait_s", Bound::NonNegative);
   const auto traj = trajectory::TrajectorySettings::from_config(cfg);
   s.num_actions = static_cast<int>(traj.spec.num_actions);
   s.t_data = traj.spec.t_data;
@@ -198,7 +200,7 @@ void ChunkMemory::commit(const ChunkResult& r) {
   last_chunk_ = r.actions;
   last_t_obs_ns_ = r.t_obs_ns;
   if (r.t_exec_ns > 0)
-    last_sent_ = SentChunk{r.actions, r.t_exec_ns, r.start};
+    last_sent_ = trajectory::SentChunk{model::rows_of(r.actions), r.t_exec_ns, r.start};
   else
     last_sent_.reset();
 }
@@ -233,15 +235,15 @@ std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std:
     if (settings_.plan_ahead) {
       // Planned from where the vehicle will be at t_exec: the reference the previous chunk sets
       // there, else the observed state carried forward.
-      const auto ps = plan_start(obs.t_obs_ns, observed, job.expected_latency_s, job.previous_sent, settings_.spec(),
-                                 settings_.yaw);
+      const auto ps = trajectory::plan_start(obs.t_obs_ns, observed, job.expected_latency_s, job.previous_sent,
+                                             settings_.spec(), settings_.yaw);
       r.t_exec_ns = ps.t_exec_ns;
       r.start = ps.start;
       obs.plan = {true, ps.t_exec_ns, ps.start.p, ps.start.v, ps.start.a, ps.start.yaw};
-      if (ps.shift >= 0 && g.mode != sampler::GuidanceMode::None) {
+      if (ps.shift >= 0 && job.previous && g.mode != sampler::GuidanceMode::None) {
         // Both chunks are expressed from consecutive points of one reference: new action i and
         // previous action shift + i start (within a fraction of t_data) at the same time.
-        g.previous = &job.previous_sent->actions;
+        g.previous = &*job.previous;
         g.overlap = sampler::planned_overlap(g.mode, t_infer, ps.shift, settings_.t_data, settings_.num_actions,
                                              settings_.guidance_max_prefix);
       }

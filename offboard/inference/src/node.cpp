@@ -282,6 +282,17 @@ void InferenceNode::schedule_loop() {
       if (stop_) break;
       const int64_t now = now_ns();
       if (period > 0 && now < v->next_due_ns) continue;
+      if (period > 0 && !settings_.use_sim_time && now - v->next_due_ns < time::from_seconds(settings_.frame_wait_s)) {
+        // Due: start on a fresh frame (the next one is at most a frame period away) rather than
+        // on one that has waited for this slot.
+        std::chrono::steady_clock::time_point newest{};
+        {
+          std::lock_guard lock(v->mutex);
+          if (!v->arrivals.empty()) newest = v->arrivals.back().at;
+        }
+        const double age = std::chrono::duration<double>(std::chrono::steady_clock::now() - newest).count();
+        if (newest != std::chrono::steady_clock::time_point{} && age > settings_.frame_fresh_s) continue;
+      }
       const uint64_t failures_before = v->stats.failures;
       if (run_one(*v)) {
         ran = true;
@@ -300,8 +311,9 @@ void InferenceNode::schedule_loop() {
       if (period > 0 && !settings_.use_sim_time) {
         int64_t soonest = INT64_MAX;
         for (const auto& v : vehicles_) soonest = std::min(soonest, v->next_due_ns);
+        // Past due: waiting for a fresh frame, whose arrival wakes us.
         const int64_t until = soonest - now_ns();
-        wait = std::clamp(std::chrono::milliseconds(until / 1'000'000), std::chrono::milliseconds(0), wait);
+        if (until > 0) wait = std::min(std::chrono::milliseconds(until / 1'000'000), wait);
       }
       std::unique_lock lock(wake_mutex_);
       wake_.wait_for(lock, wait, [this] { return frame_pending_ || stop_.load(); });

@@ -163,6 +163,11 @@ void SafetyMonitor::on_tracker_command(double t, const TrackerCommandInput& cmd)
   last_tracker_command_t_ = t;
 }
 
+std::optional<FcCommand> SafetyMonitor::command_to_forward() const {
+  if (mode_ != Mode::Policy || !tracker_command_ || tracker_command_invalid_) return std::nullopt;
+  return FcCommand{tracker_command_->collective_thrust_n, tracker_command_->body_rates, true, true};
+}
+
 void SafetyMonitor::on_tracker_status(double t, double reference_age_s) {
   last_tracker_status_t_ = t;
   reference_age_ = reference_age_s;
@@ -446,7 +451,9 @@ StepResult SafetyMonitor::step(double t) {
     }
     case Mode::Policy:
       if (tracker_command_ && !tracker_command_invalid_) {
-        out.command = FcCommand{tracker_command_->collective_thrust_n, tracker_command_->body_rates, true, true};
+        // Forwarded on receipt already: nothing of ours to add.
+        if (!forward_on_receipt_)
+          out.command = FcCommand{tracker_command_->collective_thrust_n, tracker_command_->body_rates, true, true};
       } else {
         // The tracker has not spoken yet: hold where we are until it does (or the trigger fires).
         out.command = guard(t, s, [&] {

@@ -87,6 +87,9 @@ SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t ve
   using transport::Qos;
   using transport::SampleInfo;
   fc_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.fc_command, Qos::control());
+  // Real time: tracker commands go out on receipt. Lockstep: from the step of each tick (the
+  // simulator waits for the command stamped with its tick; nothing waits on a loop's phase).
+  monitor_.set_forward_on_receipt(!use_sim_time_);
   mode_pub_ = node.create_publisher<aeroact_msgs::msg::FlightMode>(topics_.flight_mode, Qos::latched());
   status_pub_ = node.create_publisher<aeroact_msgs::msg::SafetyStatus>(topics_.status, Qos::control());
   instruction_pub_ = node.create_publisher<aeroact_msgs::msg::Instruction>(topics_.instruction, Qos::latched());
@@ -114,6 +117,8 @@ SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t ve
         std::lock_guard lock(mutex_);
         const auto& w = m.body_rates();
         monitor_.on_tracker_command(now(), {m.collective_thrust_n(), Vec3(w.x(), w.y(), w.z())});
+        if (const auto c = monitor_.command_to_forward(); c && !use_sim_time_)
+          publish_fc(time::to_seconds(m.header().stamp()), *c);
       });
   tracker_status_sub_ = node.create_subscription<aeroact_msgs::msg::TrackerStatus>(
       topics_.tracker_status, Qos::control(), [this](const aeroact_msgs::msg::TrackerStatus& m, const SampleInfo&) {
@@ -200,25 +205,27 @@ void SafetyNode::on_operator(const aeroact_msgs::msg::OperatorCommand& msg) {
   if (monitor_.mode() != before) publish_mode(t);
 }
 
+void SafetyNode::publish_fc(double stamp_s, const FcCommand& command) {
+  aeroact_msgs::msg::ControlCommand c;
+  c.header().stamp(time::from_ns(time::from_seconds(stamp_s)));
+  c.header().frame_id("base_link");
+  c.vehicle_id(vehicle_id_);
+  c.sequence_number(++command_sequence_);
+  c.collective_thrust_n(command.collective_thrust_n);
+  c.body_rates().x(command.body_rates.x());
+  c.body_rates().y(command.body_rates.y());
+  c.body_rates().z(command.body_rates.z());
+  c.source(command.from_tracker ? aeroact_msgs::msg::ControlCommand_Constants::SOURCE_TRACKER
+                                : aeroact_msgs::msg::ControlCommand_Constants::SOURCE_SAFETY);
+  c.arm(command.arm);
+  fc_pub_->publish(c);
+}
+
 void SafetyNode::step(double t) {
   std::lock_guard lock(mutex_);
   const Mode before = monitor_.mode();
   const auto out = monitor_.step(t);
-  if (out.command) {
-    aeroact_msgs::msg::ControlCommand c;
-    c.header().stamp(time::from_ns(time::from_seconds(t)));
-    c.header().frame_id("base_link");
-    c.vehicle_id(vehicle_id_);
-    c.sequence_number(++command_sequence_);
-    c.collective_thrust_n(out.command->collective_thrust_n);
-    c.body_rates().x(out.command->body_rates.x());
-    c.body_rates().y(out.command->body_rates.y());
-    c.body_rates().z(out.command->body_rates.z());
-    c.source(out.command->from_tracker ? aeroact_msgs::msg::ControlCommand_Constants::SOURCE_TRACKER
-                                       : aeroact_msgs::msg::ControlCommand_Constants::SOURCE_SAFETY);
-    c.arm(out.command->arm);
-    fc_pub_->publish(c);
-  }
+  if (out.command) publish_fc(t, *out.command);
   if (monitor_.mode() != before) publish_mode(t);
   if (steps_++ % std::max(1, static_cast<int>(settings_.rate_hz / 10)) == 0) {
     aeroact_msgs::msg::SafetyStatus s;

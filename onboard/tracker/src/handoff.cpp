@@ -145,17 +145,23 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
     v.reason = "out of order: it starts at or before chunk " + std::to_string(active_->sequence) + "'s execution time";
     return v;
   }
-  // Planned from the reference this tracker will be flying at t_exec: its p, v, a and its yaw
-  // (the frame the actions are expressed in). Decoded from there, the chunk continues it exactly.
+  // Decoded from the plan start the sender used: the world-frame plan it meant (actions are
+  // relative to their anchor, so decoding them from another state would carry that state's
+  // offset along the whole chunk, and into every chunk planned from it). The sender's start is
+  // its replay of what this tracker flies at t_exec, so the two agree and the switch is
+  // continuous; where they do not (a chunk of ours was refused, the first chunk after a hold,
+  // a start without a plan) the switch blends from the reference being flown, as below.
   const double switch_t = std::max(t_exec, now);
   const trajectory::FlatOutput committed = sample(t_exec);
-  trajectory::Anchor anchor{0, committed.p, committed.v, committed.a, committed.yaw};
+  trajectory::Anchor anchor = chunk.planned ? *chunk.planned : trajectory::Anchor{0, committed.p, committed.v,
+                                                                                  committed.a, committed.yaw};
+  anchor.t = 0;
   const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
   if (!verdict.ok) {
     v.reason = invalid_reason(verdict);
     return v;
   }
-  if (chunk.planned) v.plan_mismatch_m = (chunk.planned->p - committed.p).norm();
+  v.plan_mismatch_m = (anchor.p - committed.p).norm();
   Active a;
   a.sequence = chunk.sequence;
   a.t_obs = t_obs;
@@ -163,9 +169,16 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
   a.reference =
       trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, spec, settings_.yaw);
   a.reference.t_obs_ns = static_cast<int64_t>(std::llround(t_exec * 1e9));
-  a.switch_t = switch_t;
-  a.blend_end = switch_t;  // no blend: the reference is continuous at t_exec
   a.chunk_end = t_exec + horizon;
+  const bool agrees = v.plan_mismatch_m < 1e-4 && (anchor.v - committed.v).norm() < 1e-3 &&
+                      (anchor.a - committed.a).norm() < 1e-2 &&
+                      std::abs(trajectory::wrap_angle(anchor.yaw - committed.yaw)) < 1e-3;
+  if (agrees) {
+    a.switch_t = switch_t;
+    a.blend_end = switch_t;  // no blend: the reference is continuous at t_exec
+  } else {
+    blend_into(a, switch_t);
+  }
   v.switch_t = switch_t;
   const auto before = sample(switch_t);
   v.gap = gap_between(before, sample_active(a, switch_t));
@@ -173,6 +186,25 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
   v.accepted = true;
   v.reason = "accepted";
   return v;
+}
+
+void TrajectoryManager::blend_into(Active& a, double t0) const {
+  // Blend from the reference being flown at t0 to the new one at the end of the blend. A large
+  // gap (a late chunk whose plan has moved on, an estimate far from the reference) gets a longer
+  // blend, so that the blend itself stays within the vehicle's acceleration limit.
+  const auto from = sample(t0);
+  a.switch_t = t0;
+  const double longest = a.chunk_end - t0;
+  for (double T = std::min(settings_.blend_time_s, longest);; T = std::min(1.5 * T, longest)) {
+    a.blend_end = t0 + T;
+    const auto to = a.reference.sample(a.blend_end - a.origin);
+    a.blend = trajectory::Quintic3D::from_boundary(from.p, from.v, from.a, to.kin.p, to.kin.v, to.kin.a, T);
+    a.blend_yaw0 = from.yaw;
+    a.blend_yaw1 = to.yaw;
+    double peak = 0;
+    for (int i = 0; i <= 16; ++i) peak = std::max(peak, a.blend.sample(T * i / 16.0).a.norm());
+    if (peak <= settings_.limits.max_accel || T >= longest) break;
+  }
 }
 
 void TrajectoryManager::install(Active a) {
@@ -247,21 +279,7 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
   a.chunk_end = t_obs + horizon;
   v.skipped_actions = static_cast<int>(std::floor((now - t_obs) / spec.t_data));
   v.skipped_actions = std::clamp(v.skipped_actions, 0, static_cast<int>(spec.num_actions));
-  // Blend from the reference being flown now to the new one at the end of the blend. A large
-  // gap (a late chunk whose plan has moved on, an estimate far from the reference) gets a longer
-  // blend, so that the blend itself stays within the vehicle's acceleration limit.
-  const auto from = sample(now);
-  const double longest = a.chunk_end - now;
-  for (double T = std::min(settings_.blend_time_s, longest);; T = std::min(1.5 * T, longest)) {
-    a.blend_end = now + T;
-    const auto to = a.reference.sample(a.blend_end - t_obs);
-    a.blend = trajectory::Quintic3D::from_boundary(from.p, from.v, from.a, to.kin.p, to.kin.v, to.kin.a, T);
-    a.blend_yaw0 = from.yaw;
-    a.blend_yaw1 = to.yaw;
-    double peak = 0;
-    for (int i = 0; i <= 16; ++i) peak = std::max(peak, a.blend.sample(T * i / 16.0).a.norm());
-    if (peak <= settings_.limits.max_accel || T >= longest) break;
-  }
+  blend_into(a, now);
   v.switch_t = now;
   const auto before = sample(now);
   v.gap = gap_between(before, sample_active(a, now));

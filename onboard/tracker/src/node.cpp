@@ -114,6 +114,7 @@ aeroact_msgs::msg::LatencyReport TrackerNode::latency_report(const aeroact_msgs:
   r.vehicle_id(vehicle_id_);
   r.chunk_sequence(chunk.sequence_number());
   r.capture(chunk.t_obs());
+  r.t_exec(chunk.t_exec());
   r.sent_onboard(chunk.frame_sent());
   r.received_offboard(onboard(chunk.frame_received()));
   r.inference_start(onboard(chunk.inference_start()));
@@ -215,6 +216,7 @@ void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
     c.source(aeroact_msgs::msg::ControlCommand_Constants::SOURCE_TRACKER);
     c.arm(true);
     command_pub_->publish(c);
+    tracker_.command_sent(t, out.setpoint);
     ++commands_;
     publish_applied_reports(t, now_ns());
   }

@@ -16,6 +16,7 @@
 #include "aeroact/tracker/delivery.hpp"
 #include "aeroact/tracker/node.hpp"
 #include "aeroact/tracker/tracker.hpp"
+#include "aeroact/trajectory/execution.hpp"
 #include "aeroact/trajectory/frames.hpp"
 
 namespace aeroact::eval {
@@ -53,7 +54,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   tracker::DelayedDelivery delivered;
   inference::ChunkMemory memory(inference_settings.latency);
   std::deque<std::pair<double, double>> arrivals;  // (arrival, latency) not yet measured
-  std::optional<inference::SentChunk> last_sent;
+  std::optional<trajectory::SentChunk> last_sent;
   double consistency_sum = 0;
   int consistency_n = 0;
   EpisodeOutcome out;
@@ -93,11 +94,11 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
         const auto c = tracker::chunk_input(inference::chunk_message(*chunk, 0, inference_settings, o.t_obs_ns));
         delivered.send(t + cell.latency_s, c);
         arrivals.emplace_back(t + cell.latency_s, cell.latency_s);
-        const inference::SentChunk sent{chunk->actions, chunk->t_exec_ns > 0 ? chunk->t_exec_ns : chunk->t_obs_ns,
-                                        chunk->start};
+        const trajectory::SentChunk sent{c.rows, chunk->t_exec_ns > 0 ? chunk->t_exec_ns : chunk->t_obs_ns,
+                                         chunk->start};
         if (last_sent) {
-          const double rms = inference::chunk_consistency_rms(*last_sent, sent, inference_settings.spec(),
-                                                              inference_settings.yaw);
+          const double rms = trajectory::chunk_consistency_rms(*last_sent, sent, inference_settings.spec(),
+                                                               inference_settings.yaw);
           if (rms >= 0) consistency_sum += rms, ++consistency_n;
         }
         last_sent = sent;
@@ -111,6 +112,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
     control::MeasuredState s{truth.p, truth.v, truth.q.toRotationMatrix(), truth.w};
     const auto cmd = tracker.compute(t, s);
     sim.command(cmd.setpoint.collective_thrust_n, cmd.setpoint.body_rates, true);
+    tracker.command_sent(t, cmd.setpoint);
     ++tick;
     sim.advance_to(tick * dt);
   }

@@ -1,5 +1,7 @@
 #include "aeroact/sim/tracking_run.hpp"
 
+#include "aeroact/trajectory/execution.hpp"
+
 #include "aeroact/tracker/delivery.hpp"
 
 #include <algorithm>
@@ -108,9 +110,15 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   tracker::Tracker tracker(tracker_settings);
   tracker.manager().hold(0, e.start_position, p0.yaw);  // the tracker takes over where the vehicle is
   tracker::DelayedDelivery delivered;
+  std::optional<trajectory::SentChunk> last_sent;
   const auto& spec = tracker_settings.handoff.spec;
   TrackingResult r;
-  double next_observation = 0, sum2 = 0, ref2 = 0;
+  double next_observation = 0, sum2 = 0, ref2 = 0, rate2 = 0;
+  struct Pending {
+    double at, thrust;
+    Vec3 rates;
+  };
+  std::deque<Pending> commands;
   int n = 0;
   long tick = 0;
   const double dt = 1.0 / tracker_settings.rate_hz;
@@ -128,9 +136,15 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       const Vec3 dp = delivery.correct_offset ? Vec3(sim.truth().p - path.path(t).p) : Vec3::Zero();
       const Vec3 dv = delivery.correct_offset ? Vec3(sim.truth().v - path.path(t).v) : Vec3::Zero();
       const double fade = 1.0;
-      c.rows = trajectory::actions_to_rows(trajectory::encode_chunk(
-          [&](double tau) {
-            auto q = path.path(t + tau);
+      const trajectory::Anchor observed{0, sim.truth().p, sim.truth().v, sim.acceleration(), yaw};
+      const bool ahead = delivery.compensate && delivery.plan_ahead;
+      const auto planned =
+          trajectory::plan_start(static_cast<int64_t>(std::llround(t * 1e9)), observed,
+                                 ahead ? delivery.latency + delivery.plan_margin_s : 0.0, last_sent, spec,
+                                 tracker_settings.handoff.yaw);
+      const double lead = ahead ? static_cast<double>(planned.t_exec_ns) * 1e-9 - t : 0.0;
+      const auto trajectory_from = [&](double tau) {
+            auto q = path.path(t + lead + tau);
             // Offset e(tau) = (dp + dv tau) s(tau) with s a C2 smoothstep from 1 to 0.
             const double x = std::clamp(tau / fade, 0.0, 1.0);
             const double s0 = 1 - x * x * x * (10 - 15 * x + 6 * x * x);
@@ -142,8 +156,15 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
             q.a += s2 * off + 2 * s1 * dv;
             if (tau == 0) q.yaw = yaw;
             return q;
-          },
-          spec, tracker_settings.handoff.yaw));
+          };
+      const auto labels = ahead ? trajectory::encode_chunk(trajectory_from, planned.start, spec, tracker_settings.handoff.yaw)
+                                : trajectory::encode_chunk(trajectory_from, spec, tracker_settings.handoff.yaw);
+      c.rows = trajectory::actions_to_rows(labels);
+      if (ahead) {
+        c.t_exec = static_cast<double>(planned.t_exec_ns) * 1e-9;
+        c.planned = planned.start;
+        last_sent = trajectory::SentChunk{c.rows, planned.t_exec_ns, planned.start};
+      }
       c.observed.p = sim.truth().p, c.observed.v = sim.truth().v, c.observed.a = sim.acceleration();
       c.observed.yaw = yaw;
       delivered.send(t + delivery.latency, c);
@@ -164,10 +185,24 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
                    s.p.z(), out.reference.p.x(), out.reference.p.y(), out.reference.p.z(),
                    tracker::to_string(out.reference_state), out.setpoint.collective_thrust_n);
     r.solve_times.push_back(out.solve_time_s);
-    sim.command(out.setpoint.collective_thrust_n, out.setpoint.body_rates, true);
+    commands.push_back({t + delivery.command_delay_s, out.setpoint.collective_thrust_n, out.setpoint.body_rates});
+    tracker.command_sent(t, out.setpoint);
     ++tick;
+    // Commands reach the flight controller after their delay, within a tick or later.
+    while (!commands.empty() && commands.front().at < tick * dt - 1e-9) {
+      sim.advance_to(commands.front().at);
+      sim.command(commands.front().thrust, commands.front().rates, true);
+      commands.pop_front();
+    }
     sim.advance_to(tick * dt);
     if (sim.time() >= 1.0) {
+      const auto ref = tracker.manager().sample(sim.time());
+      const Vec3 thrust_dir = (delivery.period > 0 ? ref.a : direct(sim.time()).a) + Vec3(0, 0, sim_settings.gravity);
+      const double tilt_ref = std::acos(std::clamp(thrust_dir.normalized().z(), -1.0, 1.0));
+      const Vec3 body_z = sim.truth().q * Vec3::UnitZ();
+      const double tilt = std::acos(std::clamp(body_z.z(), -1.0, 1.0));
+      r.max_tilt_excess_deg = std::max(r.max_tilt_excess_deg, (tilt - tilt_ref) * 180 / M_PI);
+      rate2 += sim.truth().w.head<2>().squaredNorm();
       const double err = (sim.truth().p - path.path(sim.time()).p).norm();
       sum2 += err * err;
       r.max_error = std::max(r.max_error, err);
@@ -178,6 +213,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   }
   r.rmse = n ? std::sqrt(sum2 / n) : 0;
   r.reference_rmse = n ? std::sqrt(ref2 / n) : 0;
+  r.rms_roll_pitch_rate = n ? std::sqrt(rate2 / n) : 0;
   r.fallbacks = tracker.fallbacks();
   r.accepted = delivered.accepted, r.refused = delivered.refused, r.first_refusal = delivered.first_refusal;
   r.peak_accel_jump = delivered.peak.a, r.peak_jerk_jump = delivered.peak.j;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "aeroact/inference/execution.hpp"
+#include "aeroact/trajectory/execution.hpp"
 #include "aeroact/model/model.hpp"
 #include "aeroact/observation/history.hpp"
 #include "aeroact/sampler/flow.hpp"
@@ -31,6 +32,7 @@ struct VehicleEntry {
 struct InferenceSettings {
   std::vector<VehicleEntry> vehicles;
   double rate_hz = 2.0;  // inference frequency per vehicle; 0: back to back (as soon as a new frame)
+  double frame_fresh_s = 0.01, frame_wait_s = 0.11;  // rate mode: wait for a fresh frame, this long at most
   observation::HistorySettings history;
   double state_tolerance_s = 0.1;  // the state used must be this close to the newest frame
   sampler::SamplerSettings sampler;
@@ -41,7 +43,7 @@ struct InferenceSettings {
   double guidance_latency_s = 0;
   // With plan_ahead, guidance keeps chunks consistent rather than covering the latency (the
   // chunk starts at t_exec already): at most this many rows are guided (0: no cap).
-  int guidance_max_prefix = 2;
+  int guidance_max_prefix = 1;
   bool plan_ahead = true;  // plan each chunk from where the vehicle will be at t_exec (execution.hpp)
   LatencySettings latency;
   trajectory::YawRule yaw;  // the decoder's (trajectory section), to replay what was sent
@@ -79,7 +81,7 @@ struct Job {
   observation::Observation obs;
   std::optional<sampler::Chunk> previous;  // the vehicle's previous clean chunk
   int64_t previous_t_obs_ns = 0;
-  std::optional<SentChunk> previous_sent;  // the same with where it started (plan_ahead)
+  std::optional<trajectory::SentChunk> previous_sent;  // the same with where it started (plan_ahead)
   double expected_latency_s = 0;           // L: capture -> chunk onboard, expected
 };
 
@@ -97,7 +99,7 @@ class ChunkMemory {
  private:
   std::optional<sampler::Chunk> last_chunk_;
   int64_t last_t_obs_ns_ = 0;
-  std::optional<SentChunk> last_sent_;
+  std::optional<trajectory::SentChunk> last_sent_;
   LatencyEstimate latency_;
 };
 

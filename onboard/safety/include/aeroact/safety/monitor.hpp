@@ -90,6 +90,13 @@ class SafetyMonitor {
   void on_mocap(const estimation::PoseMeasurement& pose);
   void on_estimator_status(double t, bool lost);
   void on_tracker_command(double t, const TrackerCommandInput& cmd);
+  // Forwarding on receipt (real time): the tracker's command goes to the flight controller the
+  // moment it arrives, so its delay is the transport's, not the phase of this monitor's loop
+  // (up to a whole period, a random 0-10 ms at 100 Hz). After on_tracker_command: the command to
+  // send now (policy mode and a valid command), else nothing. While it is on, step() sends no
+  // tracker command of its own (its checks, triggers and the guard run as before).
+  std::optional<FcCommand> command_to_forward() const;
+  void set_forward_on_receipt(bool on) { forward_on_receipt_ = on; }
   void on_tracker_status(double t, double reference_age_s);
   void on_offboard_heartbeat(double t);
   OperatorResult on_operator(double t, OperatorRequest request, const std::string& instruction = "");
@@ -133,6 +140,7 @@ class SafetyMonitor {
   double reference_age_ = 0;
   std::optional<TrackerCommandInput> tracker_command_;
   bool tracker_command_invalid_ = false;
+  bool forward_on_receipt_ = false;
   uint64_t invalid_commands_ = 0;
   double policy_since_ = 0;
   // Guard references.

@@ -32,6 +32,7 @@ class SafetyNode {
  private:
   double now() const;
   void step(double t);
+  void publish_fc(double stamp_s, const FcCommand& command);
   void publish_mode(double t);
   void on_operator(const aeroact_msgs::msg::OperatorCommand& msg);
 

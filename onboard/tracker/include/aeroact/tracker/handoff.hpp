@@ -3,9 +3,11 @@
 //   - Planned chunks (t_exec set; what aeroact-inference sends): planned from where the vehicle
 //     will be. Action k belongs to t_exec + k t_data, t_exec = t_obs + the service's expected
 //     latency, on the action grid of the previous chunk. The chunk is decoded from this tracker's
-//     committed reference at t_exec (p, v, a and yaw) and becomes the reference at t_exec, not on
-//     arrival: the switch is continuous in p, v, a and yaw by construction, with no blend and
-//     no jerk limit (the reported gap says what jerk the switch really has). A chunk that
+//     plan start (the sender's replay of this tracker's reference at t_exec) and becomes the
+//     reference at t_exec, not on arrival: where that start is our committed reference at t_exec
+//     (p, v, a and yaw; the normal case) the switch is continuous by construction, with no blend
+//     and no jerk limit (the reported gap says what jerk the switch really has); where it is not
+//     (the first chunk after a hold, one of ours refused) it blends as below. A chunk that
 //     arrives more than late_tolerance_s after its t_exec is refused as late (its plan started
 //     from a state already flown past); one whose t_exec is not after the scheduled chunk's is
 //     refused as out of order.
@@ -116,6 +118,8 @@ class TrajectoryManager {
   HandoffVerdict accept_planned(double now, const ChunkInput& chunk, double t_obs);
   // The brake to rest after the chunk's last action window; installs `a` as the newest chunk.
   void install(Active a);
+  // Joins `a` to the reference being flown at t0 (its switch) by a quintic blend.
+  void blend_into(Active& a, double t0) const;
 
   // The composite before the active chunk's switch, for sampling times before it (the committed
   // anchor at a t_obs that precedes the switch): the last few chunks, oldest first.

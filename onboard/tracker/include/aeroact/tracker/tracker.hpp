@@ -6,10 +6,31 @@
 #include "aeroact/control/ommpc.hpp"
 #include "aeroact/tracker/handoff.hpp"
 
+#include <vector>
+
 namespace aeroact::tracker {
+
+// The command path's delay as the tracker models it: a command computed now acts at the flight
+// controller command_delay_s later, whose rate loop answers like a first-order lag.
+struct DelayModel {
+  double command_delay_s = 0;                         // 0: no prediction
+  Vec3 rate_time_constant_s = Vec3(0.06, 0.06, 0.10);  // roll, pitch, yaw
+};
+
+// The state at t + delay, from the measured state at t and the commands already sent (oldest
+// first, with the time each was sent): each acts from its send time + delay, rates through the
+// first-order lag, collective thrust at once; rigid body, gravity, no drag.
+struct SentCommand {
+  double t = 0;
+  control::RateSetpoint setpoint;
+};
+control::MeasuredState predict_over_delay(const control::MeasuredState& state, double t,
+                                          const std::vector<SentCommand>& sent, const DelayModel& model, double mass,
+                                          double gravity);
 
 struct TrackerSettings {
   enum class Controller { OmMpc, Se3 } controller = Controller::OmMpc;
+  DelayModel delay;
   control::OmMpcSettings mpc;
   control::GeometricGains gains;
   HandoffSettings handoff;
@@ -40,6 +61,9 @@ class Tracker {
   TrackerOutput compute_on(const control::FlatReference& reference, double t, const control::MeasuredState& state);
   const TrackerSettings& settings() const { return settings_; }
   uint64_t fallbacks() const { return fallbacks_; }
+  // A command computed at t went to the flight controller (the delay model predicts with the
+  // commands really sent: none while another controller flies, e.g. the safety monitor's guard).
+  void command_sent(double t, const control::RateSetpoint& setpoint);
 
  private:
   TrackerSettings settings_;
@@ -47,6 +71,7 @@ class Tracker {
   control::OmMpc mpc_;
   control::GeometricController se3_;
   uint64_t fallbacks_ = 0;
+  std::vector<SentCommand> sent_;  // the commands sent over the last command_delay_s (and the one acting)
 };
 
 }  // namespace aeroact::tracker

@@ -31,6 +31,14 @@ struct Delivery {
   // The stand-in policy corrects the offset it observes (as a closed-loop policy does); false:
   // it only re-states the path (open loop), isolating the hand-off from the policy's loop.
   bool correct_offset = true;
+  // With compensate: the stand-in plans from where the vehicle will be (trajectory/execution.hpp):
+  // t_exec = t_obs + latency + plan_margin_s, from the reference its own sent chunks set there,
+  // and the tracker switches at t_exec. false: planned from the observation, executed from t_obs.
+  bool plan_ahead = false;
+  double plan_margin_s = 0.02;
+  // Each control command reaches the flight controller this long after it was computed (the
+  // transport and the safety monitor's forwarding in the live stack).
+  double command_delay_s = 0;
 };
 
 struct TrackingResult {
@@ -42,6 +50,9 @@ struct TrackingResult {
   uint64_t fallbacks = 0;
   bool collided = false;
   std::string first_refusal;
+  // Attitude: the largest tilt beyond what the reference demands (the tilt of its a + g), and the
+  // RMS body rate about x and y, after the first second - a limit cycle shows in both.
+  double max_tilt_excess_deg = 0, rms_roll_pitch_rate = 0;
 };
 
 TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::TrackerSettings& tracker_settings,
