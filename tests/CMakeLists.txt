@@ -99,6 +99,10 @@ target_link_libraries(offboard_tests PRIVATE aeroact_sampler aeroact_observation
   GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(offboard_tests DISCOVERY_TIMEOUT 60)
 
+add_executable(execution_tests offboard/execution_test.cpp)
+target_link_libraries(execution_tests PRIVATE aeroact_inference aeroact_config GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(execution_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(worker_tests offboard/worker_test.cpp)
 target_link_libraries(worker_tests PRIVATE aeroact_worker_client aeroact_model aeroact_process GTest::gtest_main
   aeroact_warnings)

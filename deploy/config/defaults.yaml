@@ -338,6 +338,9 @@ inference:
     latency_margin_s: 0.01
     latency_initial_s: 1.0
     latency_window: 50
+    # SITL / tests: hold each chunk this long before publishing it (the next inference runs
+    # meanwhile), adding that much end-to-end latency to the live path, e.g. 0.8 - inference.
+    hold_chunk_s: 0.0
   model:
     kind: hover                  # hover (built in: brakes to a hover) | worker | expert (SITL, see `expert`)
     emulated_latency_s: 0.0      # SITL: each inference takes at least this long (0.184, 0.8 in the paper)

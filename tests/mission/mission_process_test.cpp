@@ -5,6 +5,7 @@
 // (the tracker's LatencyReports in it) are in order within the chunk and increase chunk by chunk.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "../support/official_mcap.hpp"
@@ -56,6 +57,7 @@ TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
   // onboard <= first command within each accepted chunk (offboard stamps may be off by the clock
   // offset's uncertainty: both clocks are this host's), and every stage later chunk by chunk.
   std::vector<std::array<int64_t, 7>> accepted;
+  std::vector<int64_t> end_to_end;
   for (const auto& m : file.messages) {
     if (file.channels.at(m.channel_id).topic != "/drone0/latency/report") continue;
     aeroact_msgs::msg::LatencyReport r;
@@ -72,16 +74,17 @@ TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
     }
     // Planned from where the vehicle will be: the first command from a chunk is computed at its
     // t_exec (within a control tick and the hand-off's late tolerance), so end to end is the
-    // expected latency it was planned for: 1 s before any report (latency_initial_s), then
-    // measured - on one host, well under 0.5 s.
+    // expected latency it was planned for: 1 s before any report (latency_initial_s), then the
+    // measured one's high percentile plus a margin.
     const int64_t t_exec = time::to_ns(r.t_exec());
     ASSERT_GT(t_exec, s[0]) << "chunk " << r.chunk_sequence();
     EXPECT_GE(s[6], t_exec - time::from_seconds(0.011)) << "chunk " << r.chunk_sequence() << " applied before t_exec";
     EXPECT_LT(s[6] - t_exec, time::from_seconds(0.03)) << "chunk " << r.chunk_sequence() << " applied late";
-    if (accepted.size() > 3) {
-      EXPECT_LT(s[6] - s[0], time::from_seconds(0.5)) << "chunk " << r.chunk_sequence() << " end to end";
-    }
+    end_to_end.push_back(s[6] - s[0]);
   }
+  ASSERT_FALSE(end_to_end.empty());
+  std::nth_element(end_to_end.begin(), end_to_end.begin() + end_to_end.size() / 2, end_to_end.end());
+  EXPECT_LT(end_to_end[end_to_end.size() / 2], time::from_seconds(0.3)) << "median end to end on one host";
   EXPECT_GE(accepted.size(), 20u);  // 2 Hz over a 20 s episode
   for (size_t i = 1; i < accepted.size(); ++i)
     for (int k = 0; k < 7; ++k) EXPECT_GT(accepted[i][k], accepted[i - 1][k]) << "report " << i << " stamp " << k;

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/tracker/handoff.hpp"
+#include "aeroact/trajectory/execution.hpp"
 
 namespace {
 
@@ -219,3 +221,102 @@ TEST(Handoff, AClockOffsetEstimateSetWhileFlyingAppliesToLaterChunks) {
 }
 
 }  // namespace
+
+namespace {
+
+// A planned chunk the way the service sends it: t_exec = t_obs + lead, from where the previous
+// sent chunk (or, first, the observed circle) puts the reference at t_exec, encoded towards the
+// circle's states k t_data + T after t_exec.
+struct Sender {
+  const tracker::HandoffSettings& s;
+  std::optional<trajectory::SentChunk> last;
+  ChunkInput next(double t_obs, double lead, uint64_t seq) {
+    const auto q = circle(t_obs);
+    const trajectory::Anchor observed{0, q.p, q.v, q.a, q.yaw};
+    const auto planned = trajectory::plan_start(static_cast<int64_t>(std::llround(t_obs * 1e9)), observed, lead, last,
+                                                s.spec, s.yaw);
+    const double t_exec = static_cast<double>(planned.t_exec_ns) * 1e-9;
+    ChunkInput c;
+    c.sequence = seq;
+    c.t_obs = t_obs;
+    c.t_exec = t_exec;
+    c.planned = planned.start;
+    c.observed = observed;
+    c.rows = trajectory::actions_to_rows(
+        trajectory::encode_chunk([&](double t) { return circle(t_exec + t); }, planned.start, s.spec, s.yaw));
+    last = trajectory::SentChunk{c.rows, planned.t_exec_ns, planned.start};
+    return c;
+  }
+};
+
+}  // namespace
+
+TEST(Handoff, PlannedChunksSwitchAtTheirExecutionTimeWithZeroGap) {
+  const auto s = settings();
+  for (double lead : {0.2, 0.8}) {
+    TrajectoryManager m(s);
+    const auto q0 = circle(9.0);
+    m.hold(9.0, q0.p, q0.yaw);
+    Sender sender{s, {}};
+    // The first chunk after a hold starts where the service saw the vehicle: a blend from the
+    // hold point (the circle is moving there).
+    ASSERT_TRUE(m.accept(9.0 + lead - 0.05, sender.next(9.0, lead, 1)).accepted);
+    double last_error = 0;
+    for (uint64_t k = 1; k <= 10; ++k) {
+      const double t_obs = 9.0 + 0.5 * static_cast<double>(k);
+      const auto c = sender.next(t_obs, lead, k + 1);
+      const double arrival = c.t_exec - 0.03;  // before its t_exec
+      const TrajectoryManager before = m;
+      const auto v = m.accept(arrival, c);
+      ASSERT_TRUE(v.accepted) << v.reason;
+      EXPECT_DOUBLE_EQ(v.switch_t, c.t_exec);
+      // Until t_exec nothing changes; from it the new chunk flies.
+      EXPECT_EQ(m.sequence_at(c.t_exec - 0.01), k);
+      EXPECT_EQ(m.sequence_at(c.t_exec), k + 1);
+      for (double t : {arrival, c.t_exec - 0.01}) EXPECT_LT((m.sample(t).p - before.sample(t).p).norm(), 1e-12);
+      if (k == 1) continue;  // the hold's blend may still run at the second chunk's t_exec
+      // The service's replay is the tracker's reference: joined with no gap in p, v, a and yaw
+      // (the jerk may step: a quintic replan resets it - reported, not clipped), and no blend.
+      EXPECT_LT(v.plan_mismatch_m, 1e-9) << lead << " chunk " << k + 1;
+      EXPECT_LT(v.gap.p, 1e-9);
+      EXPECT_LT(v.gap.v, 1e-9);
+      EXPECT_LT(v.gap.a, 1e-6);
+      EXPECT_LT(v.gap.yaw, 1e-9);
+      EXPECT_EQ(m.state(c.t_exec + 0.05), ReferenceState::Tracking) << "no blend";
+      last_error = (m.sample(c.t_exec + 0.3).p - circle(c.t_exec + 0.3).p).norm();
+    }
+    // Each chunk ends its segments on the circle at absolute time: the start-up offset is gone.
+    EXPECT_LT(last_error, 0.01) << lead;
+  }
+}
+
+TEST(Handoff, APlannedChunkArrivingAfterItsExecutionTimeIsRefusedAsLate) {
+  const auto s = settings();
+  TrajectoryManager m(s);
+  m.hold(9.0, circle(9.0).p, 0);
+  Sender sender{s, {}};
+  ASSERT_TRUE(m.accept(9.1, sender.next(9.0, 0.3, 1)).accepted);
+  const TrajectoryManager before = m;
+  const auto late = sender.next(9.5, 0.3, 2);  // t_exec 9.8
+  auto v = m.accept(late.t_exec + s.late_tolerance_s + 0.01, late);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_TRUE(v.late);
+  EXPECT_NE(v.reason.find("late: arrived"), std::string::npos) << v.reason;
+  for (double t : {9.9, 10.5}) EXPECT_EQ(m.sample(t).p, before.sample(t).p) << "the reference is kept";
+  // Within the tolerance it still switches (at arrival: the reference is continuous there too).
+  v = m.accept(late.t_exec + 0.5 * s.late_tolerance_s, late);
+  ASSERT_TRUE(v.accepted) << v.reason;
+  EXPECT_LT(v.gap.p, 1e-3);
+  // Out of order (a replay of an older plan, or one starting before the scheduled one): refused.
+  auto old = late;
+  old.sequence = 3;
+  v = m.accept(late.t_exec, old);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("out of order"), std::string::npos) << v.reason;
+  // A t_exec outside [t_obs, t_obs + horizon] is refused with the numbers.
+  auto odd = sender.next(9.5, 0.3, 4);
+  odd.t_exec = odd.t_obs - 0.5;
+  v = m.accept(9.6, odd);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("t_exec is"), std::string::npos) << v.reason;
+}

@@ -87,6 +87,8 @@ struct InferenceNode::Vehicle {
   // Offboard minus onboard clock (aeroact-clocksync's estimate for this vehicle; 0 without one):
   // frame stamps are the onboard clock's, so their age is judged against now - offset.
   int64_t clock_offset_ns = 0;
+  // Chunks held back before publishing (inference.execution.hold_chunk_s), oldest first.
+  std::deque<std::pair<int64_t, aeroact_msgs::msg::ActionChunk>> held;
   std::string waiting;      // what the vehicle waits for ("" when ready)
   int64_t next_due_ns = 0;  // rate mode
   uint64_t heartbeat_seq = 0;
@@ -259,7 +261,10 @@ bool InferenceNode::run_one(Vehicle& v) {
                                     [&](const Vehicle::Arrival& a) { return a.stamp_ns == r.t_obs_ns; });
   if (arrival != v.arrivals.end())
     c.frame_sent(time::from_ns(arrival->sent_ns)), c.frame_received(time::from_ns(arrival->received_ns));
-  v.chunk_pub->publish(c);
+  if (settings_.hold_chunk_s > 0)
+    v.held.emplace_back(now_ns() + time::from_seconds(settings_.hold_chunk_s), std::move(c));
+  else
+    v.chunk_pub->publish(c);
   ++v.stats.chunks;
   const auto published = std::chrono::steady_clock::now();
   ChunkTiming timing;
@@ -278,6 +283,15 @@ void InferenceNode::schedule_loop() {
   const int64_t period = settings_.rate_hz > 0 ? time::from_seconds(1.0 / settings_.rate_hz) : 0;
   while (!stop_) {
     bool ran = false;
+    int64_t next_release = INT64_MAX;
+    for (auto& v : vehicles_) {
+      std::lock_guard lock(v->mutex);
+      while (!v->held.empty() && v->held.front().first <= now_ns()) {
+        v->chunk_pub->publish(v->held.front().second);
+        v->held.pop_front();
+      }
+      if (!v->held.empty()) next_release = std::min(next_release, v->held.front().first);
+    }
     for (auto& v : vehicles_) {
       if (stop_) break;
       const int64_t now = now_ns();
@@ -314,6 +328,10 @@ void InferenceNode::schedule_loop() {
         // Past due: waiting for a fresh frame, whose arrival wakes us.
         const int64_t until = soonest - now_ns();
         if (until > 0) wait = std::min(std::chrono::milliseconds(until / 1'000'000), wait);
+      }
+      if (next_release != INT64_MAX && !settings_.use_sim_time) {
+        const int64_t until = std::max<int64_t>(0, next_release - now_ns());
+        wait = std::min(std::chrono::milliseconds(until / 1'000'000 + 1), wait);
       }
       std::unique_lock lock(wake_mutex_);
       wake_.wait_for(lock, wait, [this] { return frame_pending_ || stop_.load(); });

@@ -45,6 +45,7 @@ struct InferenceSettings {
   // chunk starts at t_exec already): at most this many rows are guided (0: no cap).
   int guidance_max_prefix = 1;
   bool plan_ahead = true;  // plan each chunk from where the vehicle will be at t_exec (execution.hpp)
+  double hold_chunk_s = 0;  // SITL/tests: each chunk is published this long after its inference ends
   LatencySettings latency;
   trajectory::YawRule yaw;  // the decoder's (trajectory section), to replay what was sent
   double emulated_latency_s = 0;  // SITL: an inference takes at least this long on the node's clock
