@@ -162,14 +162,7 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
     return v;
   }
   v.plan_mismatch_m = (anchor.p - committed.p).norm();
-  Active a;
-  a.sequence = chunk.sequence;
-  a.t_obs = t_obs;
-  a.origin = t_exec;
-  a.reference =
-      trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, spec, settings_.yaw);
-  a.reference.t_obs_ns = static_cast<int64_t>(std::llround(t_exec * 1e9));
-  a.chunk_end = t_exec + horizon;
+  Active a = decoded(chunk, anchor, t_obs, t_exec);
   const bool agrees = v.plan_mismatch_m < 1e-4 && (anchor.v - committed.v).norm() < 1e-3 &&
                       (anchor.a - committed.a).norm() < 1e-2 &&
                       std::abs(trajectory::wrap_angle(anchor.yaw - committed.yaw)) < 1e-3;
@@ -179,13 +172,20 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
   } else {
     blend_into(a, switch_t);
   }
-  v.switch_t = switch_t;
-  const auto before = sample(switch_t);
-  v.gap = gap_between(before, sample_active(a, switch_t));
-  install(std::move(a));
-  v.accepted = true;
-  v.reason = "accepted";
-  return v;
+  return install(std::move(a), v);
+}
+
+TrajectoryManager::Active TrajectoryManager::decoded(const ChunkInput& chunk, const trajectory::Anchor& anchor,
+                                                     double t_obs, double origin) const {
+  Active a;
+  a.sequence = chunk.sequence;
+  a.t_obs = t_obs;
+  a.origin = origin;
+  a.reference = trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, settings_.spec,
+                                                    settings_.yaw);
+  a.reference.t_obs_ns = static_cast<int64_t>(std::llround(origin * 1e9));
+  a.chunk_end = origin + static_cast<double>(settings_.spec.num_actions) * settings_.spec.t_data;
+  return a;
 }
 
 void TrajectoryManager::blend_into(Active& a, double t0) const {
@@ -207,7 +207,11 @@ void TrajectoryManager::blend_into(Active& a, double t0) const {
   }
 }
 
-void TrajectoryManager::install(Active a) {
+HandoffVerdict TrajectoryManager::install(Active a, HandoffVerdict v) {
+  v.switch_t = a.switch_t;
+  v.gap = gap_between(sample(a.switch_t), sample_active(a, a.switch_t));
+  v.accepted = true;
+  v.reason = "accepted";
   const double horizon = static_cast<double>(settings_.spec.num_actions) * settings_.spec.t_data;
   const auto end = a.reference.sample(horizon - 1e-9);
   const double T = settings_.stop_time_s;
@@ -220,6 +224,7 @@ void TrajectoryManager::install(Active a) {
     if (history_.size() > 16) history_.erase(history_.begin());
   }
   active_ = std::move(a);
+  return v;
 }
 
 HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
@@ -268,25 +273,11 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
     v.reason = invalid_reason(verdict);
     return v;
   }
-  Active a;
-  a.sequence = chunk.sequence;
-  a.t_obs = t_obs;
-  a.origin = t_obs;
-  a.reference =
-      trajectory::ChunkReference::chained(trajectory::actions_from_rows(chunk.rows), anchor, spec, settings_.yaw);
-  a.reference.t_obs_ns = static_cast<int64_t>(std::llround(t_obs * 1e9));
-  a.switch_t = now;
-  a.chunk_end = t_obs + horizon;
+  Active a = decoded(chunk, anchor, t_obs, t_obs);
   v.skipped_actions = static_cast<int>(std::floor((now - t_obs) / spec.t_data));
   v.skipped_actions = std::clamp(v.skipped_actions, 0, static_cast<int>(spec.num_actions));
   blend_into(a, now);
-  v.switch_t = now;
-  const auto before = sample(now);
-  v.gap = gap_between(before, sample_active(a, now));
-  install(std::move(a));
-  v.accepted = true;
-  v.reason = "accepted";
-  return v;
+  return install(std::move(a), v);
 }
 
 }  // namespace aeroact::tracker

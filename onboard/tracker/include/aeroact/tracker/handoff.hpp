@@ -116,8 +116,11 @@ class TrajectoryManager {
   };
   trajectory::FlatOutput sample_active(const Active& a, double t) const;
   HandoffVerdict accept_planned(double now, const ChunkInput& chunk, double t_obs);
-  // The brake to rest after the chunk's last action window; installs `a` as the newest chunk.
-  void install(Active a);
+  // The chunk's reference decoded from `anchor`, its time origin at `origin` (ours).
+  Active decoded(const ChunkInput& chunk, const trajectory::Anchor& anchor, double t_obs, double origin) const;
+  // Adds the brake to rest after the chunk's last action window and installs `a` (switch_t set)
+  // as the newest chunk; returns v accepted, with the switch's time and gap.
+  HandoffVerdict install(Active a, HandoffVerdict v);
   // Joins `a` to the reference being flown at t0 (its switch) by a quintic blend.
   void blend_into(Active& a, double t0) const;
 
