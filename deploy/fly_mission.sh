@@ -31,6 +31,8 @@ cd "$ROOT"
   echo "launch failed:"; tail -20 "$OUT/launch.log"; exit 1; }
 sed 's/^/   /' "$OUT/operator.log" | grep -E "accepted|mode|refused|error" || true
 grep -h "^metrics" "$OUT/sim.log" | sed 's/^/   /' || true
+# A failsafe that ended the policy's flight early (the metrics above score the whole episode).
+grep -hE "mode policy -> (hold|land|killed)" "$OUT/safety.log" | grep -v ": operator " | sed 's/^.*mode /   FAILSAFE: /' || true
 [[ -f "$OUT/result.json" ]] || { echo "no results from the simulator (see $OUT/sim.log)"; exit 1; }
 "$BUILD/tools/record/aeroact-mcap-info" "$OUT/flight.mcap" > "$OUT/flight-info.txt" ||
   { echo "the flight recording is not readable:"; cat "$OUT/flight-info.txt"; exit 1; }

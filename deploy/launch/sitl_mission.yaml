@@ -37,7 +37,10 @@ processes:
     group: onboard
     program: aeroact-safety
     implementation: cyclonedds
-    args: [--network, loopback]
+    # The simulator's world, not a lab room: its tracking corridors run up to 40 m from the start
+    # (the default fence, +-15 m, is a motion-capture room's; a flight that left it was landed).
+    args: [--network, loopback, --set, "safety.triggers.geofence.min=[-45.0, -45.0, -1.0]",
+           --set, "safety.triggers.geofence.max=[45.0, 45.0, 4.0]"]
     on_exit: stop_all       # no flight without the safety monitor
     ready_text: ready
   - name: tracker
