@@ -36,12 +36,18 @@ echo "== 2/4 the mission: sim + estimator + safety + tracker + inference (expert
 "$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/track_corridor.yaml" 1 25 2 "$OUT/mission-track"
 /usr/bin/python3 - "$OUT/mission-search/result.json" "$OUT/mission-track/result.json" <<'PY' | tee "$OUT/mission-metrics.md"
 import json, sys
+import os, re
 rows = [json.load(open(p))["episodes"][0] for p in sys.argv[1:]]
-print("| task | scenario | seed | success | collision | in-view % | centered % | final distance m |")
-print("|---|---|---|---|---|---|---|---|")
-for e in rows:
+def failsafe(p):  # a failsafe that ended the policy's flight (the operator's landing is not one)
+    log = open(os.path.join(os.path.dirname(p), "safety.log")).read()
+    hits = [m for m in re.findall(r"mode policy -> (?:hold|land|killed): ([^\n]*)", log) if not m.startswith("operator")]
+    return hits[0] if hits else "none"
+print("| task | scenario | seed | success | collision | ended early | failsafe | in-view % | centered % | final distance m |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+for e, p in zip(rows, sys.argv[1:]):
     ok = e["success"] if e["task"] == "search" else e["view_success"]
     print(f"| {e['task']} | {e['scenario']} | {e['seed']} | {'yes' if ok else 'no'} | {'yes' if e['collided'] else 'no'} "
+          f"| {'yes' if e.get('ended_early') else 'no'} | {failsafe(p)} "
           f"| {100 * e['in_view_rate']:.1f} | {100 * e['centered_rate']:.1f} | {e['final_distance']:.2f} |")
 # Latency of the same flights, from the tracker's LatencyReports in each recording.
 import csv, os

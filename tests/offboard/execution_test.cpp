@@ -20,9 +20,9 @@ TEST(LatencyEstimate, IsAPercentileOfTheWindowPlusTheMarginOrTheFixedValue) {
   inference::LatencySettings s;
   s.percentile = 95, s.margin_s = 0.01, s.initial_s = 1.0, s.window = 10;
   inference::LatencyEstimate e(s);
-  EXPECT_DOUBLE_EQ(e.expected(), 1.0);  // nothing measured yet
+  EXPECT_DOUBLE_EQ(e.expected(), 1.0);            // nothing measured yet
   for (int i = 1; i <= 20; ++i) e.add(0.01 * i);  // the window keeps 0.11 ... 0.20
-  e.add(std::nan("")), e.add(-1);                  // ignored
+  e.add(std::nan("")), e.add(-1);                 // ignored
   EXPECT_EQ(e.count(), 10u);
   // numpy.percentile([0.11 .. 0.20], 95) = 0.11 + 0.95 * 9 * 0.01 (linear between order stats).
   EXPECT_NEAR(e.expected(), 0.11 + 0.0855 + 0.01, 1e-12);
@@ -45,7 +45,9 @@ TEST(PlanStart, ContinuesThePreviousChunkAtItsExecutionTimeAndNeverGoesBack) {
   EXPECT_EQ(first.start.a, Vec3::Zero());
   // A chunk sent from there; the next observation 0.5 s later starts on it, 0.5 s in.
   const auto actions = trajectory::encode_chunk(
-      [](double t) { return trajectory::TrajectoryPoint{Vec3(1.4 + 0.5 * t, 2, 1.5), Vec3(0.5, 0, 0), Vec3::Zero(), 0}; },
+      [](double t) {
+        return trajectory::TrajectoryPoint{Vec3(1.4 + 0.5 * t, 2, 1.5), Vec3(0.5, 0, 0), Vec3::Zero(), 0};
+      },
       first.start, spec, yaw);
   const trajectory::SentChunk sent{trajectory::actions_to_rows(actions), first.t_exec_ns, first.start};
   const auto next = trajectory::plan_start(1'500'000'000, observed, 0.8, sent, spec, yaw);
@@ -112,8 +114,8 @@ TEST(PlannedGuidance, TheEngineGuidesByTheExpectedLatencyAndStartsAtTExec) {
   for (int k = 0; k < r2.guided_prefix; ++k)
     EXPECT_LT((r2.actions.row(k) - r1.actions.row(k + 5)).norm(), 1e-9) << "row " << k;
   // And it starts where the first one is then (the tracker's committed reference there).
-  const auto at = trajectory::decode_sent({model::rows_of(r1.actions), r1.t_exec_ns, r1.start}, spec, settings.yaw)
-                      .sample(0.5);
+  const auto at =
+      trajectory::decode_sent({model::rows_of(r1.actions), r1.t_exec_ns, r1.start}, spec, settings.yaw).sample(0.5);
   EXPECT_LT((r2.start.p - at.kin.p).norm(), 1e-12);
 }
 

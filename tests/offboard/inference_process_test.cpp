@@ -10,13 +10,13 @@
 
 #include "../support/test_files.hpp"
 #include "../transport/test_support.hpp"
+#include "aeroact/config/config.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/eigen.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/time/time.hpp"
-#include "aeroact/config/config.hpp"
 #include "aeroact/trajectory/execution.hpp"
 #include "aeroact/trajectory/settings.hpp"
 #include "aeroact/trajectory/validity.hpp"
@@ -162,14 +162,15 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
       // over the lead (the first chunk), else from the previous chunk decoded at t_exec.
       std::optional<trajectory::SentChunk> previous;
       if (i > 0)
-        previous = trajectory::SentChunk{std::vector<float>(got[i - 1].actions().begin(), got[i - 1].actions().end()),
-                                         time::to_ns(got[i - 1].t_exec()),
-                                         trajectory::Anchor{0, msg::from_msg(got[i - 1].anchor().position()),
-                                                            msg::from_msg(got[i - 1].anchor().velocity()),
-                                                            msg::from_msg(got[i - 1].anchor().acceleration()),
-                                                            got[i - 1].anchor().yaw()}};
-      const trajectory::Anchor observed{0, v->position, v->velocity, Eigen::Vector3d::Zero(),
-                                        trajectory::heading_of(msg::from_msg(c.state().orientation()).toRotationMatrix())};
+        previous = trajectory::SentChunk{
+            std::vector<float>(got[i - 1].actions().begin(), got[i - 1].actions().end()),
+            time::to_ns(got[i - 1].t_exec()),
+            trajectory::Anchor{0, msg::from_msg(got[i - 1].anchor().position()),
+                               msg::from_msg(got[i - 1].anchor().velocity()),
+                               msg::from_msg(got[i - 1].anchor().acceleration()), got[i - 1].anchor().yaw()}};
+      const trajectory::Anchor observed{
+          0, v->position, v->velocity, Eigen::Vector3d::Zero(),
+          trajectory::heading_of(msg::from_msg(c.state().orientation()).toRotationMatrix())};
       const auto planned = trajectory::plan_start(t_obs, observed, 0.3, previous, spec, settings.yaw);
       EXPECT_EQ(time::to_ns(c.t_exec()), planned.t_exec_ns) << "chunk " << i;
       EXPECT_GE(planned.t_exec_ns, t_obs + 300'000'000LL);

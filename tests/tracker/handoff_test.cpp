@@ -39,8 +39,8 @@ ChunkInput chunk_at(double t_obs, uint64_t seq, const tracker::HandoffSettings& 
   ChunkInput c;
   c.sequence = seq;
   c.t_obs = t_obs;
-  c.rows = trajectory::actions_to_rows(
-      trajectory::encode_chunk([&](double t) { return circle(t_obs + t); }, s.spec, s.yaw));
+  c.rows =
+      trajectory::actions_to_rows(trajectory::encode_chunk([&](double t) { return circle(t_obs + t); }, s.spec, s.yaw));
   const auto q = circle(t_obs);
   c.observed.p = q.p, c.observed.v = q.v, c.observed.a = q.a, c.observed.yaw = q.yaw;
   return c;
@@ -233,8 +233,8 @@ struct Sender {
   ChunkInput next(double t_obs, double lead, uint64_t seq) {
     const auto q = circle(t_obs);
     const trajectory::Anchor observed{0, q.p, q.v, q.a, q.yaw};
-    const auto planned = trajectory::plan_start(static_cast<int64_t>(std::llround(t_obs * 1e9)), observed, lead, last,
-                                                s.spec, s.yaw);
+    const auto planned =
+        trajectory::plan_start(static_cast<int64_t>(std::llround(t_obs * 1e9)), observed, lead, last, s.spec, s.yaw);
     const double t_exec = static_cast<double>(planned.t_exec_ns) * 1e-9;
     ChunkInput c;
     c.sequence = seq;

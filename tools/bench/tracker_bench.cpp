@@ -141,10 +141,11 @@ int main(int argc, char** argv) {
         d.plan_ahead = mode == 0;
         const auto r = sim::run_tracking(sim_settings, mpc_settings, sim::figure8_case(2.0), d);
         std::cout << "  " << (closed_loop ? "closed loop" : "open loop  ") << "  " << std::setw(5) << latency << "    "
-                  << (mode == 0 ? "t_exec" : mode == 1 ? "t_obs " : "no    ") << "       " << std::setw(7) << r.rmse
-                  << "  " << std::setw(7)
-                  << r.max_error << "  " << std::setw(9) << r.peak_accel_jump << "        " << std::setw(9)
-                  << r.peak_jerk_jump
+                  << (mode == 0   ? "t_exec"
+                      : mode == 1 ? "t_obs "
+                                  : "no    ")
+                  << "       " << std::setw(7) << r.rmse << "  " << std::setw(7) << r.max_error << "  " << std::setw(9)
+                  << r.peak_accel_jump << "        " << std::setw(9) << r.peak_jerk_jump
                   << (r.refused ? "   (" + std::to_string(r.refused) + " refused, first: " + r.first_refusal + ")" : "")
                   << (r.collided ? "   CRASHED" : "") << "\n";
       }

@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "aeroact/config/checked.hpp"
-#include "aeroact/model/builtin.hpp"
 #include "aeroact/config/config.hpp"
+#include "aeroact/model/builtin.hpp"
 #include "aeroact/sampler/mixture.hpp"
 #include "aeroact/sim/scenario.hpp"
 #include "aeroact/trajectory/frames.hpp"
@@ -300,7 +300,8 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     for (size_t k = 20; k < f.q.size() && clear; k += 20)
       clear = !obstacles.swept(f.q[k - 20].p, f.q[k].p, 0.6 * settings_.clearance).touching;
     if (!clear) continue;
-    const auto labels = trajectory::encode_chunk([&](double t) { return f.at(t); }, start, settings_.spec, settings_.yaw);
+    const auto labels =
+        trajectory::encode_chunk([&](double t) { return f.at(t); }, start, settings_.spec, settings_.yaw);
     const auto rows = trajectory::actions_to_rows(labels);
     if (!trajectory::validate_chunk(rows, start, settings_.spec, settings_.yaw, settings_.limits).ok) continue;
     Candidate c;

@@ -56,7 +56,8 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
     throw config::ConfigError("config key 'inference.guidance.mode': '" + mode +
                               "' is not none | self | rtc | rtc_hard");
   s.guidance_latency_s = config::get_number(cfg, b + "guidance.latency_s", Bound::NonNegative);
-  s.guidance_max_prefix = static_cast<int>(config::get_number(cfg, b + "guidance.max_prefix_actions", Bound::NonNegative));
+  s.guidance_max_prefix =
+      static_cast<int>(config::get_number(cfg, b + "guidance.max_prefix_actions", Bound::NonNegative));
   s.plan_ahead = cfg.get<bool>(b + "execution.plan_ahead");
   s.hold_chunk_s = config::get_number(cfg, b + "execution.hold_chunk_s", Bound::NonNegative);
   s.latency.fixed_s = config::get_number(cfg, b + "execution.latency_s", Bound::NonNegative);

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <vector>
 
-
 namespace aeroact::inference {
 
 void LatencyEstimate::add(double latency_s) {

@@ -6,10 +6,10 @@
 
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
-#include "aeroact/trajectory/settings.hpp"
 #include "aeroact/expert/expert.hpp"
 #include "aeroact/inference/node.hpp"
 #include "aeroact/model/builtin.hpp"
+#include "aeroact/trajectory/settings.hpp"
 #include "aeroact/worker/client.hpp"
 
 namespace {

@@ -13,7 +13,6 @@ struct TargetContext : ModelContext {
 
 struct EmptyContext : ModelContext {};
 
-
 }  // namespace
 
 ModelInfo HoverModel::info() {
@@ -25,14 +24,13 @@ ModelInfo HoverModel::info() {
 }
 
 trajectory::Anchor planning_start(const observation::Observation& obs) {
-  if (obs.plan.valid)
-    return {0, obs.plan.position, obs.plan.velocity, obs.plan.acceleration, obs.plan.yaw};
+  if (obs.plan.valid) return {0, obs.plan.position, obs.plan.velocity, obs.plan.acceleration, obs.plan.yaw};
   const auto& s = obs.state;
   return {0, s.position, s.velocity, s.acceleration, trajectory::heading_of(s.orientation.toRotationMatrix())};
 }
 
-Chunk brake_to_hover(const trajectory::Anchor& start, const trajectory::ChunkSpec& spec,
-                     const trajectory::YawRule& yaw, double T) {
+Chunk brake_to_hover(const trajectory::Anchor& start, const trajectory::ChunkSpec& spec, const trajectory::YawRule& yaw,
+                     double T) {
   const trajectory::Vec3 p0 = start.p, v0 = start.v, a0 = start.a;
   const auto brake = trajectory::Quintic3D::from_boundary(p0, v0, a0, p0 + 0.5 * T * v0, trajectory::Vec3::Zero(),
                                                           trajectory::Vec3::Zero(), T);

@@ -74,7 +74,8 @@ Overlap planned_overlap(GuidanceMode mode, double t_infer, int shift, double t_d
   if (mode == GuidanceMode::None || !(t_data > 0) || !(t_infer >= 0) || shift < 0 || shift >= num_actions) return o;
   o.executed = shift;
   const bool rtc = mode == GuidanceMode::Rtc || mode == GuidanceMode::RtcHard;
-  o.prefix = rtc ? static_cast<int>(std::ceil(t_infer / t_data - 1e-9)) : static_cast<int>(std::floor(t_infer / t_data + 1e-9));
+  o.prefix = rtc ? static_cast<int>(std::ceil(t_infer / t_data - 1e-9))
+                 : static_cast<int>(std::floor(t_infer / t_data + 1e-9));
   if (max_prefix > 0) o.prefix = std::min(o.prefix, max_prefix);
   o.prefix = std::clamp(o.prefix, 0, num_actions - shift);
   if (rtc) o.prefix = std::clamp(o.prefix, std::min(1, shift), std::min(shift, num_actions - shift));

@@ -153,8 +153,8 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
   // a start without a plan) the switch blends from the reference being flown, as below.
   const double switch_t = std::max(t_exec, now);
   const trajectory::FlatOutput committed = sample(t_exec);
-  trajectory::Anchor anchor = chunk.planned ? *chunk.planned : trajectory::Anchor{0, committed.p, committed.v,
-                                                                                  committed.a, committed.yaw};
+  trajectory::Anchor anchor =
+      chunk.planned ? *chunk.planned : trajectory::Anchor{0, committed.p, committed.v, committed.a, committed.yaw};
   anchor.t = 0;
   const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
   if (!verdict.ok) {

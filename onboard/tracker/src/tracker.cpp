@@ -27,7 +27,8 @@ TrackerSettings TrackerSettings::from_config(const config::Config& cfg) {
   s.delay.command_delay_s = cfg.get<double>("tracker.delay_model.command_delay_s");
   if (!(s.delay.command_delay_s >= 0 && s.delay.command_delay_s <= 0.2))
     throw config::ConfigError("config key 'tracker.delay_model.command_delay_s': must be 0..0.2 s");
-  s.delay.rate_time_constant_s = config::get_vec3(cfg, "tracker.delay_model.rate_time_constant_s", config::Bound::Positive);
+  s.delay.rate_time_constant_s =
+      config::get_vec3(cfg, "tracker.delay_model.rate_time_constant_s", config::Bound::Positive);
   if (!(s.rate_hz >= 50 && s.rate_hz <= 1000))
     throw config::ConfigError("config key 'tracker.rate_hz': must be 50..1000");
   return s;
@@ -102,8 +103,9 @@ TrackerOutput Tracker::compute_on(const control::FlatReference& reference, doubl
   // The fallback keeps the MPC's input box: an unbounded command would be refused downstream
   // (the safety monitor holds on it) exactly when the vehicle is hardest to fly.
   const auto& mpc = settings_.mpc;
-  out.setpoint.collective_thrust_n = std::clamp(out.setpoint.collective_thrust_n, settings_.mass * mpc.min_collective_accel,
-                                                settings_.mass * mpc.max_collective_accel);
+  out.setpoint.collective_thrust_n =
+      std::clamp(out.setpoint.collective_thrust_n, settings_.mass * mpc.min_collective_accel,
+                 settings_.mass * mpc.max_collective_accel);
   out.setpoint.body_rates = out.setpoint.body_rates.cwiseMax(-mpc.max_body_rate).cwiseMin(mpc.max_body_rate);
   return out;
 }

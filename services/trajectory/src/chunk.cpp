@@ -59,8 +59,8 @@ void check_spec(const ChunkSpec& spec, size_t actions) {
 namespace {
 // The chaining step both the decoder and the encoder take: segment k from its anchor, its yaw
 // ramp, and anchor k+1 (the state it reaches after t_data, the yaw the rule gives there).
-Segment chain_segment(const Anchor& anchor, const Action& action, const ChunkSpec& spec, const YawRule& yaw,
-                      size_t k, Anchor& next_anchor) {
+Segment chain_segment(const Anchor& anchor, const Action& action, const ChunkSpec& spec, const YawRule& yaw, size_t k,
+                      Anchor& next_anchor) {
   Segment seg{anchor, local_segment(anchor, action, spec.segment_duration), 0};
   const KinematicSample next = seg.world(spec.t_data);
   const double next_yaw = yaw.next_yaw(anchor.yaw, next.v, next.p, seg.endpoint_world(), spec.t_data);

@@ -17,8 +17,8 @@ PlannedStart plan_start(int64_t t_obs_ns, const Anchor& observed, double expecte
   // Never back in time: a chunk starts at least t_data after the previous one (when the expected
   // latency drops, the lead shrinks over a few chunks instead of overtaking a scheduled chunk).
   if (previous && previous->t_exec_ns > 0)
-    out.t_exec_ns = std::max(out.t_exec_ns,
-                             previous->t_exec_ns + static_cast<int64_t>(std::llround(spec.t_data * 1e9)));
+    out.t_exec_ns =
+        std::max(out.t_exec_ns, previous->t_exec_ns + static_cast<int64_t>(std::llround(spec.t_data * 1e9)));
   if (previous && previous->t_exec_ns > 0) {
     const double into = static_cast<double>(out.t_exec_ns - previous->t_exec_ns) * 1e-9;
     if (into >= 0 && into < horizon) {

@@ -11,8 +11,8 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/expert/expert.hpp"
 #include "aeroact/inference/engine.hpp"
-#include "aeroact/sim/simulator.hpp"
 #include "aeroact/inference/node.hpp"
+#include "aeroact/sim/simulator.hpp"
 #include "aeroact/tracker/delivery.hpp"
 #include "aeroact/tracker/node.hpp"
 #include "aeroact/tracker/tracker.hpp"
@@ -97,8 +97,8 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
         const trajectory::SentChunk sent{c.rows, chunk->t_exec_ns > 0 ? chunk->t_exec_ns : chunk->t_obs_ns,
                                          chunk->start};
         if (last_sent) {
-          const double rms = trajectory::chunk_consistency_rms(*last_sent, sent, inference_settings.spec(),
-                                                               inference_settings.yaw);
+          const double rms =
+              trajectory::chunk_consistency_rms(*last_sent, sent, inference_settings.spec(), inference_settings.yaw);
           if (rms >= 0) consistency_sum += rms, ++consistency_n;
         }
         last_sent = sent;
@@ -194,8 +194,8 @@ void write_markdown(std::ostream& out, const std::vector<CellSummary>& cells) {
       else
         out << r.success << " | " << r.collision << " | " << std::setprecision(3) << r.final_distance;
       out << std::setprecision(3) << " | " << c.mean_dp << " | " << c.mean_dv << std::setprecision(2) << " | "
-          << c.peak_accel_jump << " | " << c.peak_jerk_jump << " | " << std::setprecision(3) << c.consistency_m
-          << " | " << std::setprecision(1) << c.refused_per_episode << " | " << c.late_per_episode << " |\n";
+          << c.peak_accel_jump << " | " << c.peak_jerk_jump << " | " << std::setprecision(3) << c.consistency_m << " | "
+          << std::setprecision(1) << c.refused_per_episode << " | " << c.late_per_episode << " |\n";
     }
     out << "\n";
   }

@@ -50,7 +50,7 @@ EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task,
     r.min_distance = std::min(r.min_distance, s.distance);
   }
   r.final_distance = samples.back().distance;  // d(T), T = K - 1
-  const int scored = r.steps + missing;         // the episode's own length, not the samples taken
+  const int scored = r.steps + missing;        // the episode's own length, not the samples taken
   r.in_view_rate = static_cast<double>(view) / scored;
   r.centered_rate = static_cast<double>(centre) / scored;
   r.view_success = r.in_view_rate >= params.view_success_ratio;
@@ -127,8 +127,8 @@ void write_csv(std::ostream& out, const std::vector<EpisodeResult>& results) {
   for (const auto& e : results)
     out << e.scenario << ',' << to_string(e.task) << ',' << e.seed << ',' << e.frequency_hz << ',' << e.label << ','
         << e.steps << ',' << e.final_distance << ',' << e.min_distance << ',' << e.in_view_rate << ','
-        << e.centered_rate << ',' << e.view_success << ',' << e.collided << ',' << e.reached << ',' << e.success
-        << ',' << e.ended_early << ',' << e.end_time_s << '\n';
+        << e.centered_rate << ',' << e.view_success << ',' << e.collided << ',' << e.reached << ',' << e.success << ','
+        << e.ended_early << ',' << e.end_time_s << '\n';
 }
 
 namespace {
@@ -154,7 +154,8 @@ void write_json(std::ostream& out, const std::vector<EpisodeResult>& results, co
         << ", \"centered_rate\": " << e.centered_rate << ", \"view_success\": " << (e.view_success ? "true" : "false")
         << ", \"collided\": " << (e.collided ? "true" : "false") << ", \"reached\": " << (e.reached ? "true" : "false")
         << ", \"success\": " << (e.success ? "true" : "false")
-        << ", \"ended_early\": " << (e.ended_early ? "true" : "false") << ", \"end_time_s\": " << e.end_time_s << "}" << (i + 1 < results.size() ? "," : "") << "\n";
+        << ", \"ended_early\": " << (e.ended_early ? "true" : "false") << ", \"end_time_s\": " << e.end_time_s << "}"
+        << (i + 1 < results.size() ? "," : "") << "\n";
   }
   out << "  ],\n  \"tables\": [\n";
   for (size_t i = 0; i < rows.size(); ++i) {

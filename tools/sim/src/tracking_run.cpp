@@ -138,27 +138,27 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       const double fade = 1.0;
       const trajectory::Anchor observed{0, sim.truth().p, sim.truth().v, sim.acceleration(), yaw};
       const bool ahead = delivery.compensate && delivery.plan_ahead;
-      const auto planned =
-          trajectory::plan_start(static_cast<int64_t>(std::llround(t * 1e9)), observed,
-                                 ahead ? delivery.latency + delivery.plan_margin_s : 0.0, last_sent, spec,
-                                 tracker_settings.handoff.yaw);
+      const auto planned = trajectory::plan_start(static_cast<int64_t>(std::llround(t * 1e9)), observed,
+                                                  ahead ? delivery.latency + delivery.plan_margin_s : 0.0, last_sent,
+                                                  spec, tracker_settings.handoff.yaw);
       const double lead = ahead ? static_cast<double>(planned.t_exec_ns) * 1e-9 - t : 0.0;
       const auto trajectory_from = [&](double tau) {
-            auto q = path.path(t + lead + tau);
-            // Offset e(tau) = (dp + dv tau) s(tau) with s a C2 smoothstep from 1 to 0.
-            const double x = std::clamp(tau / fade, 0.0, 1.0);
-            const double s0 = 1 - x * x * x * (10 - 15 * x + 6 * x * x);
-            const double s1 = tau < fade ? -30 * x * x * (1 - x) * (1 - x) / fade : 0;
-            const double s2 = tau < fade ? -60 * x * (1 - x) * (1 - 2 * x) / (fade * fade) : 0;
-            const Vec3 off = dp + dv * tau;
-            q.p += s0 * off;
-            q.v += s1 * off + s0 * dv;
-            q.a += s2 * off + 2 * s1 * dv;
-            if (tau == 0) q.yaw = yaw;
-            return q;
-          };
-      const auto labels = ahead ? trajectory::encode_chunk(trajectory_from, planned.start, spec, tracker_settings.handoff.yaw)
-                                : trajectory::encode_chunk(trajectory_from, spec, tracker_settings.handoff.yaw);
+        auto q = path.path(t + lead + tau);
+        // Offset e(tau) = (dp + dv tau) s(tau) with s a C2 smoothstep from 1 to 0.
+        const double x = std::clamp(tau / fade, 0.0, 1.0);
+        const double s0 = 1 - x * x * x * (10 - 15 * x + 6 * x * x);
+        const double s1 = tau < fade ? -30 * x * x * (1 - x) * (1 - x) / fade : 0;
+        const double s2 = tau < fade ? -60 * x * (1 - x) * (1 - 2 * x) / (fade * fade) : 0;
+        const Vec3 off = dp + dv * tau;
+        q.p += s0 * off;
+        q.v += s1 * off + s0 * dv;
+        q.a += s2 * off + 2 * s1 * dv;
+        if (tau == 0) q.yaw = yaw;
+        return q;
+      };
+      const auto labels =
+          ahead ? trajectory::encode_chunk(trajectory_from, planned.start, spec, tracker_settings.handoff.yaw)
+                : trajectory::encode_chunk(trajectory_from, spec, tracker_settings.handoff.yaw);
       c.rows = trajectory::actions_to_rows(labels);
       if (ahead) {
         c.t_exec = static_cast<double>(planned.t_exec_ns) * 1e-9;

@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "aeroact/inference/execution.hpp"
-#include "aeroact/trajectory/execution.hpp"
 #include "aeroact/model/model.hpp"
 #include "aeroact/observation/history.hpp"
 #include "aeroact/sampler/flow.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/trajectory/execution.hpp"
 
 namespace aeroact::config {
 class Config;
@@ -44,10 +44,10 @@ struct InferenceSettings {
   // With plan_ahead, guidance keeps chunks consistent rather than covering the latency (the
   // chunk starts at t_exec already): at most this many rows are guided (0: no cap).
   int guidance_max_prefix = 1;
-  bool plan_ahead = true;  // plan each chunk from where the vehicle will be at t_exec (execution.hpp)
+  bool plan_ahead = true;   // plan each chunk from where the vehicle will be at t_exec (execution.hpp)
   double hold_chunk_s = 0;  // SITL/tests: each chunk is published this long after its inference ends
   LatencySettings latency;
-  trajectory::YawRule yaw;  // the decoder's (trajectory section), to replay what was sent
+  trajectory::YawRule yaw;        // the decoder's (trajectory section), to replay what was sent
   double emulated_latency_s = 0;  // SITL: an inference takes at least this long on the node's clock
   int num_actions = 24, action_dim = 9;
   double t_data = 0.1, segment_duration = 2.0;
@@ -83,7 +83,7 @@ struct Job {
   std::optional<sampler::Chunk> previous;  // the vehicle's previous clean chunk
   int64_t previous_t_obs_ns = 0;
   std::optional<trajectory::SentChunk> previous_sent;  // the same with where it started (plan_ahead)
-  double expected_latency_s = 0;           // L: capture -> chunk onboard, expected
+  double expected_latency_s = 0;                       // L: capture -> chunk onboard, expected
 };
 
 // What one vehicle's next inference needs from the ones before it: the previous chunk (guidance),

@@ -18,8 +18,8 @@ trajectory::Anchor planning_start(const observation::Observation& obs);
 // The chunk that brakes from the start's velocity and acceleration to rest over brake_time_s
 // (a quintic to p + v T / 2), then holds: the safe choice of every model that has no better one.
 // Encoded with the decoder's yaw rule (trajectory::encode_chunk).
-Chunk brake_to_hover(const trajectory::Anchor& start, const trajectory::ChunkSpec& spec,
-                     const trajectory::YawRule& yaw, double brake_time_s = 2.0);
+Chunk brake_to_hover(const trajectory::Anchor& start, const trajectory::ChunkSpec& spec, const trajectory::YawRule& yaw,
+                     double brake_time_s = 2.0);
 
 class HoverModel : public ActionModel {
  public:

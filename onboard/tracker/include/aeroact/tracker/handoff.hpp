@@ -62,7 +62,7 @@ struct ChunkInput {
   double t_obs = 0;   // publisher's clock, seconds
   double t_exec = 0;  // publisher's clock; 0: an observation-anchored chunk
   std::vector<float> rows;
-  trajectory::Anchor observed;  // the state the policy saw (world frame), t relative to t_obs = 0
+  trajectory::Anchor observed;                // the state the policy saw (world frame), t relative to t_obs = 0
   std::optional<trajectory::Anchor> planned;  // the plan start the service used (world frame)
 };
 

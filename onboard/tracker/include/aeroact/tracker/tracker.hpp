@@ -13,7 +13,7 @@ namespace aeroact::tracker {
 // The command path's delay as the tracker models it: a command computed now acts at the flight
 // controller command_delay_s later, whose rate loop answers like a first-order lag.
 struct DelayModel {
-  double command_delay_s = 0;                         // 0: no prediction
+  double command_delay_s = 0;                          // 0: no prediction
   Vec3 rate_time_constant_s = Vec3(0.06, 0.06, 0.10);  // roll, pitch, yaw
 };
 

@@ -44,9 +44,9 @@ struct EpisodeResult {
   double min_distance = 0;
   double in_view_rate = 0, centered_rate = 0;
   bool view_success = false;
-  bool collided = false;  // exists t: terminated or collision
-  bool reached = false;   // env success or exists t: d <= tau_s
-  bool success = false;   // search: reached and not collided; track: view_success
+  bool collided = false;     // exists t: terminated or collision
+  bool reached = false;      // env success or exists t: d <= tau_s
+  bool success = false;      // search: reached and not collided; track: view_success
   bool ended_early = false;  // the samples stop before the episode's duration (a crash)
   double end_time_s = 0;     // episode time of the last sample
 };
