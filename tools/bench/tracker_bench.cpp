@@ -155,14 +155,14 @@ int main(int argc, char** argv) {
   // (4) Command delay: the tracker's commands reach the flight controller late.
   std::cout << "\ncommand delay, 2 m/s figure-8, the path as the reference (tilt+: largest tilt beyond the "
                "reference's, deg; rate: RMS roll/pitch rate, rad/s):\n"
-            << "  delay ms   OM-MPC (model " << mpc_settings.delay.command_delay_s * 1e3
-            << " ms): RMSE tilt+ rate   OM-MPC (no model): RMSE tilt+ rate   SE(3): RMSE tilt+ rate\n";
+            << "  delay ms   OM-MPC (model " << std::setprecision(0) << mpc_settings.delay.command_delay_s * 1e3
+            << std::setprecision(3) << " ms): RMSE tilt+ rate   OM-MPC (no model): RMSE tilt+ rate   SE(3): RMSE tilt+ rate\n";
   auto unmodelled = mpc_settings;
   unmodelled.delay.command_delay_s = 0;
   for (double delay : {0.0, 0.005, 0.01, 0.02, 0.04}) {
     sim::Delivery d{0.0, 0.0, true};
     d.command_delay_s = delay;
-    std::cout << "  " << std::setw(6) << delay * 1e3;
+    std::cout << "  " << std::setw(6) << std::setprecision(0) << delay * 1e3 << std::setprecision(3);
     for (const auto* s : {&mpc_settings, &unmodelled, &se3_settings}) {
       const auto r = sim::run_tracking(sim_settings, *s, sim::figure8_case(2.0), d);
       std::cout << "      " << std::setw(7) << r.rmse << " " << std::setw(6) << std::setprecision(1)
