@@ -118,7 +118,6 @@ class VehicleChannel {
   void on_privileged(int64_t stamp_ns, const observation::Privileged& p);
   // A measured capture -> chunk-onboard latency (the tracker's LatencyReport).
   void on_latency(double latency_s) { memory_.on_latency(latency_s); }
-  double expected_latency_s() const { return memory_.expected_latency_s(); }
 
   // What is missing before an inference can run ("" when ready): frames, state, instruction.
   std::string not_ready() const;

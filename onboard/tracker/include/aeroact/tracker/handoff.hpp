@@ -96,7 +96,6 @@ class TrajectoryManager {
   ReferenceState state(double t) const;
   double reference_age(double now) const;  // now minus the t_obs of the chunk flown now (0 without one)
   uint64_t sequence_at(double t) const;    // the chunk flown at t (0: none, the hold)
-  uint64_t newest_sequence() const { return active_ ? active_->sequence : 0; }  // accepted last
   const HandoffSettings& settings() const { return settings_; }
   // The clock offset estimate changes while flying (aeroact-clocksync); applies to later chunks.
   void set_clock_offset(double offset_s) { settings_.clock_offset_s = offset_s; }
