@@ -163,9 +163,13 @@ void SafetyMonitor::on_tracker_command(double t, const TrackerCommandInput& cmd)
   last_tracker_command_t_ = t;
 }
 
-std::optional<FcCommand> SafetyMonitor::command_to_forward() const {
+std::optional<FcCommand> SafetyMonitor::tracker_fc_command() const {
   if (mode_ != Mode::Policy || !tracker_command_ || tracker_command_invalid_) return std::nullopt;
   return FcCommand{tracker_command_->collective_thrust_n, tracker_command_->body_rates, true, true};
+}
+
+std::optional<FcCommand> SafetyMonitor::command_to_forward() const {
+  return forward_on_receipt_ ? tracker_fc_command() : std::nullopt;
 }
 
 void SafetyMonitor::on_tracker_status(double t, double reference_age_s) {
@@ -452,8 +456,7 @@ StepResult SafetyMonitor::step(double t) {
     case Mode::Policy:
       if (tracker_command_ && !tracker_command_invalid_) {
         // Forwarded on receipt already: nothing of ours to add.
-        if (!forward_on_receipt_)
-          out.command = FcCommand{tracker_command_->collective_thrust_n, tracker_command_->body_rates, true, true};
+        if (!forward_on_receipt_) out.command = tracker_fc_command();
       } else {
         // The tracker has not spoken yet: hold where we are until it does (or the trigger fires).
         out.command = guard(t, s, [&] {

@@ -117,8 +117,7 @@ SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t ve
         std::lock_guard lock(mutex_);
         const auto& w = m.body_rates();
         monitor_.on_tracker_command(now(), {m.collective_thrust_n(), Vec3(w.x(), w.y(), w.z())});
-        if (const auto c = monitor_.command_to_forward(); c && !use_sim_time_)
-          publish_fc(time::to_seconds(m.header().stamp()), *c);
+        if (const auto c = monitor_.command_to_forward()) publish_fc(time::to_seconds(m.header().stamp()), *c);
       });
   tracker_status_sub_ = node.create_subscription<aeroact_msgs::msg::TrackerStatus>(
       topics_.tracker_status, Qos::control(), [this](const aeroact_msgs::msg::TrackerStatus& m, const SampleInfo&) {

@@ -81,9 +81,9 @@ TrackerOutput Tracker::compute_on(const control::FlatReference& reference, doubl
   out.velocity_error = measured.v - out.reference.v;
   // The command computed now acts command_delay_s later: control the state predicted for then.
   const double d = settings_.delay.command_delay_s;
-  const auto state = predict_over_delay(measured, t, sent_, settings_.delay, settings_.mass, settings_.gravity);
   // Nothing of ours sent recently (another controller flew until now): no prediction.
   if (!sent_.empty() && sent_.back().t < t - d - 0.1) sent_.clear();
+  const auto state = predict_over_delay(measured, t, sent_, settings_.delay, settings_.mass, settings_.gravity);
   const double t_act = t + (sent_.empty() ? 0.0 : d);
   if (settings_.controller == TrackerSettings::Controller::OmMpc) {
     const auto m = mpc_.compute(reference, t_act, state);

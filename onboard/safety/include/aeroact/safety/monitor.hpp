@@ -93,8 +93,8 @@ class SafetyMonitor {
   // Forwarding on receipt (real time): the tracker's command goes to the flight controller the
   // moment it arrives, so its delay is the transport's, not the phase of this monitor's loop
   // (up to a whole period, a random 0-10 ms at 100 Hz). After on_tracker_command: the command to
-  // send now (policy mode and a valid command), else nothing. While it is on, step() sends no
-  // tracker command of its own (its checks, triggers and the guard run as before).
+  // send now (forwarding on, policy mode and a valid command), else nothing. While it is on,
+  // step() sends no tracker command of its own (its checks, triggers and the guard run as before).
   std::optional<FcCommand> command_to_forward() const;
   void set_forward_on_receipt(bool on) { forward_on_receipt_ = on; }
   void on_tracker_status(double t, double reference_age_s);
@@ -117,6 +117,8 @@ class SafetyMonitor {
   uint64_t invalid_tracker_commands() const { return invalid_commands_; }
 
  private:
+  // The tracker's command as the FC gets it (policy mode and a valid command), else nothing.
+  std::optional<FcCommand> tracker_fc_command() const;
   void transition(double t, Mode to, const std::string& why);
   void take_action(double t, Action a, const std::string& why);
   void check_triggers(double t, const estimation::Estimate& s);
