@@ -217,7 +217,11 @@ safety:
   # and descends, as on a radio loss), kill (motors off). A trigger never replaces a more severe
   # action already taken. Each firing is published in SafetyStatus and logged with its reason.
   triggers:
-    geofence:       {enabled: true, min: [-15.0, -15.0, -1.0], max: [15.0, 15.0, 4.0], action: land}
+    # geofence: a box and a clearance above the floor (z = 0, the mocap ground plane). Outside
+    # the box: land. In policy mode below min_height: hold (which climbs back to it). The
+    # tracker refuses a chunk whose reference would leave the box or go below min_height.
+    geofence:       {enabled: true, min: [-15.0, -15.0, -1.0], max: [15.0, 15.0, 4.0], min_height: 0.25,
+                     action: land}
     attitude:       {enabled: true, max_tilt_deg: 70.0, action: kill}
     body_rate:      {enabled: true, max_rate: 20.0, action: kill}
     estimator:      {enabled: true, timeout_s: 0.5, action: land}      # estimator lost or silent
@@ -282,6 +286,20 @@ tracker:
     # ClockOffset (clock/offset) while it is valid; the fixed value above until then. (The
     # latency reports and the inference service's frame-age checks use the estimate always.)
     use_clock_offset_estimate: false
+    # Refusals of well-formed but wrong chunks (each logged and reported with its rule):
+    max_observation_age_s: 1.5   # starting more than this after its observation (the paper flies ~0.8 s)
+    min_useful_horizon_s: 1.0    # leaving less than this of its 2.4 s horizon to fly
+    max_plan_start_yaw_rad: 0.5  # a plan start yawed further from our reference (a flipped frame)
+    # A plan start further than this from our committed reference is not trusted (the sender's
+    # replay chained onto something we never flew): the chunk is decoded from ours (re-anchored).
+    # Nearer, it blends (the first chunk after a hold starts where the vehicle was seen moving).
+    # Its reference, brake included, must stay inside safety.triggers.geofence (box and
+    # min_height) or the chunk is refused.
+    plan_start_tolerance_m: 2.0
+    # The vehicle further than this from its reference (pushed off, stuck): the tracker holds
+    # where the vehicle is and the next chunk starts there, instead of chaining onto a reference
+    # the vehicle is not on.
+    reanchor_distance_m: 1.0
   topics:
     chunk: policy/action_chunk   # aeroact_msgs/ActionChunk (subscribed; from the inference service)
     reference: tracker/reference # aeroact_msgs/TrajectoryReference (the next second, for monitoring)

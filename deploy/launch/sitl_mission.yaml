@@ -37,16 +37,16 @@ processes:
     group: onboard
     program: aeroact-safety
     implementation: cyclonedds
-    # The simulator's world, not a lab room: its tracking corridors run up to 40 m from the start
-    # (the default fence, +-15 m, is a motion-capture room's; a flight that left it was landed).
-    args: [--network, loopback, --set, "safety.triggers.geofence.min=[-45.0, -45.0, -1.0]",
-           --set, "safety.triggers.geofence.max=[45.0, 45.0, 4.0]"]
+    # The simulator's world, not a lab room (the fence of the monitor and the tracker).
+    config: [deploy/config/sitl_world.yaml]
+    args: [--network, loopback]
     on_exit: stop_all       # no flight without the safety monitor
     ready_text: ready
   - name: tracker
     group: onboard
     program: aeroact-tracker
     implementation: cyclonedds
+    config: [deploy/config/sitl_world.yaml]
     args: [--network, loopback]
     on_exit: restart
     ready_text: ready

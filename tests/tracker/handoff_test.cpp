@@ -7,6 +7,7 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/tracker/handoff.hpp"
+#include "aeroact/tracker/sequence_guard.hpp"
 #include "aeroact/trajectory/execution.hpp"
 
 namespace {
@@ -293,9 +294,10 @@ TEST(Handoff, PlannedChunksSwitchAtTheirExecutionTimeWithZeroGap) {
 TEST(Handoff, APlannedChunkArrivingAfterItsExecutionTimeIsRefusedAsLate) {
   const auto s = settings();
   TrajectoryManager m(s);
-  m.hold(9.0, circle(9.0).p, 0);
+  m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
   Sender sender{s, {}};
-  ASSERT_TRUE(m.accept(9.1, sender.next(9.0, 0.3, 1)).accepted);
+  const auto first = m.accept(9.1, sender.next(9.0, 0.3, 1));
+  ASSERT_TRUE(first.accepted) << first.reason;
   const TrajectoryManager before = m;
   const auto late = sender.next(9.5, 0.3, 2);  // t_exec 9.8
   auto v = m.accept(late.t_exec + s.late_tolerance_s + 0.01, late);
@@ -319,4 +321,120 @@ TEST(Handoff, APlannedChunkArrivingAfterItsExecutionTimeIsRefusedAsLate) {
   v = m.accept(9.6, odd);
   EXPECT_FALSE(v.accepted);
   EXPECT_NE(v.reason.find("t_exec is"), std::string::npos) << v.reason;
+}
+
+// Well-formed but wrong chunks (the fault matrix's hostile cases, as a library): each refused
+// with the rule it broke, and the reference being flown is kept.
+TEST(Handoff, RefusesChunksThatAreTooOldLeaveTooLittleOrReplayAnObservation) {
+  auto s = settings();
+  s.anchor = tracker::HandoffSettings::Anchor::Estimated;
+  TrajectoryManager m = flying(s);
+  const TrajectoryManager before = m;
+  // Observed 2.3 s ago: 0.1 s of its horizon left (and far too old to start).
+  auto v = m.accept(11.3, chunk_at(9.0, 2, s));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("stale"), std::string::npos) << v.reason;
+  // 1.6 s old: inside the horizon, but older than max_observation_age_s (1.5).
+  v = m.accept(10.6, chunk_at(9.0, 3, s));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("after its observation (max 1.5"), std::string::npos) << v.reason;
+  // With a looser age limit, the 1.6 s old chunk leaves 0.8 s < min_useful_horizon_s (1.0).
+  auto loose = s;
+  loose.max_observation_age_s = 2.0;
+  TrajectoryManager m2 = flying(loose);
+  v = m2.accept(10.6, chunk_at(9.0, 3, loose));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("of its horizon would be left"), std::string::npos) << v.reason;
+  for (double t : {10.0, 11.0}) EXPECT_EQ(m.sample(t).p, before.sample(t).p);
+  // A fresh chunk flies; the one observed before it (a replay) is refused afterwards.
+  ASSERT_TRUE(m.accept(10.3, chunk_at(10.0, 4, s)).accepted);
+  v = m.accept(10.4, chunk_at(9.9, 5, s));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("replay"), std::string::npos) << v.reason;
+}
+
+TEST(Handoff, PredictiveFenceRefusesAChunkIntoTheFloorOrOutOfTheBox) {
+  auto s = settings();
+  s.anchor = tracker::HandoffSettings::Anchor::Estimated;
+  TrajectoryManager m = flying(s);  // on the circle, 1.5 m up
+  const TrajectoryManager before = m;
+  // Descending at 0.6 m/s ("into the floor"): well-formed, within every limit.
+  auto c = chunk_at(10.0, 2, s);
+  c.rows = trajectory::actions_to_rows(trajectory::encode_chunk(
+      [&](double t) {
+        auto q = circle(10.0 + t);
+        q.p.z() -= 0.6 * t;  // descending 0.6 m/s: at z 0.25 after ~2 s
+        q.v.z() -= 0.6;
+        return q;
+      },
+      s.spec, s.yaw));
+  auto v = m.accept(10.3, c);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("below the floor clearance 0.25"), std::string::npos) << v.reason;
+  for (double t : {10.5, 11.5}) EXPECT_EQ(m.sample(t).p, before.sample(t).p) << "the reference is kept";
+  // The same chunk with the clearance lowered to the floor itself flies (the check is the fence's).
+  auto low = s;
+  low.fence.min_height = -5;
+  low.fence.min.z() = -5;
+  TrajectoryManager m2 = flying(low);
+  v = m2.accept(10.3, c);
+  EXPECT_TRUE(v.accepted) << v.reason;
+  // Out of the box: the circle's far side (y up to 6 m) with the box's y limit at 4 m.
+  auto small = s;
+  small.fence.max.y() = 4.0;
+  TrajectoryManager m3(small);
+  m3.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+  v = m3.accept(9.3, chunk_at(9.0, 1, small));  // the circle at t 9..13.4 s: y from 1.5 to 5.6 m
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("y "), std::string::npos) << v.reason;
+  EXPECT_NE(v.reason.find("outside the fence"), std::string::npos) << v.reason;
+}
+
+TEST(Handoff, AFlippedPlanStartIsRefusedAndOneFarFromOursIsReanchored) {
+  const auto s = settings();
+  TrajectoryManager m(s);
+  m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+  Sender sender{s, {}};
+  ASSERT_TRUE(m.accept(9.3, sender.next(9.0, 0.8, 1)).accepted);
+  // The plan start's yaw flipped by 180 deg: its actions would fly in the mirrored frame.
+  auto flipped = sender.next(9.5, 0.8, 2);
+  flipped.planned->yaw += M_PI;
+  auto v = m.accept(10.0, flipped);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("plan start: its yaw is 3.1"), std::string::npos) << v.reason;
+  // A plan start 5 m off (a sender whose replay chained onto something we never flew): decoded
+  // from our committed reference, continuous there, no jump of 5 m.
+  auto far = sender.next(10.0, 0.8, 3);
+  far.planned->p.z() += 5.0;
+  v = m.accept(10.5, far);
+  ASSERT_TRUE(v.accepted) << v.reason;
+  EXPECT_TRUE(v.reanchored);
+  EXPECT_NEAR(v.plan_mismatch_m, 5.0, 1e-6);
+  EXPECT_LT(v.gap.p, 1e-9);
+  EXPECT_LT(std::abs(m.sample(11.5).p.z() - 1.5), 0.05) << "it stays at the circle's height";
+}
+
+TEST(Handoff, AVehicleFarFromItsReferenceIsReanchoredWhereItIs) {
+  auto s = settings();
+  s.anchor = tracker::HandoffSettings::Anchor::Estimated;
+  TrajectoryManager m = flying(s);
+  const Vec3 on = m.sample(10.0).p;
+  EXPECT_FALSE(m.reanchor_if_far(10.0, on + Vec3(0.5, 0, 0), 0.3)) << "within reanchor_distance_m";
+  EXPECT_EQ(m.sequence_at(10.0), 1u);
+  const Vec3 pushed = on + Vec3(0, 0, -1.4);
+  EXPECT_TRUE(m.reanchor_if_far(10.0, pushed, 0.3));
+  EXPECT_EQ(m.sequence_at(10.0), 0u) << "the chunk is dropped";
+  EXPECT_EQ(m.sample(10.5).p, pushed) << "holding where the vehicle is";
+  EXPECT_EQ(m.state(10.5), ReferenceState::Hover);
+}
+
+TEST(Handoff, SequenceGuardRefusesReplaysPerWriter) {
+  tracker::SequenceGuard guard;
+  const tracker::SequenceGuard::WriterId a{1}, b{2};
+  EXPECT_EQ(guard.check(a, 5), "");
+  guard.record(a, 5);
+  EXPECT_NE(guard.check(a, 5).find("replay: sequence 5 is not after 5"), std::string::npos);
+  EXPECT_NE(guard.check(a, 3), "");
+  EXPECT_EQ(guard.check(a, 6), "");
+  EXPECT_EQ(guard.check(b, 1), "") << "another writer (a restarted service) numbers on its own";
 }

@@ -1,7 +1,9 @@
 #include "aeroact/tracker/handoff.hpp"
 
 #include <cmath>
+#include <sstream>
 
+#include "aeroact/config/checked.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/trajectory/settings.hpp"
 
@@ -10,6 +12,38 @@ namespace aeroact::tracker {
 const char* to_string(ReferenceState s) {
   static const char* names[] = {"idle", "blending", "tracking", "decelerating", "hover"};
   return names[static_cast<int>(s)];
+}
+
+namespace {
+std::string text(double x) {
+  std::ostringstream s;
+  s.precision(3);
+  s << x;
+  return s.str();
+}
+}  // namespace
+
+Fence Fence::from_config(const config::Config& cfg) {
+  Fence f;
+  const std::string base = "safety.triggers.geofence.";
+  f.min = config::get_vec3(cfg, base + "min");
+  f.max = config::get_vec3(cfg, base + "max");
+  if (!(f.min.array() < f.max.array()).all())
+    throw config::ConfigError("config keys '" + base + "min/max': min must be below max");
+  f.min_height = config::get_number(cfg, base + "min_height", config::Bound::NonNegative);
+  if (!(f.min_height < f.max.z()))
+    throw config::ConfigError("config key '" + base + "min_height': must be below the fence's top");
+  return f;
+}
+
+std::string Fence::violation(const Vec3& p) const {
+  if (!p.allFinite()) return "not finite";
+  if (p.z() < min_height) return "z " + text(p.z()) + " m is below the floor clearance " + text(min_height) + " m";
+  for (int i = 0; i < 3; ++i)
+    if (p[i] < min[i] || p[i] > max[i])
+      return std::string(1, "xyz"[i]) + " " + text(p[i]) + " m is outside the fence " + text(min[i]) + " .. " +
+             text(max[i]) + " m";
+  return "";
 }
 
 HandoffSettings HandoffSettings::from_config(const config::Config& cfg) {
@@ -34,10 +68,30 @@ HandoffSettings HandoffSettings::from_config(const config::Config& cfg) {
   s.use_clock_offset_estimate = cfg.get<bool>("tracker.handoff.use_clock_offset_estimate");
   if (!(s.blend_time_s > 0) || !(s.stop_time_s > 0))
     throw config::ConfigError("config keys 'tracker.handoff.blend_time_s/stop_time_s': must be positive");
+  auto positive = [&](const char* key) {
+    return config::get_number(cfg, std::string("tracker.handoff.") + key, config::Bound::Positive);
+  };
+  s.max_observation_age_s = positive("max_observation_age_s");
+  s.min_useful_horizon_s = positive("min_useful_horizon_s");
+  s.max_plan_start_yaw_rad = positive("max_plan_start_yaw_rad");
+  s.plan_start_tolerance_m = positive("plan_start_tolerance_m");
+  s.reanchor_distance_m = positive("reanchor_distance_m");
+  const double horizon = static_cast<double>(s.spec.num_actions) * s.spec.t_data;
+  if (s.min_useful_horizon_s > horizon)
+    throw config::ConfigError("config key 'tracker.handoff.min_useful_horizon_s': above the chunk's horizon " +
+                              text(horizon) + " s");
+  s.fence = Fence::from_config(cfg);
   return s;
 }
 
 TrajectoryManager::TrajectoryManager(HandoffSettings settings) : settings_(std::move(settings)) {}
+
+bool TrajectoryManager::reanchor_if_far(double now, const Vec3& vehicle_p, double vehicle_yaw) {
+  if (!holding_ && !active_) return false;
+  if ((sample(now).p - vehicle_p).norm() <= settings_.reanchor_distance_m) return false;
+  hold(now, vehicle_p, vehicle_yaw);
+  return true;
+}
 
 void TrajectoryManager::hold(double, const Vec3& p, double yaw) {
   active_.reset();
@@ -153,15 +207,31 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
   // a start without a plan) the switch blends from the reference being flown, as below.
   const double switch_t = std::max(t_exec, now);
   const trajectory::FlatOutput committed = sample(t_exec);
-  trajectory::Anchor anchor =
-      chunk.planned ? *chunk.planned : trajectory::Anchor{0, committed.p, committed.v, committed.a, committed.yaw};
+  const trajectory::Anchor ours{0, committed.p, committed.v, committed.a, committed.yaw};
+  trajectory::Anchor anchor = chunk.planned ? *chunk.planned : ours;
   anchor.t = 0;
+  if (!std::isfinite(anchor.yaw) || !anchor.p.allFinite() || !anchor.v.allFinite() || !anchor.a.allFinite()) {
+    v.reason = "invalid: the plan start (anchor) is not finite";
+    return v;
+  }
+  const double yaw_off = std::abs(trajectory::wrap_angle(anchor.yaw - committed.yaw));
+  if (yaw_off > settings_.max_plan_start_yaw_rad) {
+    v.reason = "plan start: its yaw is " + text(yaw_off) + " rad from the committed reference's (max " +
+               text(settings_.max_plan_start_yaw_rad) + " rad: the actions would fly in another frame)";
+    return v;
+  }
+  v.plan_mismatch_m = (anchor.p - committed.p).norm();
+  if (v.plan_mismatch_m > settings_.plan_start_tolerance_m) {
+    // The sender's replay of our reference has gone wrong (a refused chunk it chained onto, a
+    // re-anchor of ours): its actions are relative, so decode them from where we really are.
+    anchor = ours;
+    v.reanchored = true;
+  }
   const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
   if (!verdict.ok) {
     v.reason = invalid_reason(verdict);
     return v;
   }
-  v.plan_mismatch_m = (anchor.p - committed.p).norm();
   Active a = decoded(chunk, anchor, t_obs, t_exec);
   const bool agrees = v.plan_mismatch_m < 1e-4 && (anchor.v - committed.v).norm() < 1e-3 &&
                       (anchor.a - committed.a).norm() < 1e-2 &&
@@ -172,6 +242,7 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
   } else {
     blend_into(a, switch_t);
   }
+  if (v.reason = refusal(a); !v.reason.empty()) return v;
   return install(std::move(a), v);
 }
 
@@ -185,7 +256,37 @@ TrajectoryManager::Active TrajectoryManager::decoded(const ChunkInput& chunk, co
                                                     settings_.yaw);
   a.reference.t_obs_ns = static_cast<int64_t>(std::llround(origin * 1e9));
   a.chunk_end = origin + static_cast<double>(settings_.spec.num_actions) * settings_.spec.t_data;
+  // The brake to rest after the last action window.
+  const auto end = a.reference.sample(a.chunk_end - origin - 1e-9);
+  const double T = settings_.stop_time_s;
+  a.stop = trajectory::Quintic3D::from_boundary(end.kin.p, end.kin.v, end.kin.a, end.kin.p + 0.5 * T * end.kin.v,
+                                                Vec3::Zero(), Vec3::Zero(), T);
+  a.stop_end = a.chunk_end + T;
+  a.stop_yaw = end.yaw;
   return a;
+}
+
+std::string TrajectoryManager::refusal(const Active& a) const {
+  const double age = a.switch_t - a.t_obs;
+  if (age > settings_.max_observation_age_s)
+    return "stale: it would start " + text(age) + " s after its observation (max " +
+           text(settings_.max_observation_age_s) + " s)";
+  const double left = a.chunk_end - a.switch_t;
+  if (left < settings_.min_useful_horizon_s)
+    return "stale: " + text(left) + " s of its horizon would be left to fly (min " +
+           text(settings_.min_useful_horizon_s) + " s)";
+  // The predictive fence check, over what would be flown: blend, actions and the brake to rest.
+  for (double t = a.switch_t;; t = std::min(t + 0.02, a.stop_end)) {
+    const auto why = settings_.fence.violation(sample_active(a, t).p);
+    if (!why.empty()) {
+      const double k = std::floor((t - a.origin) / settings_.spec.t_data);
+      return "leaves the fence: its reference at " + text(t - a.origin) + " s (" +
+             (t < a.chunk_end ? "action " + std::to_string(static_cast<int>(k)) : std::string("the brake after it")) +
+             "): " + why;
+    }
+    if (t >= a.stop_end) break;
+  }
+  return "";
 }
 
 void TrajectoryManager::blend_into(Active& a, double t0) const {
@@ -212,13 +313,6 @@ HandoffVerdict TrajectoryManager::install(Active a, HandoffVerdict v) {
   v.gap = gap_between(sample(a.switch_t), sample_active(a, a.switch_t));
   v.accepted = true;
   v.reason = "accepted";
-  const double horizon = static_cast<double>(settings_.spec.num_actions) * settings_.spec.t_data;
-  const auto end = a.reference.sample(horizon - 1e-9);
-  const double T = settings_.stop_time_s;
-  a.stop = trajectory::Quintic3D::from_boundary(end.kin.p, end.kin.v, end.kin.a, end.kin.p + 0.5 * T * end.kin.v,
-                                                Vec3::Zero(), Vec3::Zero(), T);
-  a.stop_end = a.chunk_end + T;
-  a.stop_yaw = end.yaw;
   if (active_) {
     history_.push_back(std::move(*active_));
     if (history_.size() > 16) history_.erase(history_.begin());
@@ -246,6 +340,10 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
   }
   if (!holding_ && !active_) {
     v.reason = "not tracking (no hold point yet: the tracker is not in control)";
+    return v;
+  }
+  if (active_ && t_obs <= active_->t_obs - 1e-9 && chunk.t_exec == 0) {
+    v.reason = "replay: observed at or before chunk " + std::to_string(active_->sequence) + "'s observation";
     return v;
   }
   if (chunk.t_exec != 0) return accept_planned(now, chunk, t_obs);
@@ -277,6 +375,7 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
   v.skipped_actions = static_cast<int>(std::floor((now - t_obs) / spec.t_data));
   v.skipped_actions = std::clamp(v.skipped_actions, 0, static_cast<int>(spec.num_actions));
   blend_into(a, now);
+  if (v.reason = refusal(a); !v.reason.empty()) return v;
   return install(std::move(a), v);
 }
 

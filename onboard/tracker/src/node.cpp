@@ -54,7 +54,7 @@ TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_
       [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) { on_mode(m); });
   chunk_sub_ = node.create_subscription<aeroact_msgs::msg::ActionChunk>(
       topics_.chunk, Qos::control(),
-      [this](const aeroact_msgs::msg::ActionChunk& m, const SampleInfo&) { on_chunk(m); });
+      [this](const aeroact_msgs::msg::ActionChunk& m, const SampleInfo& info) { on_chunk(m, info); });
   state_sub_ = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
       topics_.state, Qos::control(),
       [this](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) { on_state(m); });
@@ -80,6 +80,18 @@ void TrackerNode::on_mode(const aeroact_msgs::msg::FlightMode& msg) {
   }
   if (!policy && in_control_) log::info(kLog, "control handed back (mode ", static_cast<int>(mode_), ")");
   in_control_ = policy && state_.has_value();
+}
+
+std::string malformed_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
+  const auto& q = msg.state().orientation();
+  const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
+  if (!(std::abs(norm - 1) < 0.1))
+    return "malformed: state.orientation is not a unit quaternion (norm " + std::to_string(norm) + ")";
+  for (const auto* stamp : {&msg.t_obs(), &msg.t_exec()})
+    if (stamp->sec() < 0 || stamp->nanosec() >= 1000000000u)
+      return "malformed: a stamp (t_obs / t_exec) is not a valid time";
+  if (time::to_ns(msg.t_obs()) == 0) return "malformed: t_obs is zero";
+  return "";
 }
 
 ChunkInput chunk_input(const aeroact_msgs::msg::ActionChunk& msg) {
@@ -144,21 +156,31 @@ void TrackerNode::publish_applied_reports(double t, int64_t applied_ns) {
   }
 }
 
-void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
+// Why a chunk cannot go to the hand-off at all (empty: it can), cheapest checks first.
+std::string TrackerNode::precheck(const aeroact_msgs::msg::ActionChunk& msg) const {
+  if (msg.vehicle_id() != vehicle_id_) return "vehicle_id " + std::to_string(msg.vehicle_id()) + " is not this vehicle";
+  const auto& spec = tracker_.settings().handoff.spec;
+  if (std::abs(msg.t_data() - spec.t_data) > 1e-6 || std::abs(msg.segment_duration() - spec.segment_duration) > 1e-6)
+    return "t_data / segment_duration " + std::to_string(msg.t_data()) + " / " +
+           std::to_string(msg.segment_duration()) + " differ from the configured action space";
+  if (!in_control_) return "not in policy mode";
+  return malformed_chunk(msg);
+}
+
+void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg, const transport::SampleInfo& info) {
   const int64_t received = now_ns();
   std::lock_guard lock(mutex_);
   auto report = latency_report(msg, received);
-  std::string reason;
   const double now = last_state_t_;
-  if (msg.vehicle_id() != vehicle_id_) {
-    reason = "vehicle_id " + std::to_string(msg.vehicle_id()) + " is not this vehicle";
-  } else if (std::abs(msg.t_data() - tracker_.settings().handoff.spec.t_data) > 1e-6 ||
-             std::abs(msg.segment_duration() - tracker_.settings().handoff.spec.segment_duration) > 1e-6) {
-    reason = "t_data / segment_duration " + std::to_string(msg.t_data()) + " / " +
-             std::to_string(msg.segment_duration()) + " differ from the configured action space";
-  } else if (!in_control_) {
-    reason = "not in policy mode";
-  } else {
+  std::string reason = sequences_.check(info.writer_guid, msg.sequence_number());
+  if (reason.empty()) {
+    sequences_.record(info.writer_guid, msg.sequence_number());
+    reason = precheck(msg);
+  }
+  if (reason.empty()) {
+    if (state_ && tracker_.manager().reanchor_if_far(now, state_->p, state_yaw_))
+      log::warn(kLog, "the vehicle is more than ", tracker_.settings().handoff.reanchor_distance_m,
+                " m from its reference: holding where it is; chunk ", msg.sequence_number(), " starts there");
     const ChunkInput c = chunk_input(msg);
     const auto v = tracker_.manager().accept(now, c);
     if (v.accepted) {
@@ -166,7 +188,8 @@ void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg) {
       pending_reports_.push_back(std::move(report));
       if (pending_reports_.size() > 64) pending_reports_.pop_front();
       log::debug(kLog, "chunk ", c.sequence, " accepted (switch in ", v.switch_t - now, " s, ", v.skipped_actions,
-                 " actions already past, plan start ", v.plan_mismatch_m, " m from the committed reference)");
+                 " actions already past, plan start ", v.plan_mismatch_m, " m from the committed reference",
+                 v.reanchored ? ": re-anchored on it" : "", ")");
       return;
     }
     reason = v.reason;

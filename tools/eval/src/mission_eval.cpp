@@ -31,6 +31,9 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   auto cfg = base;
   cfg.set("sim.camera.enabled=false");  // the expert is privileged; in-view is geometric
   cfg.set("expert.scenario=" + cell.scenario_file);
+  // The simulator's world fences the tracker's chunks (deploy/config/sitl_world.yaml).
+  cfg.set("safety.triggers.geofence.min=[-45.0, -45.0, -1.0]");
+  cfg.set("safety.triggers.geofence.max=[45.0, 45.0, 4.0]");
   const auto sim_settings = sim::SimSettings::from_config(cfg);
   const auto tracker_settings = tracker::TrackerSettings::from_config(cfg);
   auto inference_settings = inference::InferenceSettings::from_config(cfg);

@@ -121,7 +121,7 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
     if (p["config"])
       for (const auto& c : p["config"]) s.configs.push_back(substitute(c.as<std::string>(), vars, where + ".config"));
     if (p["on_exit"]) {
-      const auto v = p["on_exit"].as<std::string>();
+      const auto v = substitute(p["on_exit"].as<std::string>(), vars, where + ".on_exit");
       if (v == "stop_all")
         s.on_exit = OnExit::StopAll;
       else if (v == "restart")

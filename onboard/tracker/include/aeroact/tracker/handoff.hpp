@@ -26,6 +26,14 @@
 //     velocity and acceleration are continuous.
 //   - Run-out: after the chunk's last action window the reference brakes to rest over
 //     stop_time_s (a quintic to zero velocity and acceleration) and then hovers.
+//   - Refused, each with the rule it broke (well-formed but wrong input included): a chunk that
+//     would start more than max_observation_age_s after its observation or leave less than
+//     min_useful_horizon_s of its horizon; one whose observation precedes the flown chunk's (a
+//     replay); a plan start whose yaw is more than max_plan_start_yaw_rad from ours (a flipped
+//     frame); one whose reference, brake included, leaves the fence or goes below its floor
+//     clearance (the predictive check: a chunk that flies into the floor never starts). A plan
+//     start more than plan_start_tolerance_m from our committed reference is not trusted: the
+//     chunk is decoded from ours (re-anchored).
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +51,16 @@ namespace aeroact::tracker {
 
 using trajectory::Vec3;
 
+// Where chunks may take the vehicle: a box and a clearance above the floor (z = 0). The safety
+// monitor's geofence (`safety.triggers.geofence`): the same numbers.
+struct Fence {
+  Vec3 min = Vec3(-15, -15, -1), max = Vec3(15, 15, 4);
+  double min_height = 0.25;  // m above the floor
+  static Fence from_config(const config::Config& cfg);
+  // Empty when p is inside; else what it broke.
+  std::string violation(const Vec3& p) const;
+};
+
 struct HandoffSettings {
   enum class Anchor { Committed, Estimated } anchor = Anchor::Committed;
   double blend_time_s = 0.2;
@@ -51,6 +69,12 @@ struct HandoffSettings {
   // t_obs's clock minus ours: 0 when the camera stamps frames on our (onboard) clock.
   double clock_offset_s = 0;
   bool use_clock_offset_estimate = false;  // a camera stamped offboard: aeroact-clocksync's estimate
+  double max_observation_age_s = 1.5;      // from the observation to the switch
+  double min_useful_horizon_s = 1.0;       // of the chunk's actions left after the switch
+  double max_plan_start_yaw_rad = 0.5;
+  double plan_start_tolerance_m = 2.0;
+  double reanchor_distance_m = 1.0;  // vehicle from the reference: see reanchor_if_far
+  Fence fence;
   trajectory::ChunkSpec spec;
   trajectory::YawRule yaw;
   trajectory::VehicleLimits limits;
@@ -79,6 +103,7 @@ struct HandoffVerdict {
   double switch_t = 0;      // when it becomes the reference (ours)
   SwitchGap gap;
   double plan_mismatch_m = 0;  // |plan start the service used - committed reference at t_exec|
+  bool reanchored = false;     // decoded from our committed reference, not the sender's plan start
 };
 
 enum class ReferenceState { Idle, Blending, Tracking, Decelerating, Hover };
@@ -91,6 +116,10 @@ class TrajectoryManager {
   // Hover at a point (when the tracker takes over, e.g. entering policy mode).
   void hold(double t, const Vec3& p, double yaw);
   HandoffVerdict accept(double now, const ChunkInput& chunk);
+  // Before a chunk: a vehicle more than reanchor_distance_m from the reference it should be on
+  // (pushed off, stuck, a reference it cannot follow) must not have chunks chained onto that
+  // reference: it holds where the vehicle is, and the next chunk starts there. True if it did.
+  bool reanchor_if_far(double now, const Vec3& vehicle_p, double vehicle_yaw);
 
   trajectory::FlatOutput sample(double t) const;
   ReferenceState state(double t) const;
@@ -122,6 +151,9 @@ class TrajectoryManager {
   HandoffVerdict install(Active a, HandoffVerdict v);
   // Joins `a` to the reference being flown at t0 (its switch) by a quintic blend.
   void blend_into(Active& a, double t0) const;
+  // The refusal (empty: none) of `a`, switching at its switch_t: too old, too little left, or a
+  // reference (blend, chunk and brake) that leaves the fence.
+  std::string refusal(const Active& a) const;
 
   // The composite before the active chunk's switch, for sampling times before it (the committed
   // anchor at a t_obs that precedes the switch): the last few chunks, oldest first.

@@ -14,6 +14,7 @@
 #include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/rosgraph_msgs.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/tracker/sequence_guard.hpp"
 #include "aeroact/tracker/tracker.hpp"
 #include "aeroact/transport/node.hpp"
 
@@ -31,6 +32,9 @@ struct TrackerTopics {
 // The one conversion of a wire ActionChunk to the hand-off's input (float rows as they travelled,
 // t_exec and the plan start, the observed state). The batch evaluation uses it too.
 ChunkInput chunk_input(const aeroact_msgs::msg::ActionChunk& msg);
+// What makes a wire chunk unusable before the hand-off looks at it (empty: nothing): stamps
+// that are not finite, an observed orientation that is not a rotation.
+std::string malformed_chunk(const aeroact_msgs::msg::ActionChunk& msg);
 
 class TrackerNode {
  public:
@@ -41,7 +45,8 @@ class TrackerNode {
 
  private:
   void on_state(const aeroact_msgs::msg::StateSnapshot& msg);
-  void on_chunk(const aeroact_msgs::msg::ActionChunk& msg);
+  void on_chunk(const aeroact_msgs::msg::ActionChunk& msg, const transport::SampleInfo& info);
+  std::string precheck(const aeroact_msgs::msg::ActionChunk& msg) const;
   void on_mode(const aeroact_msgs::msg::FlightMode& msg);
   void publish_status(double t, const TrackerOutput& out);
   int64_t now_ns() const { return use_sim_time_ ? sim_clock_.now_ns() : system_clock_.now_ns(); }
@@ -60,6 +65,7 @@ class TrackerNode {
   double state_yaw_ = 0;
   uint64_t sequence_ = 0, accepted_ = 0, refused_ = 0;
   std::string last_refusal_;
+  SequenceGuard sequences_;
   std::atomic<uint64_t> commands_{0};
   bool use_sim_time_;
   time::SystemClock system_clock_;
