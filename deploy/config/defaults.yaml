@@ -209,6 +209,18 @@ safety:
   arm_max_tilt_deg: 20.0
   max_thrust_ratio: 0.9          # tracker commands above this share of max thrust are invalid
   max_body_rate: 10.0            # rad/s, tracker commands above this are invalid
+  # Attitude and body-rate triggers judge measurements at most this old (s): the last mocap pose,
+  # else the estimator's IMU-propagated attitude, and the IMU's gyro; never the monitor's own
+  # extrapolation over a mocap gap (that once killed a healthy vehicle: "tilt 74 deg", true 13).
+  measurement_max_age_s: 0.05
+  imu_required: true             # arming refused without a fresh IMU sample (estimator.topics.imu)
+  # Touchdown with mocap lost (the FC's own failsafe descending blind): an IMU impact (specific
+  # force above g by impact_accel), then at rest (|f| within rest_accel of g, |w| < rest_rate)
+  # for landed_time_s: the monitor disarms (else the FC keeps the motors spinning on the floor).
+  touchdown: {impact_accel: 10.0, rest_accel: 0.5, rest_rate: 0.2}
+  # The floor trigger (policy mode) fires where braking at this deceleration (m/s^2) would stop
+  # the vehicle at geofence.min_height: early enough to stop, not when it is there.
+  floor_brake_accel: 4.0
   # The monitor's own mocap view gates jumps like the estimator, but gives in sooner: a real
   # flip must not hide behind the gate for long.
   mocap_reset_after_rejections: 5
@@ -231,6 +243,7 @@ safety:
     reference:      {enabled: true, max_age_s: 2.4, timeout_s: 0.5, action: hold}
     offboard:       {enabled: true, timeout_s: 1.0, action: hold}      # policy only (PX4 COM_OF_LOSS_T)
     tracker_command: {enabled: true, timeout_s: 0.1, action: hold}     # policy only: late or invalid
+    floor:          {enabled: true, action: hold}   # policy only: would stop below geofence.min_height
   topics:
     operator_command: operator/command   # aeroact_msgs/OperatorCommand (subscribed)
     operator_ack: operator/ack           # aeroact_msgs/OperatorAck

@@ -7,6 +7,7 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/safety/monitor.hpp"
 #include "aeroact/sim/simulator.hpp"
+#include "aeroact/trajectory/so3.hpp"
 
 namespace {
 
@@ -21,7 +22,9 @@ struct Rig {
   std::unique_ptr<sim::Simulator> sim;
   std::unique_ptr<safety::SafetyMonitor> monitor;
   bool feed_mocap = true, feed_estimator = true, feed_heartbeat = true, estimator_lost = false;
-  bool tracker = false;  // a stand-in tracker: hover commands on ground truth
+  bool feed_imu = true;
+  bool feed_estimator_state = false;  // the estimator's attitude (a stand-in: the true one)
+  bool tracker = false;               // a stand-in tracker: hover commands on ground truth
   double tracker_thrust_override = -1;
   double reference_age = 0.1;
   long commands_sent = 0, silent_steps = 0;
@@ -57,7 +60,10 @@ struct Rig {
     const double now = t();
     for (const auto& m : sim->mocap().release(now))
       if (feed_mocap) monitor->on_mocap({m.capture_t, m.position, m.orientation});
+    for (const auto& m : sim->imu().release())
+      if (feed_imu) monitor->on_imu(m.t, m.angular_velocity, m.specific_force);
     if (feed_estimator) monitor->on_estimator_status(now, estimator_lost);
+    if (feed_estimator_state) monitor->on_estimator_state(now, sim->truth().q);
     if (feed_heartbeat) monitor->on_offboard_heartbeat(now);
     if (tracker) {
       monitor->on_tracker_status(now, reference_age);
@@ -82,7 +88,8 @@ struct Rig {
   }
   void fly_to_hover() {
     run(0.3);  // mocap view settles
-    ASSERT_TRUE(op(OperatorRequest::Arm).accepted) << monitor->reason();
+    const auto armed = op(OperatorRequest::Arm);
+    ASSERT_TRUE(armed.accepted) << armed.reason;
     run(0.2);
     ASSERT_TRUE(op(OperatorRequest::Takeoff).accepted);
     until([&] { return monitor->mode() == Mode::Hover; }, 10);
@@ -287,3 +294,116 @@ TEST(Safety, ForwardingOnReceiptSendsTheTrackersCommandOnceAndOnlyInPolicy) {
   rig.monitor->on_tracker_command(rig.t(), {NAN, Eigen::Vector3d::Zero()});
   EXPECT_FALSE(rig.monitor->command_to_forward().has_value());
 }
+
+namespace {
+
+// A mocap gap while the vehicle rolls fast: the monitor's own view would extrapolate that rate
+// to a tilt it never had (a healthy vehicle was once killed for "tilt 74 deg" at a true 13 deg).
+// Judged on measurements only, the gap hands over to the FC's failsafe and nothing is killed.
+TEST(Safety, AMocapGapNeverKillsOnAnExtrapolatedAttitude) {
+  for (bool estimator_attitude : {false, true}) {
+    Rig rig;
+    rig.tracker = true;
+    rig.feed_estimator_state = estimator_attitude;
+    rig.fly_to_hover();
+    ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
+    rig.run(0.5);
+    // A fast roll for 60 ms (the view learns the rate from the poses), then mocap goes away.
+    for (int i = 0; i < 6; ++i) {
+      rig.sim->mutable_truth().w = Eigen::Vector3d(5.0, 0, 0);
+      rig.tick();
+    }
+    rig.feed_mocap = false;
+    double worst_true_tilt = 0;
+    for (int i = 0; i < 100; ++i) {  // 1 s of gap
+      rig.tick();
+      worst_true_tilt =
+          std::max(worst_true_tilt, trajectory::so3::tilt(rig.sim->truth().q.toRotationMatrix()) * 180 / M_PI);
+    }
+    EXPECT_LT(worst_true_tilt, 60) << "the vehicle itself stayed upright";
+    EXPECT_NE(rig.monitor->mode(), Mode::Killed) << estimator_attitude << ": " << rig.monitor->reason();
+    EXPECT_EQ(rig.monitor->last_action(), safety::Action::FcFailsafe) << rig.monitor->reason();
+    // Mocap back: a normal landing.
+    rig.feed_mocap = true;
+    rig.until([&] { return rig.monitor->mode() == Mode::Disarmed; }, 15);
+    EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed) << rig.monitor->reason();
+  }
+  // A real flip during a gap still kills: the estimator's IMU attitude says so.
+  Rig rig;
+  rig.fly_to_hover();
+  rig.feed_mocap = false;
+  rig.feed_estimator_state = true;
+  rig.run(0.02);
+  rig.sim->mutable_truth().q = Eigen::Quaterniond(Eigen::AngleAxisd(1.4, Eigen::Vector3d::UnitX()));
+  rig.run(0.05);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Killed) << rig.monitor->reason();
+  EXPECT_NE(rig.monitor->reason().find("(estimator)"), std::string::npos) << rig.monitor->reason();
+}
+
+// Mocap lost for good: the FC's failsafe descends blind; the IMU sees the touchdown and the
+// monitor disarms (the FC alone would keep its motors spinning on the floor forever).
+TEST(Safety, PermanentMocapLossDisarmsAtTouchdown) {
+  Rig rig;
+  rig.fly_to_hover();
+  rig.feed_mocap = false;
+  rig.until([&] { return rig.monitor->mode() == Mode::Land; }, 2);
+  ASSERT_EQ(rig.monitor->last_action(), safety::Action::FcFailsafe);
+  const double took = rig.until([&] { return rig.monitor->mode() == Mode::Disarmed; }, 20);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed) << rig.monitor->reason();
+  EXPECT_NE(rig.monitor->reason().find("touchdown detected by the IMU"), std::string::npos) << rig.monitor->reason();
+  EXPECT_TRUE(rig.sim->events().on_ground);
+  EXPECT_FALSE(rig.sim->events().collided) << "a touchdown, not a crash";
+  rig.run(0.05);
+  EXPECT_EQ(rig.sim->fc().state(), sim::FlightController::State::Disarmed);
+  EXPECT_LT(took, 15);
+  EXPECT_GT(took, 0.5) << "not in the air: the blind descent from 1.2 m takes its time";
+}
+
+// Arming needs every health input heard for real: the start-up grace of the estimator's
+// timeout once let an arm through 42 ms before the monitor disarmed ("estimator silent").
+TEST(Safety, ArmingNeedsTheEstimatorAndTheImuHeard) {
+  {
+    Rig rig;
+    rig.feed_estimator = false;
+    rig.run(0.3);
+    const auto r = rig.op(OperatorRequest::Arm);
+    EXPECT_FALSE(r.accepted);
+    EXPECT_NE(r.reason.find("no estimator status heard"), std::string::npos) << r.reason;
+    rig.feed_estimator = true;
+    rig.run(0.05);
+    const auto again = rig.op(OperatorRequest::Arm);
+    EXPECT_TRUE(again.accepted) << again.reason;
+  }
+  {
+    Rig rig;
+    rig.feed_imu = false;
+    rig.run(0.3);
+    const auto r = rig.op(OperatorRequest::Arm);
+    EXPECT_FALSE(r.accepted);
+    EXPECT_NE(r.reason.find("no fresh IMU sample"), std::string::npos) << r.reason;
+  }
+}
+
+// A policy that sinks towards the floor: held at the clearance before it touches (the box's
+// floor, z = -1 m, is below the floor and would never fire).
+TEST(Safety, SinkingBelowTheFloorClearanceInPolicyHoldsAndClimbsBack) {
+  Rig rig;
+  rig.tracker = true;
+  rig.fly_to_hover();
+  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
+  rig.run(0.5);
+  rig.tracker_thrust_override = 0.8 * rig.sim_settings.vehicle.mass * rig.sim_settings.gravity;
+  rig.until([&] { return rig.monitor->mode() != Mode::Policy; }, 10);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hold);
+  EXPECT_NE(rig.monitor->reason().find("floor: height"), std::string::npos) << rig.monitor->reason();
+  double lowest = 10;
+  for (int i = 0; i < 300; ++i) {
+    rig.tick();
+    lowest = std::min(lowest, rig.sim->truth().p.z());
+  }
+  EXPECT_FALSE(rig.sim->events().collided);
+  EXPECT_GT(lowest, 0.05) << "it never touched";
+  EXPECT_GT(rig.sim->truth().p.z(), 0.2) << "held at the clearance";
+}
+
+}  // namespace

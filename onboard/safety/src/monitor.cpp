@@ -58,8 +58,8 @@ bool parse_action(const std::string& text, Action& out) {
 }
 
 const char* to_string(Trigger t) {
-  static const char* names[] = {"geofence", "attitude",  "body_rate", "estimator",
-                                "mocap",    "reference", "offboard",  "tracker_command"};
+  static const char* names[] = {"geofence",  "attitude", "body_rate",       "estimator", "mocap",
+                                "reference", "offboard", "tracker_command", "floor"};
   return names[static_cast<int>(t)];
 }
 
@@ -103,6 +103,13 @@ SafetySettings SafetySettings::from_config(const config::Config& cfg) {
     if (cfg.has(key + ".max_rate")) t.limit = positive(key + ".max_rate");
     if (cfg.has(key + ".max_age_s")) t.limit = positive(key + ".max_age_s");
   }
+  s.min_height = config::get_number(cfg, base + "geofence.min_height", config::Bound::NonNegative);
+  s.measurement_max_age_s = positive("safety.measurement_max_age_s");
+  s.floor_brake_accel = positive("safety.floor_brake_accel");
+  s.imu_required = cfg.get<bool>("safety.imu_required");
+  s.touchdown_impact_accel = positive("safety.touchdown.impact_accel");
+  s.touchdown_rest_accel = positive("safety.touchdown.rest_accel");
+  s.touchdown_rest_rate = positive("safety.touchdown.rest_rate");
   s.geofence_min = config::get_vec3(cfg, base + "geofence.min");
   s.geofence_max = config::get_vec3(cfg, base + "geofence.max");
   if (!(s.geofence_min.array() < s.geofence_max.array()).all())
@@ -145,7 +152,54 @@ void SafetyMonitor::on_mocap(const estimation::PoseMeasurement& pose) {
 
 void SafetyMonitor::on_estimator_status(double t, bool lost) {
   last_estimator_t_ = t;
+  estimator_heard_t_ = t;
   estimator_lost_ = lost;
+}
+
+void SafetyMonitor::on_estimator_state(double t, const Eigen::Quaterniond& q) {
+  if (!(std::abs(q.norm() - 1) < 0.1) || t < last_state_t_) return;
+  last_state_t_ = t;
+  estimator_q_ = q.normalized();
+}
+
+void SafetyMonitor::on_imu(double t, const Vec3& gyro, const Vec3& specific_force) {
+  if (!gyro.allFinite() || !specific_force.allFinite() || t < last_imu_t_) return;
+  last_imu_t_ = t;
+  gyro_ = gyro;
+  const double f = specific_force.norm();
+  if (f > settings_.gravity + settings_.touchdown_impact_accel) impact_t_ = t;
+  const bool rest =
+      std::abs(f - settings_.gravity) < settings_.touchdown_rest_accel && gyro.norm() < settings_.touchdown_rest_rate;
+  if (!rest)
+    rest_since_ = -1;
+  else if (rest_since_ < 0)
+    rest_since_ = t;
+}
+
+std::optional<SafetyMonitor::Measured> SafetyMonitor::measured_tilt(double t) const {
+  const double max_age = settings_.measurement_max_age_s;
+  if (view_.initialized() && t - view_.estimate(t).last_mocap_t <= max_age) {
+    // The last pose itself (at its capture time), not its extrapolation to now.
+    const auto pose = view_.estimate(view_.estimate(t).last_mocap_t);
+    return Measured{Vec3(tilt_deg(pose.q), 0, 0), "mocap"};
+  }
+  if (t - last_state_t_ <= max_age && estimator_healthy(t))
+    return Measured{Vec3(tilt_deg(estimator_q_), 0, 0), "estimator"};
+  return std::nullopt;
+}
+
+std::optional<SafetyMonitor::Measured> SafetyMonitor::measured_rate(double t) const {
+  const double max_age = settings_.measurement_max_age_s;
+  if (t - last_imu_t_ <= max_age) return Measured{gyro_, "imu"};
+  if (view_.initialized() && t - view_.estimate(t).last_mocap_t <= max_age)
+    return Measured{view_.estimate(t).w, "mocap"};
+  return std::nullopt;
+}
+
+bool SafetyMonitor::touched_down(double t) const {
+  // An impact after the blind descent began, then at rest long enough.
+  return impact_t_ >= land_t0_ && rest_since_ >= impact_t_ && t - rest_since_ >= settings_.landed_time_s &&
+         t - last_imu_t_ <= settings_.measurement_max_age_s;
 }
 
 void SafetyMonitor::on_tracker_command(double t, const TrackerCommandInput& cmd) {
@@ -209,9 +263,16 @@ void SafetyMonitor::transition(double t, Mode to, const std::string& why) {
 }
 
 void SafetyMonitor::plan_hold(double t, const estimation::Estimate& s) {
-  const double T = settings_.hold_brake_time_s;
-  // A quintic from the current state to rest: it stops about v T / 2 ahead.
-  const Vec3 stop = s.p + 0.5 * T * s.v;
+  double T = settings_.hold_brake_time_s;
+  // Never brake below the floor clearance: descending, the brake is shortened to stop above it
+  // (a hold out of a dive that is already below climbs back to it).
+  if (s.v.z() < 0) {
+    const double room = s.p.z() - settings_.min_height;
+    if (room < 0.5 * T * -s.v.z()) T = std::max(0.2, 2 * std::max(room, 0.0) / -s.v.z());
+  }
+  // A quintic from the current state to rest: it stops v T / 2 ahead.
+  Vec3 stop = s.p + 0.5 * T * s.v;
+  stop.z() = std::max(stop.z(), settings_.min_height);
   segment_ = trajectory::Quintic3D::from_boundary(s.p, s.v, Vec3::Zero(), stop, Vec3::Zero(), Vec3::Zero(), T);
   segment_t0_ = t;
   segment_duration_ = T;
@@ -272,10 +333,24 @@ void SafetyMonitor::check_triggers(double t, const estimation::Estimate& s) {
         ((s.p.array() < settings_.geofence_min.array()).any() || (s.p.array() > settings_.geofence_max.array()).any()))
       fired.push_back({Trigger::Geofence, "geofence: position " + vec(s.p) + " outside " + vec(settings_.geofence_min) +
                                               " .. " + vec(settings_.geofence_max)});
-    if (on(Trigger::Attitude) && tilt_deg(s.q) > settings_.trigger(Trigger::Attitude).limit)
-      fired.push_back({Trigger::Attitude, "attitude: tilt " + std::to_string(tilt_deg(s.q)) + " deg"});
-    if (on(Trigger::BodyRate) && s.w.norm() > settings_.trigger(Trigger::BodyRate).limit)
-      fired.push_back({Trigger::BodyRate, "body rate: " + std::to_string(s.w.norm()) + " rad/s"});
+    // Where braking at floor_brake_accel would stop it: held before it is too late to stop.
+    const double stopping_z = s.p.z() - (s.v.z() < 0 ? s.v.z() * s.v.z() / (2 * settings_.floor_brake_accel) : 0.0);
+    if (on(Trigger::Floor) && mode_ == Mode::Policy && stopping_z < settings_.min_height)
+      fired.push_back({Trigger::Floor, "floor: height " + std::to_string(s.p.z()) + " m at " + std::to_string(s.v.z()) +
+                                           " m/s would stop below the clearance " +
+                                           std::to_string(settings_.min_height) + " m"});
+  }
+  // Attitude and body rate from measurements only: a kill is never decided on an extrapolation
+  // of the last body rate over a mocap gap.
+  if (airborne()) {
+    const auto tilt = measured_tilt(t);
+    if (on(Trigger::Attitude) && tilt && tilt->value.x() > settings_.trigger(Trigger::Attitude).limit)
+      fired.push_back(
+          {Trigger::Attitude, "attitude: tilt " + std::to_string(tilt->value.x()) + " deg (" + tilt->source + ")"});
+    const auto rate = measured_rate(t);
+    if (on(Trigger::BodyRate) && rate && rate->value.norm() > settings_.trigger(Trigger::BodyRate).limit)
+      fired.push_back(
+          {Trigger::BodyRate, "body rate: " + std::to_string(rate->value.norm()) + " rad/s (" + rate->source + ")"});
   }
   if (on(Trigger::Estimator) && !estimator_healthy(t))
     fired.push_back(
@@ -337,8 +412,14 @@ OperatorResult SafetyMonitor::on_operator(double t, OperatorRequest request, con
       if (s.p.z() > settings_.arm_max_height)
         return refuse("not on the ground (height " + std::to_string(s.p.z()) + " m)");
       if (tilt_deg(s.q) > settings_.arm_max_tilt_deg) return refuse("tilted " + std::to_string(tilt_deg(s.q)) + " deg");
-      if (settings_.trigger(Trigger::Estimator).enabled && !estimator_healthy(t))
-        return refuse("estimator not healthy");
+      if (settings_.trigger(Trigger::Estimator).enabled) {
+        // Heard for real: the start-up grace (step's first call) is not a status.
+        if (t - estimator_heard_t_ > settings_.trigger(Trigger::Estimator).timeout_s)
+          return refuse("no estimator status heard (is aeroact-estimator running?)");
+        if (!estimator_healthy(t)) return refuse("estimator not healthy");
+      }
+      if (settings_.imu_required && t - last_imu_t_ > settings_.measurement_max_age_s)
+        return refuse("no fresh IMU sample on imu/data");
       if (!(s.p.array() >= settings_.geofence_min.array()).all() ||
           !(s.p.array() <= settings_.geofence_max.array()).all())
         return refuse("outside the geofence");
@@ -435,6 +516,13 @@ StepResult SafetyMonitor::step(double t) {
           land_z0_ = s.p.z();
           land_t0_ = t;
         } else {
+          if (touched_down(t)) {
+            // Blind, but down: the FC's failsafe would keep the motors spinning forever.
+            transition(t, Mode::Disarmed,
+                       "touchdown detected by the IMU with mocap lost (impact, then at rest " +
+                           std::to_string(t - rest_since_) + " s)");
+            out.command = FcCommand{};
+          }
           break;
         }
       }

@@ -74,6 +74,8 @@ SafetyTopics SafetyTopics::from_config(const config::Config& cfg) {
   t.fc_command = cfg.get<std::string>(b + "fc_command");
   t.mocap = cfg.get<std::string>("estimator.topics.mocap");
   t.estimator_status = cfg.get<std::string>("estimator.topics.status");
+  t.estimator_state = cfg.get<std::string>("estimator.topics.state");
+  t.imu = cfg.get<std::string>("estimator.topics.imu");
   return t;
 }
 
@@ -112,6 +114,19 @@ SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t ve
                                      m.health() != aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_OK &&
                                          m.health() != aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_DEGRADED);
       });
+  state_sub_ = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
+      topics_.estimator_state, Qos::control(), [this](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) {
+        const auto& q = m.orientation();
+        std::lock_guard lock(mutex_);
+        monitor_.on_estimator_state(time::to_seconds(m.stamp()), Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()));
+      });
+  imu_sub_ = node.create_subscription<sensor_msgs::msg::Imu>(
+      topics_.imu, Qos::sensor(20), [this](const sensor_msgs::msg::Imu& m, const SampleInfo&) {
+        const auto& w = m.angular_velocity();
+        const auto& a = m.linear_acceleration();
+        std::lock_guard lock(mutex_);
+        monitor_.on_imu(time::to_seconds(m.header().stamp()), Vec3(w.x(), w.y(), w.z()), Vec3(a.x(), a.y(), a.z()));
+      });
   tracker_cmd_sub_ = node.create_subscription<aeroact_msgs::msg::ControlCommand>(
       topics_.tracker_command, Qos::control(), [this](const aeroact_msgs::msg::ControlCommand& m, const SampleInfo&) {
         std::lock_guard lock(mutex_);
@@ -143,6 +158,8 @@ SafetyNode::~SafetyNode() {
   operator_sub_.reset();
   mocap_sub_.reset();
   estimator_sub_.reset();
+  state_sub_.reset();
+  imu_sub_.reset();
   tracker_cmd_sub_.reset();
   tracker_status_sub_.reset();
   heartbeat_sub_.reset();

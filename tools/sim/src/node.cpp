@@ -157,8 +157,16 @@ void SimNode::publish_outputs(int64_t stamp_ns) {
   }
 }
 
+void SimNode::schedule_dropouts() {
+  for (const auto& w : settings_.mocap_dropouts) {
+    sim_.mocap().add_dropout({sim_.episode_start() + w.start, w.duration});
+    log::info(kLog, "mocap dropout scheduled at ", w.start, " s after the episode start for ", w.duration, " s");
+  }
+}
+
 SimRunStats SimNode::run(const std::atomic<bool>& stop) {
   const auto wall_start = std::chrono::steady_clock::now();
+  if (!sim_.waiting_for_mission()) schedule_dropouts();
   epoch_ns_ = time::SystemClock().now_ns();
   const bool lockstep = settings_.mode == ClockMode::Lockstep;
   info_pub_->publish(camera_info_message(sim_.settings().camera, stamp_of(0)));
@@ -206,7 +214,10 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
     return sim_.fc().state() == FlightController::State::Disarmed || sim_.time() - over_at > 60;
   };
   while (!stop && !done()) {
-    if (mission_started_ && sim_.waiting_for_mission()) sim_.start_mission();
+    if (mission_started_ && sim_.waiting_for_mission()) {
+      sim_.start_mission();
+      schedule_dropouts();
+    }
     const int64_t tick_stamp = stamp_of(sim_.time());
     if (lockstep) {
       rosgraph_msgs::msg::Clock clock;

@@ -87,6 +87,11 @@ Vec3 ImuModel::noise(double sigma) {
 }
 
 void ImuModel::update(double t, const Vec3& specific_force_body, const Vec3& body_rates) {
+  force_sum_ += specific_force_body;
+  rate_sum_ += body_rates;
+  ++steps_;
+  const Vec3 mean_force = force_sum_ / steps_, mean_rate = rate_sum_ / steps_;
+  if (t + 1e-12 >= next_sample_) force_sum_.setZero(), rate_sum_.setZero(), steps_ = 0;
   while (t + 1e-12 >= next_sample_) {
     const double dt = 1.0 / params_.rate_hz;
     accel_bias_ += noise(params_.accel_bias_walk * std::sqrt(dt));
@@ -94,10 +99,10 @@ void ImuModel::update(double t, const Vec3& specific_force_body, const Vec3& bod
     ImuSample s;
     s.t = t;  // the physics step the sample measures
     // Accelerometers saturate at their range (e.g. a touchdown spike).
-    s.specific_force = (specific_force_body + accel_bias_ + noise(params_.accel_noise))
+    s.specific_force = (mean_force + accel_bias_ + noise(params_.accel_noise))
                            .cwiseMax(-params_.accel_range)
                            .cwiseMin(params_.accel_range);
-    s.angular_velocity = body_rates + gyro_bias_ + noise(params_.gyro_noise);
+    s.angular_velocity = mean_rate + gyro_bias_ + noise(params_.gyro_noise);
     pending_.push_back(s);
     next_sample_ += dt;
   }

@@ -32,6 +32,8 @@ options:
   --start-on-mission     fly a mission: start on the floor and begin the episode (target motion,
                          scoring, duration) when the safety monitor starts the mission
   --results FILE         write the episode's metrics as JSON
+  --mocap-dropout AT:S   fault injection: no mocap from AT s after the episode start for S s
+                         (S = inf: never back); repeatable
   --snapshot FILE        render the episode's first camera frame to FILE (JPEG) and exit
   --save-target-path F   write the episode's target path (CSV, tracking) and exit
 )";
@@ -44,6 +46,7 @@ int main(int argc, char** argv) {
   long seed = -1;
   double duration = -1;
   bool camera = true, on_ground = false, start_on_mission = false;
+  std::vector<sim::DropoutWindow> dropouts;
   const std::string usage = std::string(kUsage) + aeroact::cli::kCommonHelp +
                             "\nexit codes: 0 episode flown to its end, 1 interrupted, 2 usage, 3 "
                             "configuration/scenario/DDS error\n";
@@ -65,7 +68,17 @@ int main(int argc, char** argv) {
       on_ground = start_on_mission = true;
     else if (a == "--results")
       results_file = args.value();
-    else if (a == "--snapshot")
+    else if (a == "--mocap-dropout") {
+      const std::string v = args.value();
+      const auto colon = v.find(':');
+      char* end = nullptr;
+      const double at = colon == std::string::npos ? -1 : std::strtod(v.c_str(), &end);
+      const std::string rest = colon == std::string::npos ? "" : v.substr(colon + 1);
+      const double length = rest == "inf" ? 1e9 : std::strtod(rest.c_str(), nullptr);
+      if (colon == std::string::npos || !(at >= 0) || !(length > 0))
+        args.usage_error("--mocap-dropout wants AT:SECONDS (e.g. 5:1 or 5:inf), not '" + v + "'");
+      dropouts.push_back({at, length});
+    } else if (a == "--snapshot")
       snapshot_file = args.value();
     else if (a == "--save-target-path")
       path_file = args.value();
@@ -89,6 +102,7 @@ int main(int argc, char** argv) {
     if (on_ground) episode.airborne = false;
     node_settings.episode = static_cast<uint32_t>(settings.seed);
     node_settings.start_on_mission = start_on_mission;
+    node_settings.mocap_dropouts = dropouts;
     if (!path_file.empty()) {
       std::ofstream(path_file) << episode.target_path.to_csv();
       std::cout << "target path (" << episode.target_path.t.size() << " samples) written to " << path_file << "\n";

@@ -29,7 +29,18 @@ enum class Action { None, Hold, Land, FcFailsafe, Kill };  // in order of severi
 const char* to_string(Action a);
 bool parse_action(const std::string& text, Action& out);
 
-enum class Trigger { Geofence, Attitude, BodyRate, Estimator, Mocap, Reference, Offboard, TrackerCommand, Count };
+enum class Trigger {
+  Geofence,
+  Attitude,
+  BodyRate,
+  Estimator,
+  Mocap,
+  Reference,
+  Offboard,
+  TrackerCommand,
+  Floor,
+  Count
+};
 const char* to_string(Trigger t);
 
 enum class OperatorRequest { Arm, Disarm, Takeoff, StartMission, Hold, Land, Kill, Reset };
@@ -50,6 +61,16 @@ struct SafetySettings {
   double arm_max_height = 0.3, arm_max_tilt_deg = 20;
   double max_thrust_ratio = 0.9, max_body_rate = 10;
   Vec3 geofence_min = Vec3(-15, -15, -1), geofence_max = Vec3(15, 15, 4);
+  double min_height = 0.25;      // m above the floor: the floor trigger (policy mode) and the hold's lowest point
+  double floor_brake_accel = 4;  // m/s^2: the floor trigger fires where braking at this stops at min_height
+  // Attitude and body rate are judged only on a measurement at most this old: a mocap pose, the
+  // estimator's IMU-propagated state, the IMU's gyro; never on an extrapolation over a gap.
+  double measurement_max_age_s = 0.05;
+  bool imu_required = true;  // arming needs a fresh IMU sample
+  // Touchdown while the FC's own failsafe descends blind (mocap lost): an impact in the IMU
+  // (specific force above g by this much), then at rest (|f| within rest_accel of g, |w| below
+  // rest_rate) for landed_time_s: disarm.
+  double touchdown_impact_accel = 10, touchdown_rest_accel = 0.5, touchdown_rest_rate = 0.2;
   std::array<TriggerSettings, static_cast<size_t>(Trigger::Count)> triggers;
   // The vehicle, for the guard controller and command bounds.
   double mass = 0.6, gravity = 9.81, max_total_thrust = 24;
@@ -89,6 +110,10 @@ class SafetyMonitor {
   // Inputs, each with the time it was received (monitor time base).
   void on_mocap(const estimation::PoseMeasurement& pose);
   void on_estimator_status(double t, bool lost);
+  // The estimator's attitude (IMU-propagated: a measurement through a mocap gap), at its stamp.
+  void on_estimator_state(double t, const Eigen::Quaterniond& q);
+  // One IMU sample (body frame): gyro rates and specific force, at its stamp.
+  void on_imu(double t, const Vec3& gyro, const Vec3& specific_force);
   void on_tracker_command(double t, const TrackerCommandInput& cmd);
   // Forwarding on receipt (real time): the tracker's command goes to the flight controller the
   // moment it arrives, so its delay is the transport's, not the phase of this monitor's loop
@@ -123,6 +148,13 @@ class SafetyMonitor {
   void take_action(double t, Action a, const std::string& why);
   void check_triggers(double t, const estimation::Estimate& s);
   void plan_hold(double t, const estimation::Estimate& s);
+  struct Measured {
+    Vec3 value;
+    const char* source;
+  };
+  std::optional<Measured> measured_tilt(double t) const;  // value.x(): degrees
+  std::optional<Measured> measured_rate(double t) const;
+  bool touched_down(double t) const;
   FcCommand guard(double t, const estimation::Estimate& s, const trajectory::FlatOutput& ref) const;
   bool airborne() const;
 
@@ -136,6 +168,11 @@ class SafetyMonitor {
   uint32_t active_ = 0;
   double last_mocap_t_ = -1e9, last_estimator_t_ = -1e9, last_heartbeat_t_ = -1e9;
   double last_tracker_command_t_ = -1e9, last_tracker_status_t_ = -1e9;
+  double estimator_heard_t_ = -1e9;  // a real status, not the start-up grace
+  double last_state_t_ = -1e9, last_imu_t_ = -1e9;
+  Eigen::Quaterniond estimator_q_ = Eigen::Quaterniond::Identity();
+  Vec3 gyro_ = Vec3::Zero();
+  double impact_t_ = -1e9, rest_since_ = -1;
   bool estimator_lost_ = true;
   bool started_ = false;
   bool hold_planned_ = false;  // segment_ holds a plan (takeoff or hold)

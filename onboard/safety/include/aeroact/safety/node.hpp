@@ -9,6 +9,7 @@
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/rosgraph_msgs.hpp"
+#include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/safety/monitor.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/transport/node.hpp"
@@ -18,6 +19,7 @@ namespace aeroact::safety {
 struct SafetyTopics {
   std::string operator_command, operator_ack, flight_mode, status, instruction, tracker_command, tracker_status,
       offboard_heartbeat, fc_command, mocap, estimator_status;
+  std::string estimator_state, imu;  // the attitude and rate measurements (monitor.hpp)
   static SafetyTopics from_config(const config::Config& cfg);
 };
 
@@ -56,6 +58,8 @@ class SafetyNode {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::OperatorCommand>> operator_sub_;
   std::shared_ptr<transport::Subscription<geometry_msgs::msg::PoseStamped>> mocap_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::EstimatorStatus>> estimator_sub_;
+  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::StateSnapshot>> state_sub_;
+  std::shared_ptr<transport::Subscription<sensor_msgs::msg::Imu>> imu_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ControlCommand>> tracker_cmd_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::TrackerStatus>> tracker_status_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Heartbeat>> heartbeat_sub_;

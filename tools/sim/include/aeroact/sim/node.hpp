@@ -17,6 +17,7 @@
 #include "aeroact/msg/rosgraph_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/sim/renderer.hpp"
+#include "aeroact/sim/sensors.hpp"
 #include "aeroact/sim/simulator.hpp"
 #include "aeroact/transport/node.hpp"
 
@@ -38,6 +39,8 @@ struct SimNodeSettings {
   // The episode starts when the mission does (the first Instruction on topics.mission): a flight
   // with take-off, scored from the mission start (the vehicle starts on the floor).
   bool start_on_mission = false;
+  // Scripted mocap dropouts (fault injection), their starts in seconds after the episode's start.
+  std::vector<DropoutWindow> mocap_dropouts;
   static SimNodeSettings from_config(const config::Config& cfg);  // `sim.clock`, `sim.topics`
 };
 
@@ -63,6 +66,7 @@ class SimNode {
   void publish_sensors();                  // mocap and IMU samples released by now
   void apply_pending_command();            // the newest accepted command, to the FC
   void on_command(const aeroact_msgs::msg::ControlCommand& msg);
+  void schedule_dropouts();  // settings_.mocap_dropouts, from the episode's start
   int64_t stamp_of(double sim_t) const;
   bool command_matched() const;
 

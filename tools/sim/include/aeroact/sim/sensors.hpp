@@ -67,7 +67,9 @@ struct ImuSample {
 class ImuModel {
  public:
   ImuModel(ImuParams params, uint64_t seed);
-  // Called every physics step with the true body specific force and rates.
+  // Called every physics step with the true body specific force and rates. A sample is the mean
+  // over the physics steps since the last one (a MEMS IMU's decimation filter): a touchdown's
+  // one-step spike shows in the next sample instead of falling between samples.
   void update(double t, const Vec3& specific_force_body, const Vec3& body_rates);
   std::vector<ImuSample> release();
   const Vec3& accel_bias() const { return accel_bias_; }
@@ -81,6 +83,8 @@ class ImuModel {
   std::normal_distribution<double> normal_{0.0, 1.0};
   Vec3 accel_bias_, gyro_bias_;
   double next_sample_ = 0;
+  Vec3 force_sum_ = Vec3::Zero(), rate_sum_ = Vec3::Zero();
+  int steps_ = 0;
   std::vector<ImuSample> pending_;
 };
 
