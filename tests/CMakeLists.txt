@@ -176,3 +176,23 @@ gtest_discover_tests(record_replay_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES
 add_executable(latency_tests latency/latency_test.cpp)
 target_link_libraries(latency_tests PRIVATE aeroact_latency aeroact_time GTest::gtest_main aeroact_warnings)
 gtest_discover_tests(latency_tests DISCOVERY_TIMEOUT 60)
+
+# The fault matrix (tools/faults): its logic as a library, and each case as a SITL mission of
+# the whole stack (aeroact-faults --case NAME; about 25 s each). The missions run one at a time
+# (RUN_SERIAL): their failsafe timings are tenths of a second, not to be shared with a CPU-bound
+# neighbour on a 2-core machine. Domains 170..189 (tests/transport/test_support.hpp).
+add_executable(faults_tests faults/faults_test.cpp)
+target_link_libraries(faults_tests PRIVATE aeroact_faults aeroact_tracker_node aeroact_config aeroact_time
+  GTest::gtest_main aeroact_warnings)
+gtest_discover_tests(faults_tests DISCOVERY_TIMEOUT 60)
+set(AEROACT_FAULT_CASES baseline inference_killed_restarted inference_killed inference_stopped tracker_killed
+  tracker_stopped estimator_killed safety_killed mocap_dropout_0.2s mocap_dropout_1s mocap_lost hostile_chunks
+  operator_misuse)
+set(domain 170)
+foreach(case ${AEROACT_FAULT_CASES})
+  add_test(NAME FaultMatrix.${case}
+    COMMAND aeroact-faults --case ${case} --domain ${domain} --out ${CMAKE_BINARY_DIR}/faults
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(FaultMatrix.${case} PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
+  math(EXPR domain "${domain} + 1")
+endforeach()

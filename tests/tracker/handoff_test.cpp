@@ -337,7 +337,7 @@ TEST(Handoff, RefusesChunksThatAreTooOldLeaveTooLittleOrReplayAnObservation) {
   // 1.6 s old: inside the horizon, but older than max_observation_age_s (1.5).
   v = m.accept(10.6, chunk_at(9.0, 3, s));
   EXPECT_FALSE(v.accepted);
-  EXPECT_NE(v.reason.find("after its observation (max 1.5"), std::string::npos) << v.reason;
+  EXPECT_NE(v.reason.find("stale: observed 1.6 s ago (max 1.5"), std::string::npos) << v.reason;
   // With a looser age limit, the 1.6 s old chunk leaves 0.8 s < min_useful_horizon_s (1.0).
   auto loose = s;
   loose.max_observation_age_s = 2.0;
@@ -351,6 +351,21 @@ TEST(Handoff, RefusesChunksThatAreTooOldLeaveTooLittleOrReplayAnObservation) {
   v = m.accept(10.4, chunk_at(9.9, 5, s));
   EXPECT_FALSE(v.accepted);
   EXPECT_NE(v.reason.find("replay"), std::string::npos) << v.reason;
+}
+
+TEST(Handoff, APlannedChunkThatWouldStartTooLongAfterItsObservationIsRefused) {
+  const auto s = settings();
+  TrajectoryManager m(s);
+  m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+  Sender sender{s, {}};
+  // Planned for 1.8 s of latency: fresh on arrival, but it would fly a 1.8 s old observation.
+  const auto c = sender.next(9.0, 1.8, 1);
+  const auto v = m.accept(9.1, c);
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("stale: it would start 1.8 s after its observation (max 1.5"), std::string::npos) << v.reason;
+  Sender fresh{s, {}};
+  const auto ok = m.accept(9.1, fresh.next(9.0, 0.8, 2));
+  EXPECT_TRUE(ok.accepted) << "at the paper's latency it flies: " << ok.reason;
 }
 
 TEST(Handoff, PredictiveFenceRefusesAChunkIntoTheFloorOrOutOfTheBox) {

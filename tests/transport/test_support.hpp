@@ -11,7 +11,7 @@ namespace aeroact::test {
 // Every test that touches DDS uses its own domain id, listed here so that no two collide when
 // ctest runs them in parallel. Range 100..199 is reserved for tests. Parametrized tests over
 // backend pairings use four consecutive ids from base * 4 - 300 (base 101..108 -> 104..135),
-// so the plain ids below start at 140.
+// so the plain ids below start at 140. 170..189: the fault matrix's missions (tests/CMakeLists.txt).
 enum Domain : uint32_t {
   kLoopbackAllTypes = 101,
   kKeyedInstances = 104,

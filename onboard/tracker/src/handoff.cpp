@@ -342,6 +342,10 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
     v.reason = "not tracking (no hold point yet: the tracker is not in control)";
     return v;
   }
+  if (now - t_obs > settings_.max_observation_age_s) {
+    v.reason = "stale: observed " + text(now - t_obs) + " s ago (max " + text(settings_.max_observation_age_s) + " s)";
+    return v;
+  }
   if (active_ && t_obs <= active_->t_obs - 1e-9 && chunk.t_exec == 0) {
     v.reason = "replay: observed at or before chunk " + std::to_string(active_->sequence) + "'s observation";
     return v;
