@@ -196,3 +196,23 @@ foreach(case ${AEROACT_FAULT_CASES})
   set_tests_properties(FaultMatrix.${case} PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
   math(EXPR domain "${domain} + 1")
 endforeach()
+
+# DDS Security: a secured safety monitor process, a keystore made by deploy/security/make_keystore.sh.
+add_executable(security_process_tests transport/security_process_test.cpp)
+target_link_libraries(security_process_tests PRIVATE aeroact_transport aeroact_process aeroact_time GTest::gtest_main
+  aeroact_warnings)
+target_compile_definitions(security_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AEROACT_SAFETY_BIN="$<TARGET_FILE:aeroact-safety>")
+add_dependencies(security_process_tests aeroact-safety)
+gtest_discover_tests(security_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+# The baseline mission secured: every process on Fast DDS with DDS Security (its own identity),
+# the runner as an operator's identity.
+add_test(NAME FaultMatrix.keystore
+  COMMAND /bin/bash ${CMAKE_SOURCE_DIR}/deploy/security/make_keystore.sh ${CMAKE_BINARY_DIR}/faults/keystore)
+set_tests_properties(FaultMatrix.keystore PROPERTIES FIXTURES_SETUP fault_keystore)
+add_test(NAME FaultMatrix.secured_baseline
+  COMMAND aeroact-faults --case baseline --keystore ${CMAKE_BINARY_DIR}/faults/keystore --domain 189
+    --out ${CMAKE_BINARY_DIR}/faults/secured
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(FaultMatrix.secured_baseline PROPERTIES FIXTURES_REQUIRED fault_keystore RUN_SERIAL TRUE
+  TIMEOUT 150)

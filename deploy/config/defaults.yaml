@@ -26,6 +26,13 @@ transport:
   max_participants_per_host: 32
   # Reliable writers announce (heartbeat) this often; Fast DDS's 3 s default stalls under loss.
   heartbeat_period_s: 0.1
+  # DDS Security (Fast DDS only: Debian's Cyclone DDS has no security plugins). A keystore made
+  # by deploy/security/make_keystore.sh; empty: off. ROS_SECURITY_KEYSTORE overrides it, as in
+  # ROS 2. The enclave is this process's identity in it (default: its node name, e.g.
+  # aeroact_safety); ROS_SECURITY_ENCLAVE_OVERRIDE overrides it.
+  security:
+    keystore: ""
+    enclave: ""
 
 trajectory:
   # The action space (paper appendix): p actions per chunk, one per t_data, each the endpoint of

@@ -40,6 +40,7 @@ enum Domain : uint32_t {
   kReplayProcess = 163,
   kSourceTimestamps = 164,
   kReplayRecording = 165,
+  kSecurityProcess = 166,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

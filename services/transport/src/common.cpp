@@ -1,5 +1,6 @@
 // Pieces of the transport that do not depend on a vendor: names, options, CDR framing, QoS text.
 #include <cxxabi.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <sstream>
@@ -120,8 +121,26 @@ NodeOptions NodeOptions::from_config(const config::Config& cfg, const std::strin
   o.peers = cfg.get<std::vector<std::string>>("transport.peers");
   o.max_participants_per_host = cfg.get<uint32_t>("transport.max_participants_per_host");
   o.heartbeat_period_s = cfg.get<double>("transport.heartbeat_period_s");
+  o.security.keystore = cfg.get<std::string>("transport.security.keystore");
+  o.security.enclave = cfg.get<std::string>("transport.security.enclave");
+  if (auto it = env.find("ROS_SECURITY_KEYSTORE"); it != env.end() && !it->second.empty())
+    o.security.keystore = it->second;
+  if (auto it = env.find("ROS_SECURITY_ENCLAVE_OVERRIDE"); it != env.end() && !it->second.empty())
+    o.security.enclave = it->second;
   o.validate();
   return o;
+}
+
+std::string SecurityOptions::enclave_dir(const std::string& node_name) const {
+  std::string e = enclave.empty() ? node_name : enclave;
+  while (!e.empty() && e.front() == '/') e.erase(e.begin());  // SROS2 writes enclaves as /name
+  return keystore + "/enclaves/" + e;
+}
+
+const std::vector<std::string>& SecurityOptions::enclave_files() {
+  static const std::vector<std::string> files = {"identity_ca.cert.pem",    "cert.pem",       "key.pem",
+                                                 "permissions_ca.cert.pem", "governance.p7s", "permissions.p7s"};
+  return files;
 }
 
 void NodeOptions::validate() const {
@@ -137,6 +156,19 @@ void NodeOptions::validate() const {
   }
   if (!ns.empty() && (ns.front() == '/' || ns.back() == '/')) {
     throw TransportError("namespace '" + ns + "' must not start or end with '/'");
+  }
+  if (security.enabled()) {
+    if (implementation == Implementation::CycloneDds)
+      throw TransportError(
+          "DDS Security (transport.security.keystore / ROS_SECURITY_KEYSTORE) needs Fast DDS: "
+          "Debian's Cyclone DDS has no security plugins; run this process with --implementation "
+          "fastdds");
+    const std::string dir = security.enclave_dir(name);
+    for (const auto& f : SecurityOptions::enclave_files())
+      if (access((dir + "/" + f).c_str(), R_OK) != 0)
+        throw TransportError("DDS Security: " + dir + "/" + f + " is missing or unreadable (enclave '" +
+                             (security.enclave.empty() ? name : security.enclave) +
+                             "'; make one with deploy/security/make_keystore.sh)");
   }
 }
 

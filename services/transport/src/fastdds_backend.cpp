@@ -15,6 +15,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
+#include <filesystem>
 
 #include <cmath>
 #include <cstdlib>
@@ -207,9 +208,13 @@ class FastDdsBackend : public Backend {
     factory->get_default_participant_qos(pqos);
     pqos.name(o.name);
     configure_network(pqos);
+    if (o.security.enabled()) configure_security(pqos);
     participant_ = factory->create_participant(o.domain_id, pqos);
     if (!participant_) {
-      throw TransportError("Fast DDS: cannot create a participant on domain " + std::to_string(o.domain_id));
+      throw TransportError("Fast DDS: cannot create a participant on domain " + std::to_string(o.domain_id) +
+                           (o.security.enabled() ? " (DDS Security: the enclave's certificate, key, governance or "
+                                                   "permissions were refused; see the log above)"
+                                                 : ""));
     }
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -241,7 +246,11 @@ class FastDdsBackend : public Backend {
     wq.reliable_writer_qos().times.heartbeatPeriod.nanosec = static_cast<uint32_t>((hb - std::floor(hb)) * 1e9);
     auto listener = std::make_unique<WriterListener>(std::move(events));
     fdds::DataWriter* w = publisher_->create_datawriter(t, wq, listener.get(), fdds::StatusMask::all());
-    if (!w) throw TransportError("Fast DDS: cannot create a writer on " + topic + " (" + qos.describe() + ")");
+    if (!w)
+      throw TransportError("Fast DDS: cannot create a writer on " + topic + " (" + qos.describe() + ")" +
+                           (options_.security.enabled()
+                                ? ": not permitted to enclave '" + options_.security.enclave_dir(options_.name) + "'?"
+                                : std::string()));
     return std::make_unique<FastDdsWriter>(*this, w, std::move(listener));
   }
 
@@ -275,6 +284,25 @@ class FastDdsBackend : public Backend {
   }
 
  private:
+  // The builtin plugins on this node's enclave (options.hpp). Writers and readers the
+  // permissions do not allow are refused by create_datawriter / create_datareader.
+  void configure_security(fdds::DomainParticipantQos& pqos) {
+    std::error_code ec;
+    const auto dir = std::filesystem::absolute(options_.security.enclave_dir(options_.name), ec).string();
+    auto file = [&](const char* f) { return "file://" + dir + "/" + f; };
+    auto& props = pqos.properties().properties();
+    const std::string auth = "dds.sec.auth.builtin.PKI-DH.", access = "dds.sec.access.builtin.Access-Permissions.";
+    props.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    props.emplace_back(auth + "identity_ca", file("identity_ca.cert.pem"));
+    props.emplace_back(auth + "identity_certificate", file("cert.pem"));
+    props.emplace_back(auth + "private_key", file("key.pem"));
+    props.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    props.emplace_back(access + "permissions_ca", file("permissions_ca.cert.pem"));
+    props.emplace_back(access + "governance", file("governance.p7s"));
+    props.emplace_back(access + "permissions", file("permissions.p7s"));
+    props.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+  }
+
   void configure_network(fdds::DomainParticipantQos& pqos) {
     auto& builtin = pqos.wire_protocol().builtin;
     builtin.discovery_config.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(1, 0);

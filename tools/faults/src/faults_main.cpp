@@ -28,6 +28,8 @@ options:
   --table FILE           also write the table to FILE
   --domain N             DDS domain id of the flights (default: ROS_DOMAIN_ID, else 0)
   --source DIR           the source tree (default: the current directory)
+  --keystore DIR         fly secured: every process on Fast DDS with DDS Security, identities
+                         from DIR (deploy/security/make_keystore.sh)
   -h, --help             this text
 
 exit codes: 0 every case passed, 1 a case failed, 2 usage, 3 the matrix could not run
@@ -38,7 +40,7 @@ exit codes: 0 every case passed, 1 a case failed, 2 usage, 3 the matrix could no
 int main(int argc, char** argv) {
   using namespace aeroact;
   std::vector<std::string> names;
-  std::string out = "build/faults", table_file, source = ".";
+  std::string out = "build/faults", table_file, source = ".", keystore;
   bool list = false;
   long domain = std::getenv("ROS_DOMAIN_ID") ? std::atol(std::getenv("ROS_DOMAIN_ID")) : 0;
   cli::Args args("aeroact-faults", kUsage, argc, argv);
@@ -53,6 +55,8 @@ int main(int argc, char** argv) {
       table_file = args.value();
     else if (a == "--source")
       source = args.value();
+    else if (a == "--keystore")
+      keystore = args.value();
     else
       return false;
     return true;
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
   if (cases.empty()) cases = matrix;
   std::error_code ec;
   const auto out_abs = std::filesystem::absolute(out, ec);
+  const std::string keystore_abs = keystore.empty() ? "" : std::filesystem::absolute(keystore, ec).string();
   if (chdir(source.c_str()) != 0 || !std::filesystem::exists("deploy/launch/sitl_faults.yaml")) {
     std::cerr << "aeroact-faults: " << source << " is not the source tree (no deploy/launch/sitl_faults.yaml)\n";
     return 3;
@@ -90,6 +95,7 @@ int main(int argc, char** argv) {
   options.build_dir = std::filesystem::path(process::executable_dir()).parent_path().parent_path().string();
   options.out_dir = out_abs.string();
   options.domain_id = static_cast<uint32_t>(domain);
+  options.keystore = keystore_abs;
   options.progress = [](const std::string& line) { std::cout << line << std::endl; };
   std::vector<faults::FlightRecord> records;
   std::vector<std::vector<std::string>> misses;
@@ -97,7 +103,13 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < cases.size(); ++i) {
     std::cout << "[" << i + 1 << "/" << cases.size() << "] " << cases[i].name << ": " << cases[i].description
               << std::endl;
-    records.push_back(faults::run_case(cases[i], options));
+    try {
+      records.push_back(faults::run_case(cases[i], options));
+    } catch (const std::exception& e) {
+      faults::FlightRecord failed;
+      failed.error = e.what();
+      records.push_back(failed);
+    }
     misses.push_back(faults::judge(cases[i], records.back()));
     for (const auto& r : records.back().refusals)
       std::cout << "  " << r.what << ": "

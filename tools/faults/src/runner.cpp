@@ -71,9 +71,11 @@ std::map<std::string, Launched> read_status(const fs::path& file) {
 // Everything the runner hears on the domain, with the steady-clock time it arrived.
 class Observer {
  public:
-  explicit Observer(uint32_t domain) : cfg_(config::Config::defaults()) {
+  Observer(uint32_t domain, const std::string& keystore, bool hostile) : cfg_(config::Config::defaults()) {
     cfg_.set("transport.network=loopback");
     cfg_.set("transport.domain_id=" + std::to_string(domain));
+    cfg_.set("transport.implementation=fastdds");
+    if (!keystore.empty()) cfg_.set("transport.security.keystore=" + keystore);  // enclave aeroact_faults
     auto options = transport::NodeOptions::from_config(cfg_, "aeroact_faults", transport::process_environment());
     options.domain_id = domain;
     node_ = std::make_unique<transport::Node>(options);
@@ -128,8 +130,11 @@ class Observer {
         });
     op_pub_ = node_->create_publisher<aeroact_msgs::msg::OperatorCommand>(key("safety.topics.operator_command"),
                                                                           Qos::control(50));
-    chunk_pub_ = node_->create_publisher<aeroact_msgs::msg::ActionChunk>(key("tracker.topics.chunk"), Qos::control());
-    replay_pub_ = node_->create_publisher<aeroact_msgs::msg::ActionChunk>(key("tracker.topics.chunk"), Qos::control());
+    if (hostile) {  // (a secured runner may not write chunks: its identity is an operator's)
+      chunk_pub_ = node_->create_publisher<aeroact_msgs::msg::ActionChunk>(key("tracker.topics.chunk"), Qos::control());
+      replay_pub_ =
+          node_->create_publisher<aeroact_msgs::msg::ActionChunk>(key("tracker.topics.chunk"), Qos::control());
+    }
   }
   ~Observer() {
     mode_sub_.reset(), ack_sub_.reset(), status_sub_.reset(), truth_sub_.reset(), report_sub_.reset();
@@ -287,8 +292,16 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
                                    "--var",
                                    "sim_args=" + sim_args};
   for (const auto& [k, v] : c.launch_vars) argv.insert(argv.end(), {"--var", k + "=" + v});
-  process::ChildProcess launch(argv, {{"ROS_DOMAIN_ID", std::to_string(o.domain_id)}}, (out / "launch.log").string());
-  Observer obs(o.domain_id);
+  std::map<std::string, std::string> env = {{"ROS_DOMAIN_ID", std::to_string(o.domain_id)}};
+  if (!o.keystore.empty()) {
+    // Secured: every process on Fast DDS (the launch file's Cyclone processes included), each
+    // with the enclave of its node name.
+    env["ROS_SECURITY_KEYSTORE"] = fs::absolute(o.keystore).string();
+    env["AEROACT_DDS_IMPLEMENTATION"] = "fastdds";
+  }
+  process::ChildProcess launch(argv, env, (out / "launch.log").string());
+  Observer obs(o.domain_id, o.keystore.empty() ? "" : fs::absolute(o.keystore).string(),
+               c.fault.kind == FaultKind::HostileChunks);
   const auto instruction = YAML::LoadFile(c.scenario)["instruction"].as<std::string>();
   const auto task = YAML::LoadFile(c.scenario)["task"].as<std::string>("search") == "track"
                         ? aeroact_msgs::msg::Instruction_Constants::TASK_TRACK

@@ -26,6 +26,20 @@ class TransportError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// DDS Security (OMG DDS Security 1.1 builtin plugins: PKI-DH authentication, signed governance
+// and permissions, AES-GCM-GMAC), from a keystore laid out as SROS2 lays it out
+// (deploy/security/make_keystore.sh): <keystore>/enclaves/<enclave>/ holds this identity's
+// files. Fast DDS only: Debian's Cyclone DDS is built without the security plugins, so a
+// secured participant on it is refused with a message saying so.
+struct SecurityOptions {
+  std::string keystore;  // empty: security off
+  std::string enclave;   // the identity; empty: the node's name
+  bool enabled() const { return !keystore.empty(); }
+  std::string enclave_dir(const std::string& node_name) const;
+  // The files of an enclave, in the order Fast DDS's properties take them.
+  static const std::vector<std::string>& enclave_files();
+};
+
 struct NodeOptions {
   std::string name = "node";  // shown in logs and (as participant name) in DDS tools
   std::string ns;             // ROS namespace: relative topics become rt/<ns>/<topic>
@@ -36,8 +50,10 @@ struct NodeOptions {
   std::vector<std::string> peers;  // NetworkMode::Unicast only
   uint32_t max_participants_per_host = 32;
   double heartbeat_period_s = 0.1;
+  SecurityOptions security;
 
-  // From config, then AEROACT_DDS_IMPLEMENTATION and ROS_DOMAIN_ID from `env` (pass environ()).
+  // From config, then AEROACT_DDS_IMPLEMENTATION, ROS_DOMAIN_ID, ROS_SECURITY_KEYSTORE and
+  // ROS_SECURITY_ENCLAVE_OVERRIDE from `env` (pass process_environment()).
   static NodeOptions from_config(const config::Config& cfg, const std::string& name,
                                  const std::map<std::string, std::string>& env);
   void validate() const;  // throws TransportError naming the bad field

@@ -16,6 +16,9 @@ struct RunnerOptions {
   std::string build_dir;  // the build tree (tools/launch/aeroact-launch and the stack)
   std::string out_dir;    // each case writes to out_dir/<case name>
   uint32_t domain_id = 0;
+  // A DDS Security keystore (deploy/security/make_keystore.sh): every process secured, on Fast
+  // DDS, the runner as enclave aeroact_faults (an operator's rights). Empty: off.
+  std::string keystore;
   std::function<void(const std::string&)> progress;  // one line per step (may be empty)
 };
 
