@@ -216,3 +216,4 @@ add_test(NAME FaultMatrix.secured_baseline
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(FaultMatrix.secured_baseline PROPERTIES FIXTURES_REQUIRED fault_keystore RUN_SERIAL TRUE
   TIMEOUT 150)
+add_subdirectory(fuzz)

@@ -406,6 +406,10 @@ McapFile read_mcap(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw McapError("cannot read " + path + ": " + std::strerror(errno));
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_mcap(bytes, path);
+}
+
+McapFile parse_mcap(std::span<const uint8_t> bytes, const std::string& path) {
   if (bytes.size() < kMagic.size() || !std::equal(kMagic.begin(), kMagic.end(), bytes.begin()))
     throw McapError(path + " is not an MCAP file (no MCAP magic at its start)");
   McapFile out;

@@ -115,5 +115,7 @@ struct McapFile {
 };
 
 McapFile read_mcap(const std::string& path);
+// The same from bytes in memory (`origin` names them in errors).
+McapFile parse_mcap(std::span<const uint8_t> bytes, const std::string& origin);
 
 }  // namespace aeroact::recording

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer (g++): configures
+# build-asan/ (-fsanitize=address,undefined, no recovery from UB), builds everything, runs ctest
+# there (every process a test starts is a sanitized binary of that tree). A sanitizer report
+# fails its test; they are collected in build-asan/sanitizer-reports/.
+# usage: deploy/sanitize.sh [ctest arguments...]    e.g. -R Handoff, -E FaultMatrix
+# exit codes: 0 clean, 1 a test failed or a sanitizer reported, 3 configure/build failed
+set -uo pipefail
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD="$ROOT/build-asan"
+FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+LAUNCHER=()
+command -v ccache > /dev/null && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$FLAGS" \
+  -DCMAKE_C_FLAGS="$FLAGS" "${LAUNCHER[@]}" > "$BUILD.configure.log" 2>&1 ||
+  { echo "configure failed: $BUILD.configure.log"; exit 3; }
+cmake --build "$BUILD" -j "$(nproc)" > "$BUILD.build.log" 2>&1 ||
+  { echo "build failed:"; tail -20 "$BUILD.build.log"; exit 3; }
+mkdir -p "$BUILD/sanitizer-reports"
+rm -f "$BUILD/sanitizer-reports"/*
+# Reports go to files as well as stderr; leaks of the DDS vendors' global singletons at exit are
+# not ours (suppressed by name in lsan.supp).
+export ASAN_OPTIONS="log_path=$BUILD/sanitizer-reports/asan:detect_leaks=1:abort_on_error=1"
+export UBSAN_OPTIONS="log_path=$BUILD/sanitizer-reports/ubsan:print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$ROOT/deploy/lsan.supp"
+(cd "$BUILD" && ctest -j "$(nproc)" --timeout 600 "$@")
+rc=$?
+reports=$(ls "$BUILD/sanitizer-reports" | wc -l)
+echo "sanitizers: $reports report file(s) in $BUILD/sanitizer-reports"
+[[ $rc -eq 0 && $reports -eq 0 ]] && exit 0 || exit 1
