@@ -124,3 +124,22 @@ TEST(Launcher, RefusesMalformedFilesNamingTheKey) {
 }
 
 }  // namespace
+
+namespace {
+
+// A launch file's exit policy may come from a variable (the fault matrix turns restarts off).
+TEST(Launcher, ExitPolicyFromAVariable) {
+  const std::string text =
+      "name: t\nvariables: {policy: restart}\nprocesses:\n  - {name: a, program: /bin/true, on_exit: '${policy}'}\n";
+  EXPECT_EQ(launch::LaunchFile::parse(text, "t.yaml").processes[0].on_exit, launch::OnExit::Restart);
+  EXPECT_EQ(launch::LaunchFile::parse(text, "t.yaml", {{"policy", "ignore"}}).processes[0].on_exit,
+            launch::OnExit::Ignore);
+  try {
+    launch::LaunchFile::parse(text, "t.yaml", {{"policy", "sometimes"}});
+    ADD_FAILURE() << "an unknown policy was accepted";
+  } catch (const launch::LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find("on_exit: 'sometimes'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

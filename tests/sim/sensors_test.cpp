@@ -98,6 +98,30 @@ TEST(Imu, NoiseAndBiasStatisticsMatchConfig) {
   for (size_t i = 1; i < all.size(); ++i) EXPECT_NEAR(all[i].t - all[i - 1].t, 1.0 / p.rate_hz, 1e-3 + 1e-9);
 }
 
+// A sample is the mean over its interval's physics steps: a one-step touchdown spike (1 ms of
+// 500 m/s^2 within a 2.5 ms sample) shows as 1/2.5 of it in the next sample, not never.
+TEST(Imu, ASampleAveragesItsIntervalSoAOneStepSpikeIsSeen) {
+  ImuParams p;
+  p.rate_hz = 400;
+  p.accel_noise = p.gyro_noise = p.accel_bias_walk = p.gyro_bias_walk = 0;
+  p.accel_bias_initial = p.gyro_bias_initial = 0;
+  p.accel_range = 1000;
+  ImuModel imu(p, 1);
+  const Vec3 g(0, 0, 9.81);
+  std::vector<ImuSample> all;
+  for (int k = 0; k <= 20; ++k) {
+    imu.update(k * 1e-3, k == 11 ? Vec3(0, 0, 500) : g, Vec3::Zero());
+    for (const auto& s : imu.release()) all.push_back(s);
+  }
+  double peak = 0;
+  for (const auto& s : all) peak = std::max(peak, s.specific_force.z());
+  // The spike's sample covers 2 or 3 steps (1 ms physics, 2.5 ms samples): (500 + 9.81 k) / (k + 1).
+  EXPECT_TRUE(std::abs(peak - (500 + 9.81) / 2) < 1e-9 || std::abs(peak - (500 + 2 * 9.81) / 3) < 1e-9) << peak;
+  for (const auto& s : all) {
+    if (s.specific_force.z() != peak) EXPECT_NEAR(s.specific_force.z(), 9.81, 1e-12) << "only one sample sees it";
+  }
+}
+
 TEST(Imu, BiasRandomWalkGrowsAsSqrtTime) {
   ImuParams p;
   p.accel_bias_initial = 0;
