@@ -118,7 +118,9 @@ TEST(Imu, ASampleAveragesItsIntervalSoAOneStepSpikeIsSeen) {
   // The spike's sample covers 2 or 3 steps (1 ms physics, 2.5 ms samples): (500 + 9.81 k) / (k + 1).
   EXPECT_TRUE(std::abs(peak - (500 + 9.81) / 2) < 1e-9 || std::abs(peak - (500 + 2 * 9.81) / 3) < 1e-9) << peak;
   for (const auto& s : all) {
-    if (s.specific_force.z() != peak) EXPECT_NEAR(s.specific_force.z(), 9.81, 1e-12) << "only one sample sees it";
+    if (s.specific_force.z() != peak) {
+      EXPECT_NEAR(s.specific_force.z(), 9.81, 1e-12) << "only one sample sees it";
+    }
   }
 }
 
