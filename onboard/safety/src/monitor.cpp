@@ -181,18 +181,17 @@ std::optional<SafetyMonitor::Measured> SafetyMonitor::measured_tilt(double t) co
   if (view_.initialized() && t - view_.estimate(t).last_mocap_t <= max_age) {
     // The last pose itself (at its capture time), not its extrapolation to now.
     const auto pose = view_.estimate(view_.estimate(t).last_mocap_t);
-    return Measured{Vec3(tilt_deg(pose.q), 0, 0), "mocap"};
+    return Measured{tilt_deg(pose.q), "mocap"};
   }
-  if (t - last_state_t_ <= max_age && estimator_healthy(t))
-    return Measured{Vec3(tilt_deg(estimator_q_), 0, 0), "estimator"};
+  if (t - last_state_t_ <= max_age && estimator_healthy(t)) return Measured{tilt_deg(estimator_q_), "estimator"};
   return std::nullopt;
 }
 
 std::optional<SafetyMonitor::Measured> SafetyMonitor::measured_rate(double t) const {
   const double max_age = settings_.measurement_max_age_s;
-  if (t - last_imu_t_ <= max_age) return Measured{gyro_, "imu"};
+  if (t - last_imu_t_ <= max_age) return Measured{gyro_.norm(), "imu"};
   if (view_.initialized() && t - view_.estimate(t).last_mocap_t <= max_age)
-    return Measured{view_.estimate(t).w, "mocap"};
+    return Measured{view_.estimate(t).w.norm(), "mocap"};
   return std::nullopt;
 }
 
@@ -344,13 +343,13 @@ void SafetyMonitor::check_triggers(double t, const estimation::Estimate& s) {
   // of the last body rate over a mocap gap.
   if (airborne()) {
     const auto tilt = measured_tilt(t);
-    if (on(Trigger::Attitude) && tilt && tilt->value.x() > settings_.trigger(Trigger::Attitude).limit)
+    if (on(Trigger::Attitude) && tilt && tilt->value > settings_.trigger(Trigger::Attitude).limit)
       fired.push_back(
-          {Trigger::Attitude, "attitude: tilt " + std::to_string(tilt->value.x()) + " deg (" + tilt->source + ")"});
+          {Trigger::Attitude, "attitude: tilt " + std::to_string(tilt->value) + " deg (" + tilt->source + ")"});
     const auto rate = measured_rate(t);
-    if (on(Trigger::BodyRate) && rate && rate->value.norm() > settings_.trigger(Trigger::BodyRate).limit)
+    if (on(Trigger::BodyRate) && rate && rate->value > settings_.trigger(Trigger::BodyRate).limit)
       fired.push_back(
-          {Trigger::BodyRate, "body rate: " + std::to_string(rate->value.norm()) + " rad/s (" + rate->source + ")"});
+          {Trigger::BodyRate, "body rate: " + std::to_string(rate->value) + " rad/s (" + rate->source + ")"});
   }
   if (on(Trigger::Estimator) && !estimator_healthy(t))
     fired.push_back(

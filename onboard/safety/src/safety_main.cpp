@@ -16,9 +16,10 @@ const char* kUsage = R"(usage: aeroact-safety [options]
 
 Owns the flight mode (disarmed, armed, takeoff, hover, policy, hold, land, killed) and what the
 flight controller receives on fc/command: the tracker's commands in policy mode only, otherwise
-its own guard controller flying on its own mocap view. Failsafe triggers (geofence, attitude,
-body rate, estimator, mocap, reference, offboard heartbeat, tracker commands) take their
-configured actions (safety.triggers). Operator commands arrive on operator/command (see
+its own guard controller flying on its own mocap view. Failsafe triggers (geofence, floor
+clearance, attitude and body rate judged on measurements, estimator, mocap, reference, offboard
+heartbeat, tracker commands) take their configured actions (safety.triggers); with mocap lost
+for good, an IMU touchdown disarms. Arming needs fresh mocap, estimator status and IMU. Operator commands arrive on operator/command (see
 aeroact-operator); modes are published latched on flight_mode, status on safety/status.
 
 options:

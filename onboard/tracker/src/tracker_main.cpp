@@ -16,8 +16,9 @@ void on_signal(int) {
 const char* kUsage = R"(usage: aeroact-tracker [options]
 
 Turns ActionChunks (policy/action_chunk) into a time-indexed reference (absolute time from each
-chunk's t_obs; stale chunks refused, passed actions skipped, switches continuous, braking to a
-hover when chunks run out) and tracks it with OM-MPC on the estimator's state, publishing
+chunk's t_exec or t_obs; stale, late, replayed, malformed and flipped-frame chunks refused, and
+any whose reference would leave the fence or go below its floor clearance; switches continuous,
+braking to a hover when chunks run out) and tracks it with OM-MPC on the estimator's state, publishing
 ControlCommand on tracker/command, TrackerStatus on tracker/status (solver figures, errors,
 refusal reasons) and TrajectoryReference on tracker/reference. It is in control only while the
 safety monitor's flight mode is policy.

@@ -149,10 +149,10 @@ class SafetyMonitor {
   void check_triggers(double t, const estimation::Estimate& s);
   void plan_hold(double t, const estimation::Estimate& s);
   struct Measured {
-    Vec3 value;
-    const char* source;
+    double value;        // tilt (deg) or body-rate norm (rad/s)
+    const char* source;  // mocap | estimator | imu
   };
-  std::optional<Measured> measured_tilt(double t) const;  // value.x(): degrees
+  std::optional<Measured> measured_tilt(double t) const;
   std::optional<Measured> measured_rate(double t) const;
   bool touched_down(double t) const;
   FcCommand guard(double t, const estimation::Estimate& s, const trajectory::FlatOutput& ref) const;
