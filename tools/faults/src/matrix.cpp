@@ -53,9 +53,12 @@ std::vector<Case> default_matrix() {
   nominal.no_mode = {"hold", "killed"};
   add("baseline", "nothing injected", fault(FaultKind::None), nominal);
   {
-    // Back within the heartbeat timeout (it takes ~0.3 s here), before the reference ran out:
-    // the mission flies on.
-    Expect e = nominal;
+    // Back within the heartbeat timeout (~0.3 s on an idle 2-core machine) the mission flies on;
+    // slower (1.5 s with a build running beside it) the monitor holds on the heartbeat. Either
+    // is right; anything else (another failsafe, a kill, a crash) is not.
+    Expect e = expect(landed, "offboard: no heartbeat", 1.15);
+    e.failsafe_optional = true;
+    e.no_mode = {"killed"};
     e.min_restarts = 1;
     add("inference_killed_restarted", "SIGKILL the inference service; the launcher restarts it",
         fault(FaultKind::Kill, "inference"), e);
@@ -171,7 +174,7 @@ std::vector<std::string> judge(const Case& c, const FlightRecord& r) {
     if (fs && (r.episode_end_t < 0 || fs->t < r.episode_end_t))
       miss.push_back("a failsafe ended the policy's flight: " + fs->mode + " at " + fixed(fs->t) + " s: " + fs->reason);
   } else if (!fs) {
-    miss.push_back("no failsafe (expected \"" + e.failsafe + "\")");
+    if (!e.failsafe_optional) miss.push_back("no failsafe (expected \"" + e.failsafe + "\")");
   } else {
     if (!matches(fs->reason, e.failsafe))
       miss.push_back("failsafe reason \"" + fs->reason + "\", expected \"" + e.failsafe + "\"");

@@ -272,8 +272,10 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
     }
     ++stats_.ticks;
   }
-  // The final state, so scorers and operators see how it ended.
+  // The final state, so scorers and operators see how it ended (delivered before the process
+  // goes: the FC's disarm is often what ended the run).
   status_pub_->publish(status_message(sim_, stamp_of(sim_.time()), settings_.vehicle_id, settings_.episode));
+  status_pub_->wait_for_acknowledgments(std::chrono::milliseconds(500));
   stats_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   std::lock_guard lock(mutex_);
   return stats_;

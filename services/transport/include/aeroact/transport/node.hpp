@@ -73,6 +73,8 @@ class Publisher {
     return s;
   }
   const std::string& topic() const { return monitor_->topic(); }
+  // Reliable: until every matched reader has what was written (a last word before exiting).
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) { return writer_->wait_for_acknowledgments(timeout); }
 
  private:
   std::unique_ptr<EndpointMonitor> monitor_;

@@ -43,6 +43,9 @@ struct Expect {
   // failsafe may happen; alternatives separated by '|'.
   std::string failsafe;
   double failsafe_within_s = 0;  // after the fault (0: not checked)
+  // The failsafe may not come at all (a race the stack may win: a restart inside a timeout);
+  // if it comes, its reason and delay are checked.
+  bool failsafe_optional = false;
   FinalState final_state = FinalState::Landed;
   int min_restarts = 0;              // of fault.process (the launcher restarted it)
   std::vector<std::string> no_mode;  // modes that must never come (e.g. "killed")
