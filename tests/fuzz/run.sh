@@ -3,7 +3,7 @@
 # AEROACT_FUZZ=ON, builds the fuzz_* targets, runs each for RUNS inputs (default 1000000) from
 # its corpus in tests/fuzz/corpus/<name>/ (new interesting inputs are added there, merged small:
 # commit them), and prints per target: inputs run, seconds, crashes (0, or the first crash file).
-# usage: tests/fuzz/run.sh [RUNS] [TARGET...]    TARGET: cdr chunk mcap (default all)
+# usage: tests/fuzz/run.sh [RUNS] [TARGET...]    TARGET: cdr chunk mcap worker (default all)
 # exit codes: 0 no crash, 1 a target crashed or hung (its reproducer is named), 2 usage, 3 build failed
 set -uo pipefail
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
@@ -11,7 +11,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 RUNS="${1:-1000000}"
 [[ "$RUNS" =~ ^[0-9]+$ ]] || { echo "usage: tests/fuzz/run.sh [RUNS] [TARGET...]" >&2; exit 2; }
 shift || true
-TARGETS=("${@:-cdr chunk mcap}")
+TARGETS=("${@:-cdr chunk mcap worker}")
 read -ra TARGETS <<< "${TARGETS[*]}"
 BUILD="$ROOT/build-fuzz"
 FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g -O1"

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <span>
 #include <zmq.hpp>
 
 #include "aeroact_worker.pb.h"
@@ -67,6 +68,19 @@ double WorkerModel::remote_compute_s() const {
 
 namespace {
 
+// A reply's bytes as the service takes them: a Reply, for request `id`, no error reported.
+pb::Reply parse_reply(std::span<const uint8_t> bytes, uint64_t id, const std::string& what, double& compute_s) {
+  pb::Reply reply;
+  if (!reply.ParseFromArray(bytes.data(), static_cast<int>(bytes.size())))
+    throw model::ModelError(what + ": answered " + std::to_string(bytes.size()) +
+                            " bytes that are not an aeroact.worker.Reply");
+  if (reply.id() != id)
+    throw model::ModelError(what + ": answered id " + std::to_string(reply.id()) + " to request " + std::to_string(id));
+  if (std::isfinite(reply.compute_s()) && reply.compute_s() > 0) compute_s += reply.compute_s();
+  if (!reply.error().empty()) throw model::ModelError(what + ": the worker reports: " + reply.error());
+  return reply;
+}
+
 // One request/reply with a timeout; on any failure the socket is dropped (REQ cannot recover from
 // a lost reply) and ModelError names the endpoint and the call.
 pb::Reply exchange(zmq::context_t& context, std::unique_ptr<zmq::socket_t>& socket, const std::string& endpoint,
@@ -91,14 +105,13 @@ pb::Reply exchange(zmq::context_t& context, std::unique_ptr<zmq::socket_t>& sock
     return fail("no answer within " + std::to_string(timeout.count()) + " ms (worker absent, dead or too slow)");
   zmq::message_t msg;
   if (!socket->recv(msg, zmq::recv_flags::none)) return fail("receive failed");
-  pb::Reply reply;
-  if (!reply.ParseFromArray(msg.data(), static_cast<int>(msg.size())))
-    return fail("answered " + std::to_string(msg.size()) + " bytes that are not an aeroact.worker.Reply");
   if (socket->get(zmq::sockopt::rcvmore)) return fail("answered a multi-part message");
-  if (reply.id() != id) return fail("answered id " + std::to_string(reply.id()) + " to request " + std::to_string(id));
-  if (std::isfinite(reply.compute_s()) && reply.compute_s() > 0) compute_s += reply.compute_s();
-  if (!reply.error().empty()) throw model::ModelError(what + ": the worker reports: " + reply.error());
-  return reply;
+  try {
+    return parse_reply(std::span(static_cast<const uint8_t*>(msg.data()), msg.size()), id, what, compute_s);
+  } catch (const model::ModelError&) {
+    socket.reset();
+    throw;
+  }
 }
 
 void put_chunk(google::protobuf::RepeatedField<double>* out, const model::Chunk& x) {
@@ -209,6 +222,12 @@ model::Chunk take_array(const pb::Reply& reply, const WorkerSettings& s, const c
 }
 
 }  // namespace
+
+model::Chunk decode_array_reply(std::span<const uint8_t> bytes, uint64_t id, const WorkerSettings& settings) {
+  double compute_s = 0;
+  return take_array(parse_reply(bytes, id, "worker at " + settings.endpoint + ", call velocity", compute_s), settings,
+                    "velocity");
+}
 
 model::Chunk WorkerModel::velocity(model::ModelContext& ctx, const model::Chunk& x, double sigma) {
   pb::Request req;

@@ -6,6 +6,7 @@
 // the next call starts clean (the service keeps running and reports it).
 #include <chrono>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "aeroact/model/model.hpp"
@@ -18,6 +19,11 @@ struct WorkerSettings {
   std::chrono::milliseconds encode_timeout{5000};  // encode may run the heavy encoder
   int num_actions = 24, action_dim = 9;            // what the service expects
 };
+
+// A worker's answer to a velocity (or vjp) request `id`, from its bytes: decoded, checked (the
+// id, the error field) and taken as a chunk of the configured shape with finite values, as
+// WorkerModel takes it; model::ModelError with the reason otherwise. (The fuzz target's entry.)
+model::Chunk decode_array_reply(std::span<const uint8_t> bytes, uint64_t id, const WorkerSettings& settings);
 
 class WorkerModel : public model::ActionModel {
  public:
