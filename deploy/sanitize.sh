@@ -31,6 +31,9 @@ export UBSAN_OPTIONS="log_path=$BUILD/sanitizer-reports/ubsan:print_stacktrace=1
 export LSAN_OPTIONS="suppressions=$ROOT/deploy/lsan.supp"
 (cd "$BUILD" && ctest -j "$(nproc)" --timeout 600 "$@")
 rc=$?
+# A test aborted by a report cannot stop the processes it started: stop what is left of this
+# tree's programs (else a stray echoer on a test domain disturbs the next run).
+pkill -f "^$BUILD/" 2> /dev/null && echo "sanitizers: stopped processes left by aborted tests"
 reports=$(ls "$BUILD/sanitizer-reports" | wc -l)
 echo "sanitizers: $reports report file(s) in $BUILD/sanitizer-reports"
 [[ $rc -eq 0 && $reports -eq 0 ]] && exit 0 || exit 1
