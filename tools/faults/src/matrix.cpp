@@ -53,10 +53,12 @@ std::vector<Case> default_matrix() {
   nominal.no_mode = {"hold", "killed"};
   add("baseline", "nothing injected", fault(FaultKind::None), nominal);
   {
-    // Back within the heartbeat timeout (~0.3 s on an idle 2-core machine) the mission flies on;
-    // slower (1.5 s with a build running beside it) the monitor holds on the heartbeat. Either
-    // is right; anything else (another failsafe, a kill, a crash) is not.
-    Expect e = expect(landed, "offboard: no heartbeat", 1.15);
+    // A race with three right outcomes: back and planning before the flown chunk runs out, the
+    // mission flies on (~0.3 s restart on an idle machine); back after the 1 s heartbeat timeout
+    // (1.5 s with a build beside it), the heartbeat hold; back in time for the heartbeat but its
+    // first chunk (planned for the initial 1 s latency) not switched before the flown one's 2.4 s
+    // horizon ends, the reference hold. Anything else (another failsafe, a kill, a crash) is not.
+    Expect e = expect(landed, "offboard: no heartbeat|reference: executing a chunk", 2.5);
     e.failsafe_optional = true;
     e.no_mode = {"killed"};
     e.min_restarts = 1;
