@@ -2,7 +2,7 @@
 # One SITL mission of the full distributed stack, launched by aeroact-launch from
 # deploy/launch/sitl_mission.yaml: aeroact-sim (Fast DDS, real time, the episode starting at the
 # mission start), aeroact-estimator, aeroact-safety, aeroact-tracker (Cyclone DDS, the onboard
-# group), aeroact-inference serving the privileged expert (Fast DDS, the offboard group), and the
+# group), aeroact-inference-sitl serving the privileged expert (Fast DDS, the offboard group), and the
 # operator's part (deploy/operator_mission.sh: arm, take off, mission, land after the episode).
 # aeroact-clocksync (server offboard, client onboard) estimates the clock offset, aeroact-record
 # records every topic to OUT/flight.mcap and aeroact-latency shows the stage latencies live
@@ -10,7 +10,7 @@
 # LatencyReports written up (OUT/latency/: latency.md, latency.csv, PNG histograms and series).
 # The simulator's metrics go to OUT/result.json; every process logs to OUT/<process>.log.
 #
-# usage: deploy/fly_mission.sh SCENARIO SEED DURATION_S RATE_HZ OUT [extra aeroact-inference args...]
+# usage: deploy/fly_mission.sh SCENARIO SEED DURATION_S RATE_HZ OUT [extra aeroact-inference-sitl args...]
 # exit codes: 0 flown (result.json says how well), 1 a process failed or the mission did not run, 2 usage
 set -euo pipefail
 if [[ $# -lt 5 || "$1" == "-h" || "$1" == "--help" ]]; then

@@ -27,7 +27,7 @@ target_include_directories(aeroact_observation SYSTEM PRIVATE ${OPENCV_INCLUDE_D
 target_link_libraries(aeroact_observation PUBLIC Eigen3::Eigen
   PRIVATE ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY} aeroact_log aeroact_warnings)
 
-add_library(aeroact_model STATIC model/src/model.cpp model/src/builtin.cpp)
+add_library(aeroact_model STATIC model/src/model.cpp model/src/builtin.cpp model/src/registry.cpp)
 target_include_directories(aeroact_model PUBLIC model/include)
 target_link_libraries(aeroact_model PUBLIC aeroact_sampler aeroact_observation aeroact_trajectory PRIVATE aeroact_warnings)
 
@@ -79,8 +79,13 @@ add_library(aeroact_inference_node STATIC inference/src/node.cpp)
 target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_transport aeroact_messages
   PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
+# The service as a process (the runner, the model registry's production kinds), and its
+# production program: no simulator code (tests/offboard checks it with ldd and nm).
+add_library(aeroact_inference_service STATIC inference/src/service.cpp)
+target_link_libraries(aeroact_inference_service PUBLIC aeroact_inference_node aeroact_cli
+  PRIVATE aeroact_runner aeroact_worker_client aeroact_config aeroact_warnings)
 add_executable(aeroact-inference inference/src/inference_main.cpp)
-target_link_libraries(aeroact-inference PRIVATE aeroact_inference_node aeroact_worker_client aeroact_cli aeroact_config aeroact_warnings)
+target_link_libraries(aeroact-inference PRIVATE aeroact_inference_service aeroact_warnings)
 
 # The privileged SITL expert (knows the simulator's episode; plans with OMPL). OMPL's headers
 # stay in planner.cpp.
@@ -91,5 +96,12 @@ find_library(OMPL_LIBRARY ompl REQUIRED)
 add_library(aeroact_expert STATIC expert/src/expert.cpp expert/src/planner.cpp)
 target_include_directories(aeroact_expert PUBLIC expert/include)
 target_include_directories(aeroact_expert SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
-target_link_libraries(aeroact_expert PUBLIC aeroact_model PRIVATE aeroact_sim aeroact_config ${OMPL_LIBRARY} aeroact_warnings)
-target_link_libraries(aeroact-inference PRIVATE aeroact_expert)
+target_link_libraries(aeroact_expert PUBLIC aeroact_model aeroact_world PRIVATE aeroact_config ${OMPL_LIBRARY} aeroact_warnings)
+# The SITL variant of the service: the production models plus the expert, fed by its own
+# subscription to the simulator's status.
+add_library(aeroact_expert_sitl STATIC expert/src/sitl_models.cpp)
+target_include_directories(aeroact_expert_sitl PUBLIC expert/include)
+target_link_libraries(aeroact_expert_sitl PUBLIC aeroact_model PRIVATE aeroact_expert aeroact_transport aeroact_messages
+  aeroact_config aeroact_warnings)
+add_executable(aeroact-inference-sitl expert/src/inference_sitl_main.cpp)
+target_link_libraries(aeroact-inference-sitl PRIVATE aeroact_inference_service aeroact_expert_sitl aeroact_warnings)

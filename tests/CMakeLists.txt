@@ -132,7 +132,7 @@ target_link_libraries(mission_process_tests PRIVATE aeroact_process aeroact_tran
   GTest::gtest_main aeroact_warnings)
 target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}")
-add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference
+add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference-sitl
   aeroact-operator aeroact-record aeroact-mcap-info aeroact-latency aeroact-clocksync)
 gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200)
 

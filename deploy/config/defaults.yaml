@@ -12,6 +12,11 @@ transport:
   domain_id: 0
   # ROS namespace of this vehicle: topics become rt/<namespace>/<name>.
   namespace: drone0
+  # The vehicle this process serves (onboard processes, the simulator); --vehicle-id.
+  vehicle_id: 0
+  # The process's clock: false - system time; true - the simulator's /clock (lockstep SITL),
+  # subscribed by the node itself, as ROS 2's use_sim_time; --sim-time.
+  use_sim_time: false
   # Network the participants may use:
   #   default  - the vendor's own defaults (all interfaces, multicast discovery), or the vendor's
   #              XML when FASTRTPS_DEFAULT_PROFILES_FILE / CYCLONEDDS_URI is set;
@@ -204,7 +209,6 @@ safety:
   # tracker's commands only in `policy`; in takeoff/hover/hold/land its own guard controller
   # (geometric, on its own mocap-only view of the state) flies.
   rate_hz: 100                   # monitor and guard loop (realtime); lockstep: every /clock tick
-  use_sim_time: false            # true: run on /clock (lockstep SITL)
   initial_mode: disarmed         # disarmed | hover (hover: SITL episodes that start airborne)
   takeoff_altitude: 1.2          # m above the take-off point
   climb_rate: 0.5                # m/s, take-off
@@ -324,7 +328,6 @@ tracker:
     chunk: policy/action_chunk   # aeroact_msgs/ActionChunk (subscribed; from the inference service)
     reference: tracker/reference # aeroact_msgs/TrajectoryReference (the next second, for monitoring)
     latency: latency/report      # aeroact_msgs/LatencyReport: each chunk's stage stamps (aeroact-latency)
-  use_sim_time: false            # stage stamps on /clock (lockstep SITL); --sim-time
     # The tracker's command and status topics are the safety monitor's (safety.topics).
 
 inference:
@@ -387,7 +390,6 @@ inference:
       call_timeout_s: 1.0        # hello / velocity / vjp
       encode_timeout_s: 5.0      # the observation encoder
   heartbeat_hz: 5.0
-  use_sim_time: false            # run on /clock (lockstep SITL); --sim-time
 
 expert:
   # The privileged SITL expert (inference.model.kind: expert; offboard/expert): plans candidate

@@ -47,7 +47,7 @@ processes:
     ready_text: ready
   - name: inference
     group: offboard
-    program: aeroact-inference
+    program: aeroact-inference-sitl
     implementation: fastdds
     args: [--network, loopback, --expert, "${scenario}", --rate, "${rate}"]
     on_exit: ${inference_on_exit}

@@ -8,7 +8,7 @@ variables:
   duration: "25"            # s of episode after the mission start
   rate: "2"                 # inference Hz
   out: build/launch/sitl-mission
-  inference_args: ""        # extra aeroact-inference arguments, e.g. "--guidance rtc" (words)
+  inference_args: ""        # extra aeroact-inference-sitl arguments, e.g. "--guidance rtc" (words)
 log_dir: ${out}
 processes:
   # First in, last out: the recording spans the whole flight (flight.mcap: every stack topic).
@@ -64,7 +64,7 @@ processes:
     on_exit: restart
   - name: inference
     group: offboard
-    program: aeroact-inference
+    program: aeroact-inference-sitl
     implementation: fastdds
     args: [--network, loopback, --expert, "${scenario}", --rate, "${rate}", {split: "${inference_args}"}]
     on_exit: restart

@@ -9,4 +9,4 @@ target_link_libraries(aeroact_estimation_node PUBLIC aeroact_estimation aeroact_
   PRIVATE aeroact_time aeroact_trajectory aeroact_config aeroact_log aeroact_warnings)
 
 add_executable(aeroact-estimator src/estimator_main.cpp)
-target_link_libraries(aeroact-estimator PRIVATE aeroact_estimation_node aeroact_cli aeroact_warnings)
+target_link_libraries(aeroact-estimator PRIVATE aeroact_estimation_node aeroact_runner aeroact_warnings)

@@ -9,4 +9,4 @@ target_link_libraries(aeroact_safety_node PUBLIC aeroact_safety aeroact_transpor
   PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 add_executable(aeroact-safety src/safety_main.cpp)
-target_link_libraries(aeroact-safety PRIVATE aeroact_safety_node aeroact_cli aeroact_warnings)
+target_link_libraries(aeroact-safety PRIVATE aeroact_safety_node aeroact_runner aeroact_warnings)

@@ -8,4 +8,4 @@ target_link_libraries(aeroact_tracker_node PUBLIC aeroact_tracker aeroact_transp
   PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 add_executable(aeroact-tracker src/tracker_main.cpp)
-target_link_libraries(aeroact-tracker PRIVATE aeroact_tracker_node aeroact_cli aeroact_warnings)
+target_link_libraries(aeroact-tracker PRIVATE aeroact_tracker_node aeroact_runner aeroact_warnings)

@@ -7,6 +7,6 @@ add_library(aeroact_transport STATIC
   src/cyclonedds_backend.cpp)
 target_include_directories(aeroact_transport PUBLIC include)
 target_link_libraries(aeroact_transport
-  PUBLIC fastcdr aeroact_config
+  PUBLIC fastcdr aeroact_config aeroact_time aeroact_messages
   PRIVATE fastrtps CycloneDDS::ddsc aeroact_log aeroact_warnings)
 set_target_properties(aeroact_transport PROPERTIES POSITION_INDEPENDENT_CODE ON)

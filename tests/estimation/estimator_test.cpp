@@ -10,8 +10,8 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/estimation/estimator.hpp"
 #include "aeroact/sim/pilot.hpp"
-#include "aeroact/sim/scenario.hpp"
 #include "aeroact/sim/simulator.hpp"
+#include "aeroact/world/scenario.hpp"
 
 namespace {
 
@@ -35,13 +35,13 @@ Errors fly(const config::Config& cfg, double duration, const PoseFault& fault = 
   auto settings = sim::SimSettings::from_config(cfg);
   const auto est_settings = estimation::EstimatorSettings::from_config(cfg);
   const auto scenario =
-      sim::Scenario::load(std::string(AEROACT_SOURCE_DIR) + "/deploy/scenarios/search_yellow_mat.yaml");
+      world::Scenario::load(std::string(AEROACT_SOURCE_DIR) + "/deploy/scenarios/search_yellow_mat.yaml");
   auto episode = scenario.make_episode(3);
   episode.duration_s = duration;
   sim::Simulator simulator(settings, episode);
   sim::PilotSettings pilot_settings;
   pilot_settings.cruise_speed = 2.0;
-  sim::ScriptedPilot pilot(pilot_settings, sim::Task::Search, settings.vehicle.mass, settings.gravity);
+  sim::ScriptedPilot pilot(pilot_settings, world::Task::Search, settings.vehicle.mass, settings.gravity);
   estimation::Estimator est(est_settings);
   Errors e;
   double sp = 0, sv = 0, sa = 0;

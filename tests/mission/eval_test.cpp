@@ -38,7 +38,7 @@ TEST(MissionEval, SummaryMeansAreTheEpisodesMeans) {
   std::vector<std::pair<eval::Cell, eval::EpisodeOutcome>> outcomes(2, {cell, {}});
   for (int i = 0; i < 2; ++i) {
     auto& r = outcomes[static_cast<size_t>(i)].second.result;
-    r.task = sim::Task::Track;
+    r.task = world::Task::Track;
     r.frequency_hz = cell.rate_hz;
     r.label = cell.label();
     r.in_view_rate = i == 0 ? 0.9 : 0.5;

@@ -9,9 +9,9 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/expert/expert.hpp"
-#include "aeroact/sim/scenario.hpp"
 #include "aeroact/trajectory/chunk.hpp"
 #include "aeroact/trajectory/validity.hpp"
+#include "aeroact/world/scenario.hpp"
 
 namespace {
 
@@ -23,21 +23,22 @@ expert::ExpertSettings settings_for(const std::string& scenario) {
   return expert::ExpertSettings::from_config(cfg);
 }
 
-observation::Observation observe(const sim::Episode& ep, const Eigen::Vector3d& p, double yaw, double t = 0) {
+// An observation at episode time t, with the simulator's status for it fed to the expert (as
+// its own sim/status subscription does).
+observation::Observation observe(expert::ExpertModel& expert, const world::Episode& ep, const Eigen::Vector3d& p,
+                                 double yaw, double t = 0) {
   observation::Observation o;
+  o.t_obs_ns = static_cast<int64_t>(t * 1e9);
+  o.state.stamp_ns = o.t_obs_ns;
   o.state.position = p;
   o.state.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   o.instruction = ep.instruction;
-  o.privileged.valid = true;
-  o.privileged.scenario = ep.scenario;
-  o.privileged.seed = ep.seed;
-  o.privileged.episode_time_s = t;
-  o.privileged.target_position = ep.target_position(t);
+  expert.on_truth(o.vehicle_id, o.t_obs_ns, expert::EpisodeTruth{ep.scenario, ep.seed, t});
   return o;
 }
 
 TEST(Expert, PicksTheObjectTheInstructionNames) {
-  const auto ep = sim::Scenario::load(AEROACT_SCENARIOS "/search_yellow_mat.yaml").make_episode(1);
+  const auto ep = world::Scenario::load(AEROACT_SCENARIOS "/search_yellow_mat.yaml").make_episode(1);
   auto name = [&](const std::string& text) {
     const auto* o = expert::pick_target(text, ep.scene);
     return o ? o->name : std::string("(none)");
@@ -51,10 +52,10 @@ TEST(Expert, PicksTheObjectTheInstructionNames) {
 
 TEST(Expert, SearchCandidatesAreValidClearAndHeadForTheStandoff) {
   const std::string file = AEROACT_SCENARIOS "/search_yellow_mat.yaml";
-  const auto ep = sim::Scenario::load(file).make_episode(1);
+  const auto ep = world::Scenario::load(file).make_episode(1);
   auto settings = settings_for(file);
   expert::ExpertModel expert(settings);
-  const auto obs = observe(ep, ep.start_position, ep.start_yaw);
+  const auto obs = observe(expert, ep, ep.start_position, ep.start_yaw);
   const auto candidates = expert.candidates(obs);
   ASSERT_FALSE(candidates.empty());
   const Eigen::Vector3d target = ep.scene.find("yellow foam mat")->shape.centre;
@@ -69,8 +70,8 @@ TEST(Expert, SearchCandidatesAreValidClearAndHeadForTheStandoff) {
     // The path ends at the standoff beside the target, and every leg keeps clear of obstacles.
     const Eigen::Vector3d end = c.path.back();
     EXPECT_NEAR(std::hypot(end.x() - target.x(), end.y() - target.y()), settings.search_standoff, 1e-6);
-    sim::Scene others = ep.scene;
-    std::erase_if(others.objects, [](const sim::SceneObject& o) { return o.name == "yellow foam mat"; });
+    world::Scene others = ep.scene;
+    std::erase_if(others.objects, [](const world::SceneObject& o) { return o.name == "yellow foam mat"; });
     for (size_t i = 1; i < c.path.size(); ++i)
       EXPECT_FALSE(others.swept(c.path[i - 1], c.path[i], 0.5 * settings.clearance).touching);
     // The chunk's reference moves toward the target.
@@ -101,11 +102,11 @@ distractors: {count: 0, randomize_target: false}
   std::filesystem::create_directories(dir);
   const auto file = (dir / "detour.yaml").string();
   std::ofstream(file) << yaml;
-  const auto ep = sim::Scenario::parse(yaml, file).make_episode(1);
+  const auto ep = world::Scenario::parse(yaml, file).make_episode(1);
   auto settings = settings_for(file);
   settings.candidates = 12;
   expert::ExpertModel expert(settings);
-  const auto candidates = expert.candidates(observe(ep, ep.start_position, 0));
+  const auto candidates = expert.candidates(observe(expert, ep, ep.start_position, 0));
   ASSERT_GE(candidates.size(), 2u);
   int left = 0, right = 0;
   for (const auto& c : candidates) {
@@ -121,7 +122,7 @@ distractors: {count: 0, randomize_target: false}
   EXPECT_GE(left, 1);
   EXPECT_GE(right, 1);
   // A chunk sampled from the expert's field lands on one of its candidates.
-  auto ctx = expert.encode(observe(ep, ep.start_position, 0));
+  auto ctx = expert.encode(observe(expert, ep, ep.start_position, 0));
   std::mt19937_64 rng(4);
   const auto s = sampler::sample(model::bind(expert, *ctx, false), sampler::gaussian_noise(24, 9, rng), {}, {64, 5.0});
   double nearest = INFINITY;
@@ -133,32 +134,38 @@ distractors: {count: 0, randomize_target: false}
 
 TEST(Expert, RefusesAnEpisodeItWasNotGivenAndAnUnknownObject) {
   const std::string file = AEROACT_SCENARIOS "/search_yellow_mat.yaml";
-  const auto ep = sim::Scenario::load(file).make_episode(1);
+  const auto ep = world::Scenario::load(file).make_episode(1);
   expert::ExpertModel expert(settings_for(file));
-  auto obs = observe(ep, ep.start_position, 0);
-  obs.privileged.scenario = "track-corridor";
+  auto obs = observe(expert, ep, ep.start_position, 0);
+  expert.on_truth(obs.vehicle_id, obs.t_obs_ns, expert::EpisodeTruth{"track-corridor", 1, 0});
   try {
     expert.encode(obs);
     FAIL() << "served another scenario's episode";
   } catch (const model::ModelError& e) {
     EXPECT_NE(std::string(e.what()).find("track-corridor"), std::string::npos) << e.what();
   }
-  obs = observe(ep, ep.start_position, 0);
+  obs = observe(expert, ep, ep.start_position, 0);
   obs.instruction = "fly to the golden statue";
   EXPECT_THROW(expert.encode(obs), model::ModelError);
-  obs.privileged.valid = false;
-  EXPECT_THROW(expert.encode(obs), model::ModelError);
+  obs = observe(expert, ep, ep.start_position, 0);
+  obs.vehicle_id = 7;  // no status of this vehicle yet
+  try {
+    expert.encode(obs);
+    FAIL() << "planned without the simulator's status";
+  } catch (const model::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("vehicle 7"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Expert, TrackingCandidatesFollowBehindTheTarget) {
   const std::string file = AEROACT_SCENARIOS "/track_corridor.yaml";
-  const auto ep = sim::Scenario::load(file).make_episode(1);
+  const auto ep = world::Scenario::load(file).make_episode(1);
   auto settings = settings_for(file);
   expert::ExpertModel expert(settings);
   const double t = 5.0;
   const Eigen::Vector3d behind =
       ep.target_path.position(t - settings.track_standoff / ep.target_path.velocity(t).norm());
-  const auto candidates = expert.candidates(observe(ep, behind, 0, t));
+  const auto candidates = expert.candidates(observe(expert, ep, behind, 0, t));
   ASSERT_FALSE(candidates.empty());
   for (const auto& c : candidates) {
     // 2 s on, the path point is about standoff behind where the target is then.

@@ -32,12 +32,12 @@ struct Rig {
   explicit Rig(const std::vector<std::string>& sets = {}, bool airborne = false) {
     for (const auto& s : sets) cfg.set(s);
     sim_settings = sim::SimSettings::from_config(cfg);
-    sim::Episode e;
+    world::Episode e;
     e.scenario = "safety";
     e.duration_s = 1e9;
     e.airborne = airborne;
     e.start_position = Eigen::Vector3d(0, 0, airborne ? 1.2 : 0);
-    sim::SceneObject far;
+    world::SceneObject far;
     far.name = "far";
     far.shape.centre = Eigen::Vector3d(100, 0, 0.5);
     e.scene.objects.push_back(far);

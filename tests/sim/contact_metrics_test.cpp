@@ -9,6 +9,7 @@
 namespace {
 
 using namespace aeroact::sim;
+using namespace aeroact::world;
 
 SceneObject wall(const std::string& name, const Vec3& centre, const Vec3& size) {
   SceneObject o;

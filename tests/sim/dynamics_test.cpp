@@ -10,6 +10,7 @@
 namespace {
 
 using namespace aeroact::sim;
+using namespace aeroact::world;
 
 double hover_speed(const VehicleParams& p, double g) {
   return std::sqrt(p.mass * g / 4 / p.thrust_coefficient());

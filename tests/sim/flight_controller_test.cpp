@@ -9,6 +9,7 @@
 namespace {
 
 using namespace aeroact::sim;
+using namespace aeroact::world;
 
 TEST(FlightController, RateStepMatchesConfiguredClosedLoop) {
   auto settings = simtest::default_settings();

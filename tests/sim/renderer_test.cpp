@@ -9,6 +9,7 @@
 namespace {
 
 using namespace aeroact::sim;
+using namespace aeroact::world;
 
 struct Blob {
   double u = 0, v = 0;

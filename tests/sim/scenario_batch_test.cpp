@@ -10,6 +10,7 @@
 namespace {
 
 using namespace aeroact::sim;
+using namespace aeroact::world;
 
 std::string scenario_path(const std::string& name) {
   return std::string(AEROACT_SOURCE_DIR) + "/deploy/scenarios/" + name;

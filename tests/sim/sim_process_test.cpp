@@ -66,7 +66,7 @@ TEST(SimProcess, LockstepDistributedFlightEqualsBatch) {
   const std::string json = test::read_file(dir / "result.json");
 
   const auto settings = sim::simtest::default_settings();
-  auto episode = sim::Scenario::load(scenario).make_episode(7);
+  auto episode = world::Scenario::load(scenario).make_episode(7);
   episode.duration_s = 8;
   sim::PilotSettings pilot_settings;
   pilot_settings.replan_hz = 2;

@@ -5,6 +5,7 @@
 #include "aeroact/sim/simulator.hpp"
 
 namespace aeroact::sim::simtest {
+using namespace aeroact::world;  // scenes and scenarios (services/world)
 
 inline SimSettings default_settings() {
   return SimSettings::from_config(config::Config::defaults());

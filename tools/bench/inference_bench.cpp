@@ -69,7 +69,7 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
   o.domain_id = 91;
   o.network = transport::NetworkMode::Loopback;
   transport::Node service_node(o);
-  inference::InferenceNode service(settings, topics, model, service_node);
+  inference::InferenceNode service(settings, topics, service_node, model);
   o.name = "bench_vehicle";
   transport::Node vehicle(o);
   using transport::Qos;

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   pilot.gains = control::GeometricGains::from_config(cfg);
   const std::string root = AEROACT_SOURCE_DIR;
   for (const char* name : {"search_yellow_mat.yaml", "track_corridor.yaml"}) {
-    const auto scenario = sim::Scenario::load(root + "/deploy/scenarios/" + name);
+    const auto scenario = world::Scenario::load(root + "/deploy/scenarios/" + name);
     double simulated = 0;
     long steps = 0;
     const auto start = std::chrono::steady_clock::now();
@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
               << wall << " s: real-time factor " << simulated / wall << " (" << 1e9 * wall / steps
               << " ns per 1 kHz physics step incl. control at 100 Hz)\n";
   }
-  const auto scenario = sim::Scenario::load(root + "/deploy/scenarios/search_yellow_mat.yaml");
+  const auto scenario = world::Scenario::load(root + "/deploy/scenarios/search_yellow_mat.yaml");
   const auto episode = scenario.make_episode(1);
   sim::Simulator simulator(settings, episode);
   sim::Renderer renderer(settings.camera);

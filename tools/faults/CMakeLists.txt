@@ -9,4 +9,4 @@ add_executable(aeroact-faults src/faults_main.cpp)
 target_link_libraries(aeroact-faults PRIVATE aeroact_faults aeroact_process aeroact_cli aeroact_config aeroact_warnings)
 # The programs a flight starts.
 add_dependencies(aeroact-faults aeroact-launch aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker
-  aeroact-inference)
+  aeroact-inference-sitl)

@@ -1,14 +1,14 @@
-# SITL simulator: a transport-free library (dynamics, flight controller, scene, sensors,
-# scenarios, metrics, batch runner), the renderer (OSMesa + libturbojpeg) kept in its own
+# SITL simulator: a transport-free library (dynamics, flight controller, sensors, metrics,
+# batch runner; the scene and scenarios are services/world), the renderer (OSMesa + libturbojpeg) kept in its own
 # library, and the processes: aeroact-sim (DDS), aeroact-sim-pilot, aeroact-sim-eval.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
-add_library(aeroact_sim STATIC src/vehicle.cpp src/flight_controller.cpp src/scene.cpp src/camera.cpp
-  src/scenario.cpp src/sensors.cpp src/metrics.cpp src/simulator.cpp src/pilot.cpp src/wire.cpp src/batch.cpp)
+add_library(aeroact_sim STATIC src/vehicle.cpp src/flight_controller.cpp src/camera.cpp
+  src/sensors.cpp src/metrics.cpp src/simulator.cpp src/pilot.cpp src/wire.cpp src/batch.cpp)
 target_include_directories(aeroact_sim PUBLIC include)
-target_link_libraries(aeroact_sim PUBLIC aeroact_trajectory aeroact_control aeroact_messages aeroact_time
+target_link_libraries(aeroact_sim PUBLIC aeroact_world aeroact_trajectory aeroact_control aeroact_messages aeroact_time
   PRIVATE aeroact_config yaml-cpp aeroact_warnings)
 
 add_library(aeroact_sim_render STATIC src/renderer.cpp)

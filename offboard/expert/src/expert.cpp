@@ -8,9 +8,9 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/sampler/mixture.hpp"
-#include "aeroact/sim/scenario.hpp"
 #include "aeroact/trajectory/frames.hpp"
 #include "aeroact/trajectory/settings.hpp"
+#include "aeroact/world/scenario.hpp"
 #include "planner.hpp"
 
 namespace aeroact::expert {
@@ -158,9 +158,9 @@ ExpertSettings ExpertSettings::from_config(const config::Config& cfg) {
   return s;
 }
 
-const sim::SceneObject* pick_target(const std::string& instruction, const sim::Scene& scene) {
+const world::SceneObject* pick_target(const std::string& instruction, const world::Scene& scene) {
   const std::string text = lower(instruction);
-  const sim::SceneObject* best = nullptr;
+  const world::SceneObject* best = nullptr;
   int best_score = 0;
   bool tie = false;
   for (const auto& o : scene.objects) {
@@ -182,7 +182,7 @@ const sim::SceneObject* pick_target(const std::string& instruction, const sim::S
 ExpertModel::ExpertModel(ExpertSettings settings) : settings_(std::move(settings)) {
   if (settings_.scenario.empty())
     throw model::ModelError("config key 'expert.scenario': the episode's scenario file is not set");
-  (void)sim::Scenario::load(settings_.scenario);  // refuse a bad file at start, with its reason
+  (void)world::Scenario::load(settings_.scenario);  // refuse a bad file at start, with its reason
   seed_planner(settings_.planner_seed);
 }
 
@@ -196,22 +196,36 @@ model::ModelInfo ExpertModel::info() {
   return i;
 }
 
-const sim::Episode& ExpertModel::episode_for(const observation::Observation& obs) {
-  const auto& p = obs.privileged;
-  if (!p.valid) throw model::ModelError("the expert needs the simulator's status (sim/status): none received yet");
-  if (!episode_ || episode_->seed != p.seed || episode_->scenario != p.scenario) {
-    auto scenario = sim::Scenario::load(settings_.scenario);
-    if (scenario.name != p.scenario)
+void ExpertModel::on_truth(uint32_t vehicle_id, int64_t stamp_ns, const EpisodeTruth& truth) {
+  std::lock_guard lock(truth_mutex_);
+  auto& k = known_[vehicle_id];
+  if (k.episode && (k.truth.seed != truth.seed || k.truth.scenario != truth.scenario)) k.episode.reset();
+  k.truth = truth;
+  k.stamp_ns = stamp_ns;
+}
+
+std::pair<std::shared_ptr<const world::Episode>, double> ExpertModel::episode_for(const observation::Observation& obs) {
+  std::lock_guard lock(truth_mutex_);
+  auto it = known_.find(obs.vehicle_id);
+  if (it == known_.end())
+    throw model::ModelError("the expert needs the simulator's status (sim/status) of vehicle " +
+                            std::to_string(obs.vehicle_id) + ": none received yet");
+  auto& k = it->second;
+  if (!k.episode) {
+    auto scenario = world::Scenario::load(settings_.scenario);
+    if (scenario.name != k.truth.scenario)
       throw model::ModelError("the expert was given scenario '" + scenario.name + "' (" + settings_.scenario +
-                              ") but the simulator runs '" + p.scenario + "'");
-    episode_ = std::make_unique<sim::Episode>(scenario.make_episode(p.seed));
+                              ") but the simulator runs '" + k.truth.scenario + "'");
+    k.episode = std::make_shared<const world::Episode>(scenario.make_episode(k.truth.seed));
   }
-  return *episode_;
+  // Advanced to t_obs: the simulator's clock runs with the stamps.
+  return {k.episode, k.truth.episode_time_s + static_cast<double>(obs.t_obs_ns - k.stamp_ns) * 1e-9};
 }
 
 std::vector<Candidate> ExpertModel::candidates(const observation::Observation& obs) {
-  std::lock_guard lock(mutex_);
-  const auto& ep = episode_for(obs);
+  std::lock_guard plan(plan_mutex_);  // OMPL's random generator is the process's
+  const auto [episode, episode_time_s] = episode_for(obs);
+  const world::Episode& ep = *episode;
   // Planned from where the chunk will start (the service's plan start at t_exec), else the
   // observed state; `lead` is how far t_exec lies after t_obs.
   const trajectory::Anchor start = model::planning_start(obs);
@@ -219,10 +233,10 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
   const double horizon =
       static_cast<double>(settings_.spec.num_actions) * settings_.spec.t_data + settings_.spec.segment_duration + 0.1;
   // Obstacles: everything solid but the target itself (it moves, or is what we fly to).
-  sim::Scene obstacles = ep.scene;
-  const sim::SceneObject* target = nullptr;
+  world::Scene obstacles = ep.scene;
+  const world::SceneObject* target = nullptr;
   std::string target_name = ep.target;
-  if (ep.task == sim::Task::Search) {
+  if (ep.task == world::Task::Search) {
     target = pick_target(obs.instruction, ep.scene);
     if (!target) {
       std::ostringstream names;
@@ -233,10 +247,10 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     }
     target_name = target->name;
   }
-  std::erase_if(obstacles.objects, [&](const sim::SceneObject& o) { return o.name == target_name; });
+  std::erase_if(obstacles.objects, [&](const world::SceneObject& o) { return o.name == target_name; });
 
   std::vector<std::pair<std::vector<Vec3>, Flown>> flown;
-  if (ep.task == sim::Task::Search) {
+  if (ep.task == world::Task::Search) {
     const Vec3 centre = target->shape.centre;
     Vec3 away = start.p - centre;
     away.z() = 0;
@@ -275,7 +289,7 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     }
   } else {
     // Behind the target along its path, centred and at +- track_lateral.
-    const double t0 = obs.privileged.episode_time_s + lead;
+    const double t0 = episode_time_s + lead;
     const double speed = std::max(0.1, ep.target_path.velocity(t0).norm());
     const double delay = settings_.track_standoff / speed;
     for (double side : {0.0, 1.0, -1.0}) {

@@ -17,11 +17,11 @@ void seed_planner(uint64_t seed) {
   seeded = true;
 }
 
-bool segment_clear(const sim::Scene& scene, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance) {
+bool segment_clear(const world::Scene& scene, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance) {
   return !scene.swept(a, b, clearance).touching;
 }
 
-std::vector<std::vector<Eigen::Vector3d>> plan_paths(const sim::Scene& scene, const PlanRequest& r) {
+std::vector<std::vector<Eigen::Vector3d>> plan_paths(const world::Scene& scene, const PlanRequest& r) {
   std::vector<std::vector<Eigen::Vector3d>> out;
   if (segment_clear(scene, r.start, r.goal, r.clearance)) {
     out.push_back({r.start, r.goal});  // the straight line is one candidate when it is free

@@ -2,7 +2,7 @@
 // OMPL stays behind this header (its headers pull in Boost).
 #include <vector>
 
-#include "aeroact/sim/scene.hpp"
+#include "aeroact/world/scene.hpp"
 
 namespace aeroact::expert {
 
@@ -15,9 +15,9 @@ struct PlanRequest {
 };
 
 // Independent RRT-Connect runs, each simplified; empty when no run found a path.
-std::vector<std::vector<Eigen::Vector3d>> plan_paths(const sim::Scene& scene, const PlanRequest& request);
+std::vector<std::vector<Eigen::Vector3d>> plan_paths(const world::Scene& scene, const PlanRequest& request);
 // Whether the straight segment keeps the clearance (swept check).
-bool segment_clear(const sim::Scene& scene, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance);
+bool segment_clear(const world::Scene& scene, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double clearance);
 void seed_planner(uint64_t seed);
 
 }  // namespace aeroact::expert

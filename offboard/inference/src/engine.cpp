@@ -70,15 +70,7 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
   s.yaw = traj.yaw;
   s.emulated_latency_s = config::get_number(cfg, b + "model.emulated_latency_s", Bound::NonNegative);
   s.model_kind = cfg.get<std::string>(b + "model.kind");
-  if (s.model_kind != "hover" && s.model_kind != "worker" && s.model_kind != "expert")
-    throw config::ConfigError("config key 'inference.model.kind': '" + s.model_kind +
-                              "' is not hover | worker | expert");
-  s.worker_endpoint = cfg.get<std::string>(b + "model.worker.endpoint");
-  s.worker_call_timeout_s = config::get_number(cfg, b + "model.worker.call_timeout_s", Bound::Positive);
-  s.worker_encode_timeout_s = config::get_number(cfg, b + "model.worker.encode_timeout_s", Bound::Positive);
   s.heartbeat_hz = config::get_number(cfg, b + "heartbeat_hz", Bound::Positive);
-  s.use_sim_time = cfg.get<bool>(b + "use_sim_time");
-  s.privileged = s.model_kind == "expert";
   return s;
 }
 
@@ -125,11 +117,6 @@ std::string VehicleChannel::on_instruction(const std::string& text, uint8_t task
   return "";
 }
 
-void VehicleChannel::on_privileged(int64_t stamp_ns, const observation::Privileged& p) {
-  privileged_ = p;
-  privileged_stamp_ns_ = stamp_ns;
-}
-
 std::string VehicleChannel::not_ready() const {
   if (history_.empty()) return "no camera frame yet";
   if (states_.empty()) return "no state yet";
@@ -154,10 +141,6 @@ std::variant<observation::Observation, std::string> VehicleChannel::observation(
     return "no state within " + seconds(state_tolerance_s_) + " of the newest frame (nearest is " + seconds(dt) +
            " from it)";
   o.state = *best;
-  if (privileged_.valid) {
-    o.privileged = privileged_;  // advanced to t_obs (the simulator's clock runs with the stamps)
-    o.privileged.episode_time_s += static_cast<double>(o.t_obs_ns - privileged_stamp_ns_) * 1e-9;
-  }
   o.instruction = instruction_;
   o.task_kind = task_kind_;
   return o;
@@ -167,13 +150,9 @@ InferenceEngine::InferenceEngine(InferenceSettings settings, model::ActionModel&
     : settings_(std::move(settings)), model_(model), clock_(clock) {}
 
 void InferenceEngine::wait_until(int64_t t_ns) const {
-  if (auto* sim = dynamic_cast<time::SimClock*>(&clock_)) {
-    while (sim->now_ns() < t_ns && !sim->wait_until(t_ns, std::chrono::milliseconds(100))) {
-    }
-    return;
+  // Simulation time may stall (the simulator paused): wait in slices until it gets there.
+  while (!clock_.wait_until(t_ns, std::chrono::milliseconds(100))) {
   }
-  const int64_t now = clock_.now_ns();
-  if (t_ns > now) std::this_thread::sleep_for(std::chrono::nanoseconds(t_ns - now));
 }
 
 std::variant<Job, std::string> VehicleChannel::prepare() const {

@@ -64,7 +64,6 @@ InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
   t.instruction = cfg.get<std::string>("safety.topics.instruction");
   t.chunk = cfg.get<std::string>("tracker.topics.chunk");
   t.heartbeat = cfg.get<std::string>("safety.topics.offboard_heartbeat");
-  t.sim_status = cfg.get<std::string>("sim.topics.status");
   t.clock_offset = cfg.get<std::string>("clocksync.topics.offset");
   t.latency = cfg.get<std::string>("tracker.topics.latency");
   return t;
@@ -97,22 +96,16 @@ struct InferenceNode::Vehicle {
   std::shared_ptr<transport::Subscription<sensor_msgs::msg::CompressedImage>> camera_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::StateSnapshot>> state_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Instruction>> instruction_sub;
-  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::SimStatus>> sim_status_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockOffset>> offset_sub;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::LatencyReport>> latency_sub;
 };
 
-InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics, model::ActionModel& model,
-                             transport::Node& node)
-    : settings_(std::move(settings)), topics_(std::move(topics)) {
+InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics, transport::Node& node,
+                             model::ActionModel& model)
+    : settings_(std::move(settings)), topics_(std::move(topics)), clock_(node.clock()) {
   using transport::Qos;
   using transport::SampleInfo;
-  time::Clock& clock = settings_.use_sim_time ? static_cast<time::Clock&>(sim_clock_) : system_clock_;
-  engine_ = std::make_unique<InferenceEngine>(settings_, model, clock);
-  if (settings_.use_sim_time)
-    clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
-        "/clock", Qos::sensor(1),
-        [this](const rosgraph_msgs::msg::Clock& m, const SampleInfo&) { sim_clock_.set(time::to_ns(m.clock())); });
+  engine_ = std::make_unique<InferenceEngine>(settings_, model, clock_);
   for (const auto& entry : settings_.vehicles) {
     auto v = std::make_unique<Vehicle>(entry, settings_);
     Vehicle* vp = v.get();
@@ -162,18 +155,6 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
           else
             log::info(kLog, vp->channel.entry().ns, ": instruction \"", m.text(), "\"");
         });
-    if (settings_.privileged)
-      v->sim_status_sub = node.create_subscription<aeroact_msgs::msg::SimStatus>(
-          base + topics_.sim_status, Qos::control(), [vp](const aeroact_msgs::msg::SimStatus& m, const SampleInfo&) {
-            observation::Privileged p;
-            p.valid = true;
-            p.scenario = m.scenario();
-            p.seed = m.seed();
-            p.episode_time_s = m.episode_time_s();
-            p.target_position = msg::from_msg(m.target_position());
-            std::lock_guard lock(vp->mutex);
-            vp->channel.on_privileged(time::to_ns(m.header().stamp()), p);
-          });
     v->offset_sub = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
         base + topics_.clock_offset, Qos::latched(), [vp](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
           if (!m.valid() || !std::isfinite(m.offset_s())) return;
@@ -200,13 +181,12 @@ InferenceNode::~InferenceNode() {
   if (scheduler_.joinable()) scheduler_.join();
   if (heartbeat_.joinable()) heartbeat_.join();
   for (auto& v : vehicles_)
-    v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->sim_status_sub.reset(),
-        v->offset_sub.reset(), v->latency_sub.reset();
-  clock_sub_.reset();
+    v->camera_sub.reset(), v->state_sub.reset(), v->instruction_sub.reset(), v->offset_sub.reset(),
+        v->latency_sub.reset();
 }
 
 int64_t InferenceNode::now_ns() const {
-  return settings_.use_sim_time ? sim_clock_.now_ns() : system_clock_.now_ns();
+  return clock_.now_ns();
 }
 
 std::vector<ChunkTiming> InferenceNode::timings(uint32_t vehicle_id) const {
@@ -296,7 +276,7 @@ void InferenceNode::schedule_loop() {
       if (stop_) break;
       const int64_t now = now_ns();
       if (period > 0 && now < v->next_due_ns) continue;
-      if (period > 0 && !settings_.use_sim_time && now - v->next_due_ns < time::from_seconds(settings_.frame_wait_s)) {
+      if (period > 0 && !clock_.simulated() && now - v->next_due_ns < time::from_seconds(settings_.frame_wait_s)) {
         // Due: start on a fresh frame (the next one is at most a frame period away) rather than
         // on one that has waited for this slot.
         std::chrono::steady_clock::time_point newest{};
@@ -321,15 +301,15 @@ void InferenceNode::schedule_loop() {
     if (!ran) {
       // Until a frame arrives (back to back) or the next vehicle is due (rate mode; on
       // simulation time the wall wait is short, /clock decides).
-      auto wait = std::chrono::milliseconds(settings_.use_sim_time ? 2 : 20);
-      if (period > 0 && !settings_.use_sim_time) {
+      auto wait = std::chrono::milliseconds(clock_.simulated() ? 2 : 20);
+      if (period > 0 && !clock_.simulated()) {
         int64_t soonest = INT64_MAX;
         for (const auto& v : vehicles_) soonest = std::min(soonest, v->next_due_ns);
         // Past due: waiting for a fresh frame, whose arrival wakes us.
         const int64_t until = soonest - now_ns();
         if (until > 0) wait = std::min(std::chrono::milliseconds(until / 1'000'000), wait);
       }
-      if (next_release != INT64_MAX && !settings_.use_sim_time) {
+      if (next_release != INT64_MAX && !clock_.simulated()) {
         const int64_t until = std::max<int64_t>(0, next_release - now_ns());
         wait = std::min(std::chrono::milliseconds(until / 1'000'000 + 1), wait);
       }

@@ -40,9 +40,8 @@ EstimatorTopics EstimatorTopics::from_config(const config::Config& cfg) {
   return t;
 }
 
-EstimatorNode::EstimatorNode(EstimatorSettings settings, EstimatorTopics topics, uint32_t vehicle_id,
-                             transport::Node& node)
-    : estimator_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(vehicle_id) {
+EstimatorNode::EstimatorNode(EstimatorSettings settings, EstimatorTopics topics, transport::Node& node)
+    : estimator_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(node.vehicle_id()) {
   using transport::Qos;
   odom_pub_ = node.create_publisher<nav_msgs::msg::Odometry>(topics_.odometry, Qos::control());
   state_pub_ = node.create_publisher<aeroact_msgs::msg::StateSnapshot>(topics_.state, Qos::control());

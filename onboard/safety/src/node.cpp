@@ -79,19 +79,18 @@ SafetyTopics SafetyTopics::from_config(const config::Config& cfg) {
   return t;
 }
 
-SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t vehicle_id, bool use_sim_time,
-                       transport::Node& node)
+SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, transport::Node& node)
     : monitor_(settings),
       topics_(std::move(topics)),
       settings_(std::move(settings)),
-      vehicle_id_(vehicle_id),
-      use_sim_time_(use_sim_time) {
+      vehicle_id_(node.vehicle_id()),
+      clock_(node.clock()) {
   using transport::Qos;
   using transport::SampleInfo;
   fc_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.fc_command, Qos::control());
   // Real time: tracker commands go out on receipt. Lockstep: from the step of each tick (the
   // simulator waits for the command stamped with its tick; nothing waits on a loop's phase).
-  monitor_.set_forward_on_receipt(!use_sim_time_);
+  monitor_.set_forward_on_receipt(!clock_.simulated());
   mode_pub_ = node.create_publisher<aeroact_msgs::msg::FlightMode>(topics_.flight_mode, Qos::latched());
   status_pub_ = node.create_publisher<aeroact_msgs::msg::SafetyStatus>(topics_.status, Qos::control());
   instruction_pub_ = node.create_publisher<aeroact_msgs::msg::Instruction>(topics_.instruction, Qos::latched());
@@ -145,16 +144,9 @@ SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t ve
         std::lock_guard lock(mutex_);
         monitor_.on_offboard_heartbeat(now());
       });
-  if (use_sim_time_)
-    clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
-        "/clock", Qos::sensor(1), [this](const rosgraph_msgs::msg::Clock& m, const SampleInfo&) {
-          const int64_t t = time::to_ns(m.clock());
-          sim_clock_.set(t);
-        });
 }
 
 SafetyNode::~SafetyNode() {
-  clock_sub_.reset();
   operator_sub_.reset();
   mocap_sub_.reset();
   estimator_sub_.reset();
@@ -166,7 +158,7 @@ SafetyNode::~SafetyNode() {
 }
 
 double SafetyNode::now() const {
-  return use_sim_time_ ? sim_clock_.now_s() : system_clock_.now_s();
+  return clock_.now_s();
 }
 
 void SafetyNode::publish_mode(double t) {
@@ -264,12 +256,12 @@ void SafetyNode::run(const std::atomic<bool>& stop) {
     std::lock_guard lock(mutex_);
     publish_mode(now());
   }
-  if (use_sim_time_) {
+  if (clock_.simulated()) {
     int64_t last = -1;
     while (!stop) {
       // One step per simulation tick; the simulator waits for the command stamped with it.
-      if (!sim_clock_.wait_until(last + 1, std::chrono::milliseconds(100))) continue;
-      const int64_t t = sim_clock_.now_ns();
+      if (!clock_.wait_until(last + 1, std::chrono::milliseconds(100))) continue;
+      const int64_t t = clock_.now_ns();
       if (t <= last) continue;
       last = t;
       step(time::to_seconds(t));

@@ -28,19 +28,14 @@ TrackerTopics TrackerTopics::from_config(const config::Config& cfg) {
   return t;
 }
 
-TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node,
-                         bool use_sim_time)
-    : tracker_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(vehicle_id), use_sim_time_(use_sim_time) {
+TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, transport::Node& node)
+    : tracker_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(node.vehicle_id()), clock_(node.clock()) {
   using transport::Qos;
   using transport::SampleInfo;
   command_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.command, Qos::control());
   status_pub_ = node.create_publisher<aeroact_msgs::msg::TrackerStatus>(topics_.status, Qos::control());
   reference_pub_ = node.create_publisher<aeroact_msgs::msg::TrajectoryReference>(topics_.reference, Qos::control(2));
   latency_pub_ = node.create_publisher<aeroact_msgs::msg::LatencyReport>(topics_.latency, Qos::control(50));
-  if (use_sim_time_)
-    clock_sub_ = node.create_subscription<rosgraph_msgs::msg::Clock>(
-        "/clock", Qos::sensor(1),
-        [this](const rosgraph_msgs::msg::Clock& m, const SampleInfo&) { sim_clock_.set(time::to_ns(m.clock())); });
   offset_sub_ = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
       topics_.clock_offset, Qos::latched(), [this](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
         if (!m.valid() || !std::isfinite(m.offset_s()) || m.vehicle_id() != vehicle_id_) return;
@@ -61,7 +56,6 @@ TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_
 }
 
 TrackerNode::~TrackerNode() {
-  clock_sub_.reset();
   offset_sub_.reset();
   state_sub_.reset();
   chunk_sub_.reset();

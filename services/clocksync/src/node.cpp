@@ -1,5 +1,7 @@
 #include "aeroact/clocksync/node.hpp"
 
+#include <thread>
+
 #include <chrono>
 
 #include "aeroact/config/checked.hpp"
@@ -34,6 +36,16 @@ ShiftedClock::ShiftedClock(const time::Clock& base, double offset_s, double drif
 int64_t ShiftedClock::now_ns() const {
   const int64_t t = base_.now_ns();
   return t + time::from_seconds(offset_s_ + drift_ * static_cast<double>(t - origin_ns_) * 1e-9) + extra_ns_.load();
+}
+
+bool ShiftedClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) {
+  // Offset and drift are small: poll the shifted time against a wall deadline.
+  const auto deadline = std::chrono::steady_clock::now() + wall_timeout;
+  while (now_ns() < ns) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
 }
 
 ClockSyncServer::ClockSyncServer(const ClockSyncSettings& s, const time::Clock& clock, transport::Node& node)

@@ -1,6 +1,7 @@
 #include "aeroact/time/time.hpp"
 
 #include <ctime>
+#include <thread>
 
 namespace aeroact::time {
 
@@ -20,6 +21,17 @@ int64_t SystemClock::now_ns() const {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+bool SystemClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) {
+  const int64_t wait = ns - now_ns();
+  if (wait <= 0) return true;
+  if (wait > std::chrono::nanoseconds(wall_timeout).count()) {
+    std::this_thread::sleep_for(wall_timeout);
+    return false;
+  }
+  std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+  return true;
 }
 
 void SimClock::set(int64_t ns) {

@@ -91,6 +91,12 @@ NodeOptions NodeOptions::from_config(const config::Config& cfg, const std::strin
   NodeOptions o;
   o.name = name;
   o.ns = cfg.get<std::string>("transport.namespace");
+  const double vehicle_id = cfg.get<double>("transport.vehicle_id");
+  if (!(vehicle_id >= 0) || vehicle_id > 0xffffffffu ||
+      vehicle_id != static_cast<double>(static_cast<int64_t>(vehicle_id)))
+    throw TransportError("config key 'transport.vehicle_id': must be an integer 0..4294967295");
+  o.vehicle_id = static_cast<uint32_t>(vehicle_id);
+  o.use_sim_time = cfg.get<bool>("transport.use_sim_time");
   std::string impl = cfg.get<std::string>("transport.implementation");
   std::string impl_origin = "config key transport.implementation";
   if (auto it = env.find("AEROACT_DDS_IMPLEMENTATION"); it != env.end() && !it->second.empty()) {

@@ -1,5 +1,7 @@
 #include "aeroact/transport/node.hpp"
 
+#include "aeroact/msg/rosgraph_msgs.hpp"
+
 #include "aeroact/log/log.hpp"
 
 namespace aeroact::transport {
@@ -56,9 +58,21 @@ Node::Node(NodeOptions options) : options_(std::move(options)) {
   backend_ = options_.implementation == Implementation::FastDds ? make_fastdds_backend(options_)
                                                                 : make_cyclonedds_backend(options_);
   log::debug(options_.name, "joined DDS domain ", options_.domain_id, " with ", to_string(options_.implementation));
+  if (!options_.use_sim_time) {
+    clock_ = std::make_unique<time::SystemClock>();
+    return;
+  }
+  auto sim = std::make_unique<time::SimClock>();
+  time::SimClock* clock = sim.get();
+  clock_ = std::move(sim);
+  clock_sub_ = create_subscription<rosgraph_msgs::msg::Clock>(
+      "/clock", Qos::sensor(1),
+      [clock](const rosgraph_msgs::msg::Clock& m, const SampleInfo&) { clock->set(time::to_ns(m.clock())); });
 }
 
-Node::~Node() = default;
+Node::~Node() {
+  clock_sub_.reset();  // before the clock it sets and the participant it reads from
+}
 
 std::unique_ptr<EndpointMonitor> Node::make_monitor(const std::string& topic, const TypeSupport& type, const Qos& qos,
                                                     bool is_reader) const {

@@ -44,7 +44,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   // executed from arrival, as if it were fresh.
   inference_settings.plan_ahead = cell.compensate;
   inference_settings.emulated_latency_s = 0;  // delivery is delayed below
-  const auto scenario = sim::Scenario::load(cell.scenario_file);
+  const auto scenario = world::Scenario::load(cell.scenario_file);
   const auto episode = scenario.make_episode(seed);
   sim::Simulator sim(sim_settings, episode);
   tracker::Tracker tracker(tracker_settings);
@@ -82,11 +82,8 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
       o.state.position = truth.p, o.state.velocity = truth.v, o.state.acceleration = sim.acceleration();
       o.state.orientation = truth.q;
       o.instruction = episode.instruction;
-      o.privileged.valid = true;
-      o.privileged.scenario = episode.scenario;
-      o.privileged.seed = episode.seed;
-      o.privileged.episode_time_s = sim.episode_time();
-      o.privileged.target_position = sim.target_position();
+      expert.on_truth(o.vehicle_id, o.t_obs_ns,
+                      expert::EpisodeTruth{episode.scenario, episode.seed, sim.episode_time()});
       memory.fill(job);
       clock.set(o.t_obs_ns);
       auto r = engine.run(job, rng);
@@ -170,11 +167,11 @@ std::vector<CellSummary> summarise(const std::vector<std::pair<Cell, EpisodeOutc
 
 void write_markdown(std::ostream& out, const std::vector<CellSummary>& cells) {
   out << std::fixed << std::setprecision(1);
-  for (auto task : {sim::Task::Track, sim::Task::Search}) {
+  for (auto task : {world::Task::Track, world::Task::Search}) {
     bool any = false;
     for (const auto& c : cells) any |= c.row.task == task;
     if (!any) continue;
-    if (task == sim::Task::Track) {
+    if (task == world::Task::Track) {
       out << "Tracking (percent; distance in m; switch gaps: Δp, Δv mean per switch, Δa, Δj mean per-episode peak; "
              "consistency: RMS world distance of consecutive chunks over their overlap)\n\n"
           << "| Guidance, latency, compensation | Freq. | Episodes | View succ. | In-view | Centered | Dist. | Coll. "
@@ -191,7 +188,7 @@ void write_markdown(std::ostream& out, const std::vector<CellSummary>& cells) {
       const auto& r = c.row;
       out << "| " << c.cell.label() << " | " << std::setprecision(0) << r.frequency_hz << " Hz | " << r.episodes
           << " | " << std::setprecision(1);
-      if (task == sim::Task::Track)
+      if (task == world::Task::Track)
         out << r.view_success << " | " << r.in_view << " | " << r.centered << " | " << std::setprecision(3)
             << r.final_distance << " | " << std::setprecision(1) << r.collision;
       else
@@ -210,7 +207,7 @@ void write_csv(std::ostream& out, const std::vector<std::pair<Cell, EpisodeOutco
          "peak_jerk_jump,consistency_m,chunks_accepted,chunks_refused,chunks_late\n";
   for (const auto& [cell, o] : outcomes) {
     const auto& r = o.result;
-    out << r.scenario << "," << sim::to_string(r.task) << "," << r.seed << "," << cell.rate_hz << ","
+    out << r.scenario << "," << world::to_string(r.task) << "," << r.seed << "," << cell.rate_hz << ","
         << sampler::to_string(cell.guidance) << "," << cell.latency_s << "," << (cell.compensate ? 1 : 0) << ","
         << r.success << "," << r.collided << "," << r.in_view_rate << "," << r.centered_rate << "," << r.view_success
         << "," << r.final_distance << "," << r.ended_early << "," << r.end_time_s << "," << o.mean_gap.p << ","

@@ -5,7 +5,7 @@
 
 namespace aeroact::sim {
 
-BatchEpisode run_scripted_episode(const SimSettings& settings, const Episode& episode,
+BatchEpisode run_scripted_episode(const SimSettings& settings, const world::Episode& episode,
                                   const PilotSettings& pilot_settings, double control_tick_s) {
   Simulator sim(settings, episode);
   ScriptedPilot pilot(pilot_settings, episode.task, settings.vehicle.mass, settings.gravity);

@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
     const uint64_t first_seed = seed >= 0 ? static_cast<uint64_t>(seed) : settings.seed;
     sim::PilotSettings pilot;
     pilot.gains = control::GeometricGains::from_config(cfg);
-    std::vector<sim::Scenario> loaded;
-    for (const auto& s : scenarios) loaded.push_back(sim::Scenario::load(sim::cli::find_data_file(s)));
+    std::vector<world::Scenario> loaded;
+    for (const auto& s : scenarios) loaded.push_back(world::Scenario::load(sim::cli::find_data_file(s)));
 
     std::vector<sim::EpisodeResult> results;
     const int total = static_cast<int>(loaded.size() * frequencies.size()) * episodes;

@@ -25,7 +25,7 @@ MetricParams MetricParams::from_config(const config::Config& cfg) {
   return p;
 }
 
-EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task, const MetricParams& params,
+EpisodeResult score_episode(const std::vector<MetricSample>& samples, world::Task task, const MetricParams& params,
                             double duration_s) {
   EpisodeResult r;
   r.task = task;
@@ -55,14 +55,14 @@ EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task,
   r.centered_rate = static_cast<double>(centre) / scored;
   r.view_success = r.in_view_rate >= params.view_success_ratio;
   r.reached = env_success || within;
-  r.success = task == Task::Search ? (r.reached && !r.collided) : r.view_success;
+  r.success = task == world::Task::Search ? (r.reached && !r.collided) : r.view_success;
   return r;
 }
 
 std::vector<TableRow> aggregate(const std::vector<EpisodeResult>& results) {
   std::map<std::tuple<int, double, std::string>, TableRow> rows;
   for (const auto& e : results) {
-    auto& row = rows[{e.task == Task::Track ? 0 : 1, e.frequency_hz, e.label}];
+    auto& row = rows[{e.task == world::Task::Track ? 0 : 1, e.frequency_hz, e.label}];
     row.task = e.task;
     row.frequency_hz = e.frequency_hz;
     row.label = e.label;
@@ -92,7 +92,7 @@ void print_tables(std::ostream& out, const std::vector<TableRow>& rows) {
   out << std::fixed;
   bool header = false;
   for (const auto& r : rows) {
-    if (r.task != Task::Track) continue;
+    if (r.task != world::Task::Track) continue;
     if (!header) {
       out << "Tracking ("
           << "percent; distance in m)\n\n"
@@ -107,7 +107,7 @@ void print_tables(std::ostream& out, const std::vector<TableRow>& rows) {
   if (header) out << "\n";
   header = false;
   for (const auto& r : rows) {
-    if (r.task != Task::Search) continue;
+    if (r.task != world::Task::Search) continue;
     if (!header) {
       out << "Searching (percent; distance in m)\n\n"
           << "| Label | Freq. | Episodes | Success | Collision | Final dist. |\n|---|---|---|---|---|---|\n";

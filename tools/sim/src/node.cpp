@@ -173,8 +173,9 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
   aeroact_msgs::msg::Instruction instruction;
   instruction.header().stamp(time::from_ns(stamp_of(0)));
   instruction.vehicle_id(settings_.vehicle_id);
-  instruction.task_kind(sim_.episode().task == Task::Search ? aeroact_msgs::msg::Instruction_Constants::TASK_SEARCH
-                                                            : aeroact_msgs::msg::Instruction_Constants::TASK_TRACK);
+  instruction.task_kind(sim_.episode().task == world::Task::Search
+                            ? aeroact_msgs::msg::Instruction_Constants::TASK_SEARCH
+                            : aeroact_msgs::msg::Instruction_Constants::TASK_TRACK);
   instruction.text(sim_.episode().instruction);
   instruction_pub_->publish(instruction);
 

@@ -5,7 +5,7 @@
 
 namespace aeroact::sim {
 
-ScriptedPilot::ScriptedPilot(PilotSettings settings, Task task, double mass, double gravity)
+ScriptedPilot::ScriptedPilot(PilotSettings settings, world::Task task, double mass, double gravity)
     : settings_(std::move(settings)), task_(task), controller_(settings_.gains, mass, gravity) {}
 
 void ScriptedPilot::replan(const PilotObservation& obs) {
@@ -16,7 +16,7 @@ void ScriptedPilot::replan(const PilotObservation& obs) {
     p0 = k.p, v0 = k.v, a0 = k.a;
   }
   Vec3 goal, goal_v = Vec3::Zero();
-  if (task_ == Task::Search) {
+  if (task_ == world::Task::Search) {
     Vec3 away = Vec3(obs.p.x() - obs.target.x(), obs.p.y() - obs.target.y(), 0);
     if (away.norm() < 1e-3) away = Vec3(1, 0, 0);
     goal = obs.target + settings_.search_standoff * away.normalized();
@@ -28,11 +28,11 @@ void ScriptedPilot::replan(const PilotObservation& obs) {
     if (dir.norm() < 1e-6) dir = Vec3(1, 0, 0);
     goal_v = target_velocity_;
   }
-  const double distance = task_ == Task::Search ? (goal - p0).norm() : settings_.track_standoff;
+  const double distance = task_ == world::Task::Search ? (goal - p0).norm() : settings_.track_standoff;
   Plan plan;
   plan.t0 = obs.t;
   plan.duration = std::clamp(distance / settings_.cruise_speed, 1.5, 8.0);
-  if (task_ == Task::Track) {
+  if (task_ == world::Task::Track) {
     // Aim at where the standoff point will be when the segment ends.
     Vec3 dir = target_velocity_;
     dir.z() = 0;

@@ -18,7 +18,8 @@ PilotNode::PilotNode(const SimNodeSettings& settings, const PilotSettings& pilot
       settings_.topics.instruction, Qos::latched(),
       [this](const aeroact_msgs::msg::Instruction& msg, const transport::SampleInfo&) {
         std::lock_guard lock(mutex_);
-        task_ = msg.task_kind() == aeroact_msgs::msg::Instruction_Constants::TASK_TRACK ? Task::Track : Task::Search;
+        task_ = msg.task_kind() == aeroact_msgs::msg::Instruction_Constants::TASK_TRACK ? world::Task::Track
+                                                                                        : world::Task::Search;
       });
   truth_sub_ = node.create_subscription<nav_msgs::msg::Odometry>(
       settings_.topics.ground_truth, Qos::control(),

@@ -16,7 +16,7 @@ double shade(const Vec3& normal) {
   return 0.6 + 0.4 * std::max(0.0, normal.dot(kSun));
 }
 
-void colour(const Colour& c, double light) {
+void colour(const world::Colour& c, double light) {
   glColor3d(std::min(1.0, c.r * light), std::min(1.0, c.g * light), std::min(1.0, c.b * light));
 }
 
@@ -59,8 +59,8 @@ GLuint upload(const std::vector<uint8_t>& pixels, int n) {
   return id;
 }
 
-void draw_box(const SceneObject& o, GLuint texture) {
-  const Shape& s = o.shape;
+void draw_box(const world::SceneObject& o, GLuint texture) {
+  const world::Shape& s = o.shape;
   const Mat3 R = Eigen::AngleAxisd(s.yaw, Vec3::UnitZ()).toRotationMatrix();
   const Vec3 h = s.size / 2;
   // Faces as (normal axis, sign); corners in counter-clockwise order seen from outside.
@@ -92,8 +92,8 @@ void draw_box(const SceneObject& o, GLuint texture) {
   if (o.textured) glDisable(GL_TEXTURE_2D);
 }
 
-void draw_cylinder(const SceneObject& o) {
-  const Shape& s = o.shape;
+void draw_cylinder(const world::SceneObject& o) {
+  const world::Shape& s = o.shape;
   const int n = 32;
   const double r = s.size.x() / 2, z0 = s.centre.z() - s.size.z() / 2, z1 = s.centre.z() + s.size.z() / 2;
   glBegin(GL_QUADS);
@@ -142,7 +142,7 @@ Renderer::~Renderer() {
   if (context_->ctx) OSMesaDestroyContext(context_->ctx);
 }
 
-RgbImage Renderer::render(const Scene& scene, const Vec3& body_p, const Quat& body_q) {
+RgbImage Renderer::render(const world::Scene& scene, const Vec3& body_p, const Quat& body_q) {
   const int W = camera_.width, H = camera_.height;
   // Contexts are per thread: make ours current in whichever thread renders.
   if (!OSMesaMakeCurrent(context_->ctx, context_->buffer.data(), GL_UNSIGNED_BYTE, W, H))
@@ -195,7 +195,7 @@ RgbImage Renderer::render(const Scene& scene, const Vec3& body_p, const Quat& bo
   glDisable(GL_TEXTURE_2D);
 
   for (const auto& o : scene.objects) {
-    if (o.shape.kind == Shape::Kind::Box)
+    if (o.shape.kind == world::Shape::Kind::Box)
       draw_box(o, context_->wall_texture);
     else
       draw_cylinder(o);

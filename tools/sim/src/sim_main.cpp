@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
     if (!camera) cfg.set("sim.camera.enabled=false");
     const auto settings = sim::SimSettings::from_config(cfg);
     auto node_settings = sim::SimNodeSettings::from_config(cfg);
-    const auto scenario = sim::Scenario::load(
+    const auto scenario = world::Scenario::load(
         sim::cli::find_data_file(scenario_file.empty() ? cfg.get<std::string>("sim.scenario") : scenario_file));
     auto episode = scenario.make_episode(settings.seed);
     if (duration > 0) episode.duration_s = duration;
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     if (simulator.events().collided)
       std::cout << "collision with '" << simulator.events().collision_with
                 << "' at t=" << simulator.events().collision_t << " s\n";
-    std::cout << "metrics: task " << sim::to_string(result.task) << ", final distance " << result.final_distance
+    std::cout << "metrics: task " << world::to_string(result.task) << ", final distance " << result.final_distance
               << " m, min distance " << result.min_distance << " m, in-view " << 100 * result.in_view_rate
               << " %, centered " << 100 * result.centered_rate << " %, collided " << (result.collided ? "yes" : "no")
               << ", success " << (result.success ? "yes" : "no") << std::endl;

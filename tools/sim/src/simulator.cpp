@@ -29,7 +29,7 @@ SimSettings SimSettings::from_config(const config::Config& cfg) {
   return s;
 }
 
-Simulator::Simulator(const SimSettings& settings, Episode episode)
+Simulator::Simulator(const SimSettings& settings, world::Episode episode)
     : settings_(settings),
       episode_(std::move(episode)),
       scene_(episode_.scene),
@@ -114,7 +114,7 @@ void Simulator::handle_contacts(const Vec3& previous_position) {
   auto& s = vehicle_.state();
   const auto& vp = settings_.vehicle;
   // Obstacles and objects: swept sphere test over the step, so nothing is passed through.
-  const Contact hit = scene_.swept(previous_position, s.p, vp.radius);
+  const world::Contact hit = scene_.swept(previous_position, s.p, vp.radius);
   if (hit.touching) {
     events_.collided = true;
     events_.collision_with = hit.with;
@@ -157,7 +157,7 @@ void Simulator::sample_metrics() {
   m.centered = centered(proj, settings_.metrics.centered_threshold);
   m.collision = events_.collided;
   m.terminated = events_.terminated;
-  m.env_success = episode_.task == Task::Search && m.distance <= episode_.env_success_radius &&
+  m.env_success = episode_.task == world::Task::Search && m.distance <= episode_.env_success_radius &&
                   truth().v.norm() <= episode_.env_success_speed;
   samples_.push_back(m);
 }

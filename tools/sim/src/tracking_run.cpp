@@ -94,13 +94,13 @@ PathCase random_case(double speed, uint64_t seed, double duration) {
 
 TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::TrackerSettings& tracker_settings,
                             const PathCase& path, const Delivery& delivery, const Vec3& start_offset) {
-  Episode e;
+  world::Episode e;
   e.scenario = path.name;
   e.duration_s = path.duration;
   const auto p0 = path.path(0);
   e.start_position = p0.p + start_offset;
   e.start_yaw = p0.yaw;
-  SceneObject far;
+  world::SceneObject far;
   far.name = "far";
   far.shape.centre = Vec3(200, 0, 0);
   e.scene.objects.push_back(far);

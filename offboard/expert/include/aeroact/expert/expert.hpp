@@ -1,7 +1,9 @@
 #pragma once
 // The privileged SITL expert, served through the same model interface as a learned model. It
 // knows the episode (scenario file + seed, checked against the simulator's status) and the
-// target's ground truth, and for each observation builds candidate expert chunks:
+// target's ground truth, which reach it by its own feed (on_truth; over DDS, sitl_models.hpp),
+// never through the observation every model sees. For each observation it builds candidate
+// expert chunks:
 //   search - collision-free paths planned with OMPL (RRT-Connect, several independent runs, so
 //            an obstacle may be passed on either side) from the vehicle to a standoff point beside
 //            the object the instruction names (by name, or colour + category);
@@ -13,6 +15,7 @@
 // velocity field is the exact field of the mixture over the candidates (narrow Gaussians, shorter
 // paths weighted up), so the service's sampler and guidance run for real and the distribution is
 // genuinely multimodal. With no valid candidate the single candidate is the brake-to-hover chunk.
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -24,11 +27,11 @@
 namespace aeroact::config {
 class Config;
 }
-namespace aeroact::sim {
+namespace aeroact::world {
 struct Episode;
 struct SceneObject;
 class Scene;
-}  // namespace aeroact::sim
+}  // namespace aeroact::world
 
 namespace aeroact::expert {
 
@@ -53,7 +56,15 @@ struct ExpertSettings {
 
 // The object an instruction names: its full name, else the best colour + category match.
 // nullptr when nothing matches (or two objects match equally).
-const sim::SceneObject* pick_target(const std::string& instruction, const sim::Scene& scene);
+const world::SceneObject* pick_target(const std::string& instruction, const world::Scene& scene);
+
+// The simulator's ground truth of one vehicle's episode, as its status reports it at `stamp_ns`
+// (the simulator's clock, which the observation stamps share).
+struct EpisodeTruth {
+  std::string scenario;  // the scenario's name
+  uint64_t seed = 0;
+  double episode_time_s = 0;
+};
 
 struct Candidate {
   std::vector<trajectory::Vec3> path;  // world waypoints the trajectory follows
@@ -69,16 +80,27 @@ class ExpertModel : public model::ActionModel {
   std::unique_ptr<model::ModelContext> encode(const observation::Observation& obs) override;
   model::Chunk velocity(model::ModelContext& ctx, const model::Chunk& x, double sigma) override;
   model::Chunk vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) override;
+  // The simulator's status for `vehicle_id` (thread-safe; the latest one is used, advanced to
+  // each observation's t_obs).
+  void on_truth(uint32_t vehicle_id, int64_t stamp_ns, const EpisodeTruth& truth);
   // The candidates for one observation (what encode builds the mixture from).
   std::vector<Candidate> candidates(const observation::Observation& obs);
   // The candidates the last encode() built its mixture from (for monitoring and tests).
   std::vector<Candidate> last_candidates() const;
 
  private:
-  const sim::Episode& episode_for(const observation::Observation& obs);
+  struct Known {
+    EpisodeTruth truth;
+    int64_t stamp_ns = 0;
+    std::shared_ptr<const world::Episode> episode;  // built from (scenario, seed) on first use
+  };
+  // The vehicle's episode and its episode time at t_obs; ModelError before any status.
+  std::pair<std::shared_ptr<const world::Episode>, double> episode_for(const observation::Observation& obs);
   ExpertSettings settings_;
-  mutable std::mutex mutex_;
-  std::unique_ptr<sim::Episode> episode_;
+  mutable std::mutex mutex_;        // last_
+  mutable std::mutex truth_mutex_;  // known_
+  std::mutex plan_mutex_;           // one planning at a time
+  std::map<uint32_t, Known> known_;
   std::vector<Candidate> last_;
 };
 

@@ -52,12 +52,8 @@ struct InferenceSettings {
   int num_actions = 24, action_dim = 9;
   double t_data = 0.1, segment_duration = 2.0;
   trajectory::ChunkSpec spec() const;
-  std::string model_kind = "hover";  // hover | worker
-  std::string worker_endpoint;
-  double worker_call_timeout_s = 1.0, worker_encode_timeout_s = 5.0;
+  std::string model_kind = "hover";  // a kind of the program's model registry (registry.hpp)
   double heartbeat_hz = 5.0;
-  bool use_sim_time = false;
-  bool privileged = false;  // subscribe the simulator's status (SITL expert only)
   static InferenceSettings from_config(const config::Config& cfg);  // `inference`, `trajectory`
 };
 
@@ -114,8 +110,6 @@ class VehicleChannel {
   std::string on_frame(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data, int64_t now_ns);
   std::string on_state(const observation::VehicleState& state);
   std::string on_instruction(const std::string& text, uint8_t task_kind);
-  // The simulator's ground truth at `stamp_ns` (privileged models only).
-  void on_privileged(int64_t stamp_ns, const observation::Privileged& p);
   // A measured capture -> chunk-onboard latency (the tracker's LatencyReport).
   void on_latency(double latency_s) { memory_.on_latency(latency_s); }
 
@@ -139,8 +133,6 @@ class VehicleChannel {
   std::deque<observation::VehicleState> states_;  // increasing stamps, a few seconds
   std::string instruction_;
   uint8_t task_kind_ = 0;
-  observation::Privileged privileged_;
-  int64_t privileged_stamp_ns_ = 0;
   bool has_instruction_ = false;
   ChunkMemory memory_;         // the previous chunk (guidance, plan start), the expected latency
   int64_t last_t_obs_ns_ = 0;  // newest frame inferred on

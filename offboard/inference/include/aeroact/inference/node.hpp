@@ -13,7 +13,6 @@
 
 #include "aeroact/inference/engine.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
-#include "aeroact/msg/rosgraph_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/transport/node.hpp"
 
@@ -21,7 +20,6 @@ namespace aeroact::inference {
 
 struct InferenceTopics {
   std::string camera, state, instruction, chunk, heartbeat;  // relative to each vehicle's namespace
-  std::string sim_status;                                    // privileged models only
   std::string clock_offset;  // aeroact_msgs/ClockOffset of the vehicle (aeroact-clocksync --client)
   std::string latency;       // aeroact_msgs/LatencyReport of the vehicle's tracker (the expected latency)
   static InferenceTopics from_config(const config::Config& cfg);
@@ -55,7 +53,7 @@ aeroact_msgs::msg::ActionChunk chunk_message(const ChunkResult& r, uint32_t vehi
 
 class InferenceNode {
  public:
-  InferenceNode(InferenceSettings settings, InferenceTopics topics, model::ActionModel& model, transport::Node& node);
+  InferenceNode(InferenceSettings settings, InferenceTopics topics, transport::Node& node, model::ActionModel& model);
   ~InferenceNode();  // stops the inference and heartbeat threads
   VehicleStats stats(uint32_t vehicle_id) const;
   std::vector<ChunkTiming> timings(uint32_t vehicle_id) const;  // the last 10000 chunks
@@ -69,11 +67,9 @@ class InferenceNode {
 
   InferenceSettings settings_;
   InferenceTopics topics_;
-  time::SystemClock system_clock_;
-  time::SimClock sim_clock_;
+  time::Clock& clock_;  // the node's
   std::unique_ptr<InferenceEngine> engine_;
   std::vector<std::unique_ptr<Vehicle>> vehicles_;
-  std::shared_ptr<transport::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
   std::atomic<bool> stop_{false};
   std::mutex wake_mutex_;
   std::condition_variable wake_;  // a frame arrived (back-to-back mode starts on it)

@@ -27,15 +27,6 @@ struct VehicleState {
   std::array<double, 9> proprioception{};  // s = [v, a, u_z] in the yaw-aligned local frame
 };
 
-// Simulator ground truth for privileged models (the SITL expert); never set in flight.
-struct Privileged {
-  bool valid = false;
-  std::string scenario;
-  uint64_t seed = 0;
-  double episode_time_s = 0;  // at t_obs
-  Eigen::Vector3d target_position = Eigen::Vector3d::Zero();
-};
-
 // Where and when the chunk will start: the service's prediction of the reference the tracker
 // flies at t_exec = t_obs + the expected latency (world frame; yaw fixes the first local frame).
 // A model plans its chunk from here; not valid: from the observed state at t_obs.
@@ -55,7 +46,6 @@ struct Observation {
   VehicleState state;
   std::string instruction;
   uint8_t task_kind = 0;
-  Privileged privileged;
   PlanStart plan;
 };
 

@@ -23,7 +23,7 @@ struct EstimatorTopics {
 
 class EstimatorNode {
  public:
-  EstimatorNode(EstimatorSettings settings, EstimatorTopics topics, uint32_t vehicle_id, transport::Node& node);
+  EstimatorNode(EstimatorSettings settings, EstimatorTopics topics, transport::Node& node);
   ~EstimatorNode();
   uint64_t published() const { return published_.load(); }
 

@@ -25,8 +25,7 @@ struct SafetyTopics {
 
 class SafetyNode {
  public:
-  SafetyNode(SafetySettings settings, SafetyTopics topics, uint32_t vehicle_id, bool use_sim_time,
-             transport::Node& node);
+  SafetyNode(SafetySettings settings, SafetyTopics topics, transport::Node& node);
   ~SafetyNode();
   // Steps at settings.rate_hz on the system clock, or on every /clock tick with use_sim_time.
   void run(const std::atomic<bool>& stop);
@@ -42,9 +41,7 @@ class SafetyNode {
   SafetyTopics topics_;
   SafetySettings settings_;
   uint32_t vehicle_id_;
-  bool use_sim_time_;
-  time::SystemClock system_clock_;
-  time::SimClock sim_clock_;
+  time::Clock& clock_;  // the node's
   std::recursive_mutex mutex_;
   uint64_t command_sequence_ = 0;
   long steps_ = 0;
@@ -63,7 +60,6 @@ class SafetyNode {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ControlCommand>> tracker_cmd_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::TrackerStatus>> tracker_status_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Heartbeat>> heartbeat_sub_;
-  std::shared_ptr<transport::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
   std::atomic<int64_t> pending_tick_{-1};
 };
 

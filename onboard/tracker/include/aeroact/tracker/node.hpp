@@ -38,8 +38,7 @@ std::string malformed_chunk(const aeroact_msgs::msg::ActionChunk& msg);
 
 class TrackerNode {
  public:
-  TrackerNode(TrackerSettings settings, TrackerTopics topics, uint32_t vehicle_id, transport::Node& node,
-              bool use_sim_time = false);
+  TrackerNode(TrackerSettings settings, TrackerTopics topics, transport::Node& node);
   ~TrackerNode();
   uint64_t commands() const { return commands_.load(); }
 
@@ -49,7 +48,7 @@ class TrackerNode {
   std::string precheck(const aeroact_msgs::msg::ActionChunk& msg) const;
   void on_mode(const aeroact_msgs::msg::FlightMode& msg);
   void publish_status(double t, const TrackerOutput& out);
-  int64_t now_ns() const { return use_sim_time_ ? sim_clock_.now_ns() : system_clock_.now_ns(); }
+  int64_t now_ns() const { return clock_.now_ns(); }
   aeroact_msgs::msg::LatencyReport latency_report(const aeroact_msgs::msg::ActionChunk& chunk, int64_t received_ns);
   void publish_report(aeroact_msgs::msg::LatencyReport r, int64_t applied_ns, const std::string& refusal);
   void publish_applied_reports(double t, int64_t applied_ns);
@@ -67,9 +66,7 @@ class TrackerNode {
   std::string last_refusal_;
   SequenceGuard sequences_;
   std::atomic<uint64_t> commands_{0};
-  bool use_sim_time_;
-  time::SystemClock system_clock_;
-  time::SimClock sim_clock_;
+  const time::Clock& clock_;  // the node's
   // The newest ClockOffset (offboard minus onboard), for the reports' conversion.
   double offset_s_ = 0, offset_uncertainty_s_ = -1;
   // Accepted chunks with no command computed from them yet (a planned chunk waits for its
@@ -83,7 +80,6 @@ class TrackerNode {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::FlightMode>> mode_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockOffset>> offset_sub_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::LatencyReport>> latency_pub_;
-  std::shared_ptr<transport::Subscription<rosgraph_msgs::msg::Clock>> clock_sub_;
 };
 
 }  // namespace aeroact::tracker

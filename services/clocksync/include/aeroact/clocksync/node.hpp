@@ -33,6 +33,8 @@ class ShiftedClock : public time::Clock {
  public:
   ShiftedClock(const time::Clock& base, double offset_s, double drift_ppm);
   int64_t now_ns() const override;
+  bool wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) override;
+  bool simulated() const override { return base_.simulated(); }
   void step(double seconds) { extra_ns_ += time::from_seconds(seconds); }
 
  private:

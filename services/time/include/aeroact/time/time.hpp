@@ -32,20 +32,27 @@ class Clock {
   virtual ~Clock() = default;
   virtual int64_t now_ns() const = 0;
   double now_s() const { return to_seconds(now_ns()); }
+  // Blocks until the clock reads at least `ns` or `wall_timeout` of wall time passes; true if
+  // the time was reached.
+  virtual bool wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) = 0;
+  // Simulation time: it advances only when the simulator steps (lockstep loops follow it).
+  virtual bool simulated() const = 0;
 };
 
 class SystemClock : public Clock {
  public:
   int64_t now_ns() const override;
+  bool wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) override;
+  bool simulated() const override { return false; }
 };
 
-// Simulation time, advanced by whoever receives /clock. wait_until() blocks until the
-// simulation reaches a time (or the wall timeout passes).
+// Simulation time, advanced by whoever receives /clock (a transport::Node on use_sim_time).
 class SimClock : public Clock {
  public:
   int64_t now_ns() const override { return now_.load(); }
   void set(int64_t ns);
-  bool wait_until(int64_t ns, std::chrono::milliseconds wall_timeout);
+  bool wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) override;
+  bool simulated() const override { return true; }
   bool started() const { return started_.load(); }
 
  private:

@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 
+#include "aeroact/time/time.hpp"
 #include "aeroact/transport/backend.hpp"
 #include "aeroact/transport/cdr.hpp"
 #include "aeroact/transport/options.hpp"
@@ -265,12 +266,19 @@ class Node {
 
   const NodeOptions& options() const { return options_; }
   Implementation implementation() const { return options_.implementation; }
+  uint32_t vehicle_id() const { return options_.vehicle_id; }
+  // The node's time: system time, or with options.use_sim_time the simulator's /clock, which
+  // the node subscribes itself. Components take "now" from here, never from the wall clock.
+  time::Clock& clock() { return *clock_; }
+  const time::Clock& clock() const { return *clock_; }
 
  private:
   std::unique_ptr<EndpointMonitor> make_monitor(const std::string& topic, const TypeSupport& type, const Qos& qos,
                                                 bool is_reader) const;
   NodeOptions options_;
   std::unique_ptr<Backend> backend_;
+  std::unique_ptr<time::Clock> clock_;
+  std::shared_ptr<void> clock_sub_;  // the /clock subscription, on use_sim_time
 };
 
 }  // namespace aeroact::transport

@@ -19,8 +19,8 @@ struct BatchEpisode {
   long control_ticks = 0;
 };
 
-BatchEpisode run_scripted_episode(const SimSettings& settings, const Episode& episode, const PilotSettings& pilot,
-                                  double control_tick_s);
+BatchEpisode run_scripted_episode(const SimSettings& settings, const world::Episode& episode,
+                                  const PilotSettings& pilot, double control_tick_s);
 
 // Simulation ticks expressed as exact nanoseconds (what travels in stamps).
 inline int64_t tick_ns(long k, double tick_s) {

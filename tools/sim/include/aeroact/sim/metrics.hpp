@@ -11,7 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "aeroact/sim/scenario.hpp"
+#include "aeroact/world/scenario.hpp"
+
+namespace aeroact::config {
+class Config;
+}
 
 namespace aeroact::sim {
 
@@ -35,7 +39,7 @@ struct MetricSample {
 
 struct EpisodeResult {
   std::string scenario;
-  Task task = Task::Search;
+  world::Task task = world::Task::Search;
   uint64_t seed = 0;
   double frequency_hz = 0;  // inference frequency the episode ran at (0: not a policy run)
   std::string label;        // free text column (model, guidance, latency...)
@@ -54,12 +58,12 @@ struct EpisodeResult {
 // duration_s > 0: the episode's scheduled length. Samples that an early end left out (from the
 // last sample to duration_s, at sample_rate_hz) count as neither in view nor centered, and the
 // episode as terminated; the final distance stays d at the last valid sample.
-EpisodeResult score_episode(const std::vector<MetricSample>& samples, Task task, const MetricParams& params,
+EpisodeResult score_episode(const std::vector<MetricSample>& samples, world::Task task, const MetricParams& params,
                             double duration_s = 0);
 
 // One row of the paper's tables: the mean over episodes of one (task, frequency, label).
 struct TableRow {
-  Task task = Task::Search;
+  world::Task task = world::Task::Search;
   double frequency_hz = 0;
   std::string label;
   int episodes = 0;

@@ -8,8 +8,8 @@
 
 #include "aeroact/control/geometric.hpp"
 #include "aeroact/sim/flight_controller.hpp"
-#include "aeroact/sim/scenario.hpp"
 #include "aeroact/trajectory/quintic.hpp"
+#include "aeroact/world/scenario.hpp"
 
 namespace aeroact::sim {
 
@@ -34,7 +34,7 @@ struct PilotSettings {
 
 class ScriptedPilot {
  public:
-  ScriptedPilot(PilotSettings settings, Task task, double mass, double gravity);
+  ScriptedPilot(PilotSettings settings, world::Task task, double mass, double gravity);
   // The setpoint for this control tick.
   RateCommand control(const PilotObservation& obs);
 
@@ -48,7 +48,7 @@ class ScriptedPilot {
   trajectory::FlatOutput reference(double t, const PilotObservation& obs) const;
 
   PilotSettings settings_;
-  Task task_;
+  world::Task task_;
   control::GeometricController controller_;
   std::optional<Plan> plan_;
   double next_replan_ = 0;

@@ -38,7 +38,7 @@ class PilotNode {
   std::mutex mutex_;
   std::map<int64_t, nav_msgs::msg::Odometry> truth_;
   std::map<int64_t, aeroact_msgs::msg::SimStatus> status_;
-  std::optional<Task> task_;
+  std::optional<world::Task> task_;
   uint64_t sequence_ = 0;
   int64_t last_answered_ = -1;
   std::atomic<int64_t> last_data_wall_ns_{0};

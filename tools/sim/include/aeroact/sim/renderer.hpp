@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "aeroact/sim/camera.hpp"
-#include "aeroact/sim/scene.hpp"
+#include "aeroact/world/scene.hpp"
 
 namespace aeroact::sim {
 
@@ -31,7 +31,7 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  RgbImage render(const Scene& scene, const Vec3& body_p, const Quat& body_q);
+  RgbImage render(const world::Scene& scene, const Vec3& body_p, const Quat& body_q);
 
  private:
   struct Context;

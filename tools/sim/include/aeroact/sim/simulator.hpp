@@ -9,8 +9,8 @@
 #include "aeroact/sim/camera.hpp"
 #include "aeroact/sim/flight_controller.hpp"
 #include "aeroact/sim/metrics.hpp"
-#include "aeroact/sim/scenario.hpp"
 #include "aeroact/sim/sensors.hpp"
+#include "aeroact/world/scenario.hpp"
 
 namespace aeroact::sim {
 
@@ -40,7 +40,7 @@ struct SimEvents {
 
 class Simulator {
  public:
-  Simulator(const SimSettings& settings, Episode episode);
+  Simulator(const SimSettings& settings, world::Episode episode);
 
   // The flight controller's setpoint (from the tracker, or a test), received now.
   void command(double collective_thrust_n, const Vec3& body_rates, bool arm);
@@ -64,8 +64,8 @@ class Simulator {
   Vec3 acceleration() const { return events_.on_ground ? Vec3::Zero() : vehicle_.acceleration(); }
   const Quadrotor& vehicle() const { return vehicle_; }
   const FlightController& fc() const { return fc_; }
-  const Episode& episode() const { return episode_; }
-  const Scene& scene() const { return scene_; }  // with the target where it is now
+  const world::Episode& episode() const { return episode_; }
+  const world::Scene& scene() const { return scene_; }  // with the target where it is now
   const SimEvents& events() const { return events_; }
   const SimSettings& settings() const { return settings_; }
   MocapModel& mocap() { return mocap_; }
@@ -93,8 +93,8 @@ class Simulator {
   void sample_metrics();
 
   SimSettings settings_;
-  Episode episode_;
-  Scene scene_;
+  world::Episode episode_;
+  world::Scene scene_;
   size_t target_index_ = static_cast<size_t>(-1);
   Quadrotor vehicle_;
   FlightController fc_;

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "aeroact/sim/scene.hpp"
+#include "aeroact/world/scene.hpp"
 
-namespace aeroact::sim {
+namespace aeroact::world {
 
 class ScenarioError : public std::runtime_error {
  public:
@@ -100,4 +100,4 @@ struct Scenario {
   Episode make_episode(uint64_t seed) const;
 };
 
-}  // namespace aeroact::sim
+}  // namespace aeroact::world

@@ -1,10 +1,10 @@
-#include "aeroact/sim/scene.hpp"
+#include "aeroact/world/scene.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 
-namespace aeroact::sim {
+namespace aeroact::world {
 
 std::optional<Colour> colour_by_name(const std::string& name) {
   static const std::map<std::string, Colour> table = {
@@ -59,4 +59,4 @@ const SceneObject* Scene::find(const std::string& name) const {
   return nullptr;
 }
 
-}  // namespace aeroact::sim
+}  // namespace aeroact::world

@@ -1,4 +1,4 @@
-#include "aeroact/sim/scenario.hpp"
+#include "aeroact/world/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -10,7 +10,7 @@
 #include <set>
 #include <sstream>
 
-namespace aeroact::sim {
+namespace aeroact::world {
 namespace {
 
 // Strict reading: every key is known, every value has the expected shape, and errors name the
@@ -455,4 +455,4 @@ Episode Scenario::make_episode(uint64_t seed) const {
   return e;
 }
 
-}  // namespace aeroact::sim
+}  // namespace aeroact::world

@@ -1,14 +1,16 @@
 #pragma once
-// The world the vehicle flies in: a textured floor at z = 0, walls, obstacles and the named,
+// The world the vehicle flies in (shared by the simulator and the SITL expert, which plans in
+// the same scene the simulator renders): a textured floor at z = 0, walls, obstacles and the named,
 // coloured objects a task refers to. Shapes are boxes (yawed) and vertical cylinders. The
 // vehicle is a sphere; contact with the floor is landing unless it is an impact.
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "aeroact/sim/vehicle.hpp"
+namespace aeroact::world {
 
-namespace aeroact::sim {
+using Vec3 = Eigen::Vector3d;
 
 struct Colour {
   double r = 0.5, g = 0.5, b = 0.5;  // 0..1
@@ -55,4 +57,4 @@ class Scene {
   const SceneObject* find(const std::string& name) const;
 };
 
-}  // namespace aeroact::sim
+}  // namespace aeroact::world

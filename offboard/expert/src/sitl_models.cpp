@@ -1,0 +1,40 @@
+#include "aeroact/expert/sitl_models.hpp"
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/expert/expert.hpp"
+#include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/transport/node.hpp"
+
+namespace aeroact::expert {
+namespace {
+
+// The expert with the subscriptions that feed it (dropped before the model they call).
+class FedExpert : public ExpertModel {
+ public:
+  FedExpert(ExpertSettings settings, const model::ModelSite& site) : ExpertModel(std::move(settings)) {
+    const auto topic = site.cfg.get<std::string>("sim.topics.status");
+    for (const auto& v : site.vehicles) {
+      const uint32_t id = v.id;
+      feeds_.push_back(site.node.create_subscription<aeroact_msgs::msg::SimStatus>(
+          "/" + v.ns + "/" + topic, transport::Qos::control(),
+          [this, id](const aeroact_msgs::msg::SimStatus& m, const transport::SampleInfo&) {
+            on_truth(id, time::to_ns(m.header().stamp()), EpisodeTruth{m.scenario(), m.seed(), m.episode_time_s()});
+          }));
+    }
+  }
+  ~FedExpert() override { feeds_.clear(); }
+
+ private:
+  std::vector<std::unique_ptr<transport::Subscription<aeroact_msgs::msg::SimStatus>>> feeds_;
+};
+
+}  // namespace
+
+void register_sitl_models(model::ModelRegistry& registry) {
+  registry.add("expert", "the privileged SITL expert for the simulator's episode of expert.scenario",
+               [](const model::ModelSite& site) -> std::unique_ptr<model::ActionModel> {
+                 return std::make_unique<FedExpert>(ExpertSettings::from_config(site.cfg), site);
+               });
+}
+
+}  // namespace aeroact::expert
