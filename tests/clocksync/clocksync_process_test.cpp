@@ -6,10 +6,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "../support/test_files.hpp"
-#include "../transport/test_support.hpp"
 #include "aeroact/clocksync/node.hpp"
 #include "aeroact/process/child_process.hpp"
+#include "support/dds.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

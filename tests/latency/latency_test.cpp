@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "../support/test_files.hpp"
 #include "aeroact/latency/report.hpp"
 #include "aeroact/time/time.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../support/test_files.hpp"
 #include "aeroact/launch/launcher.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

@@ -5,10 +5,10 @@
 
 #include <filesystem>
 
-#include "../support/test_files.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/eval/mission_eval.hpp"
 #include "aeroact/process/child_process.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

@@ -12,6 +12,7 @@
 #include "aeroact/trajectory/chunk.hpp"
 #include "aeroact/trajectory/validity.hpp"
 #include "aeroact/world/scenario.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 
@@ -98,8 +99,7 @@ objects:
   - {name: wall block, category: box, colour: grey, shape: box, size: [0.6, 3.0, 3.0], position: [0, 0, 1.5]}
 distractors: {count: 0, randomize_target: false}
 )";
-  const auto dir = std::filesystem::temp_directory_path() / ("aeroact-expert-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
+  const auto dir = test::temp_dir("expert");
   const auto file = (dir / "detour.yaml").string();
   std::ofstream(file) << yaml;
   const auto ep = world::Scenario::parse(yaml, file).make_episode(1);

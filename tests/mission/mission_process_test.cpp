@@ -8,13 +8,13 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "../support/official_mcap.hpp"
-#include "../support/test_files.hpp"
-#include "../transport/test_support.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/recording/mcap.hpp"
 #include "aeroact/time/time.hpp"
+#include "support/dds.hpp"
+#include "support/official_mcap.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

@@ -8,8 +8,6 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "../support/test_files.hpp"
-#include "../transport/test_support.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
@@ -20,6 +18,8 @@
 #include "aeroact/trajectory/execution.hpp"
 #include "aeroact/trajectory/settings.hpp"
 #include "aeroact/trajectory/validity.hpp"
+#include "support/dds.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "../support/test_files.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/worker/client.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

@@ -6,8 +6,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../support/official_mcap.hpp"
-#include "../support/test_files.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
@@ -16,6 +14,8 @@
 #include "aeroact/recording/recorder.hpp"
 #include "aeroact/recording/replay.hpp"
 #include "aeroact/transport/cdr.hpp"
+#include "support/official_mcap.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

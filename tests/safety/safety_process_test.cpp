@@ -7,9 +7,9 @@
 #include <csignal>
 #include <filesystem>
 
-#include "../support/test_files.hpp"
-#include "../transport/test_support.hpp"
 #include "aeroact/process/child_process.hpp"
+#include "support/dds.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

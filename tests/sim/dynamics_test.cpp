@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "aeroact/sim/vehicle.hpp"
-#include "sim_support.hpp"
+#include "support/sim_episodes.hpp"
 
 namespace {
 

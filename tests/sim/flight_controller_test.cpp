@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "sim_support.hpp"
+#include "support/sim_episodes.hpp"
 
 namespace {
 

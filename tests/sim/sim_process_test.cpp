@@ -8,8 +8,6 @@
 #include <regex>
 #include <sstream>
 
-#include "../support/test_files.hpp"
-#include "../transport/test_support.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
@@ -18,7 +16,9 @@
 #include "aeroact/sim/batch.hpp"
 #include "aeroact/sim/renderer.hpp"
 #include "aeroact/time/time.hpp"
-#include "sim_support.hpp"
+#include "support/dds.hpp"
+#include "support/sim_episodes.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

@@ -1,8 +1,8 @@
 #pragma once
 // Files the tests write and read: per-test temporary folders (named by the test and the pid, so
-// parallel runs never share one) and whole-file reads (child process logs, results).
-#include <unistd.h>
-
+// parallel runs never share one) and whole-file reads (child process logs, results). The
+// folders temp_dir() makes are removed when the test program passes and kept, with a line
+// naming each, when it fails (AEROACT_KEEP_TEST_FILES=1 keeps them always).
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,10 +17,7 @@ inline std::string read_file(const std::filesystem::path& path) {
   return s.str();
 }
 
-inline std::filesystem::path temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("aeroact-" + name + "-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+// $TMPDIR/aeroact-<name>-<pid>, created.
+std::filesystem::path temp_dir(const std::string& name);
 
 }  // namespace aeroact::test

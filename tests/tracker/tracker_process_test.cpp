@@ -8,13 +8,13 @@
 #include <cmath>
 #include <filesystem>
 
-#include "../support/test_files.hpp"
-#include "../transport/test_support.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/trajectory/action.hpp"
 #include "aeroact/trajectory/chunk.hpp"
+#include "support/dds.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

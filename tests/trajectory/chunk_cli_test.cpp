@@ -7,10 +7,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "../support/test_files.hpp"
 #include "aeroact/chunk_tool/chunk_file.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/process/child_process.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 
@@ -45,7 +45,7 @@ CliRun run_cli(std::vector<std::string> args) {
 }
 
 fs::path write_temp(const std::string& name, const std::string& text) {
-  const fs::path path = fs::temp_directory_path() / ("aeroact-chunk-cli-" + std::to_string(getpid()) + "-" + name);
+  const fs::path path = test::temp_dir("chunk-cli-inputs") / name;
   std::ofstream(path) << text;
   return path;
 }

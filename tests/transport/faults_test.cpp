@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "aeroact/msg/all.hpp"
-#include "test_support.hpp"
+#include "support/dds.hpp"
 
 namespace aeroact {
 namespace {

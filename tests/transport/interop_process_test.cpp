@@ -11,7 +11,8 @@
 #include "aeroact/dds_demo/exchange.hpp"
 #include "aeroact/msg/all.hpp"
 #include "aeroact/process/child_process.hpp"
-#include "test_support.hpp"
+#include "support/dds.hpp"
+#include "support/test_files.hpp"
 
 namespace aeroact {
 namespace {
@@ -71,7 +72,7 @@ std::string profile_on_loopback(const std::string& name) {
     for (size_t at; (at = xml.find(placeholder)) != std::string::npos;)
       xml.replace(at, std::strlen(placeholder), "127.0.0.1");
   }
-  const std::string path = ::testing::TempDir() + "/" + std::to_string(getpid()) + "-" + name;
+  const std::string path = (test::temp_dir("discovery-profiles") / name).string();
   std::ofstream(path) << xml;
   return path;
 }
@@ -80,7 +81,7 @@ TEST(DiscoveryProfiles, ShippedUnicastProfilesInteroperate) {
   const std::string fast_xml = profile_on_loopback("fastdds-unicast.xml");
   const std::string cyclone_xml = profile_on_loopback("cyclonedds-unicast.xml");
   const std::string domain = std::to_string(test::kDiscoveryProfiles);
-  const std::string echo_log = ::testing::TempDir() + "/" + std::to_string(getpid()) + "-echo.log";
+  const std::string echo_log = (test::temp_dir("discovery-profiles") / "echo.log").string();
   process::ChildProcess echoer({AEROACT_DDS_PEER, "--role", "echo", "--implementation", "cyclonedds", "--domain",
                                 domain, "--network", "default", "--namespace", "test"},
                                {{"CYCLONEDDS_URI", "file://" + cyclone_xml}}, echo_log);

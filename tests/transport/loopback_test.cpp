@@ -7,7 +7,7 @@
 
 #include "aeroact/dds_demo/exchange.hpp"
 #include "aeroact/msg/all.hpp"
-#include "test_support.hpp"
+#include "support/dds.hpp"
 
 namespace aeroact {
 namespace {

@@ -7,12 +7,12 @@
 
 #include <filesystem>
 
-#include "../support/test_files.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/transport/node.hpp"
-#include "test_support.hpp"
+#include "support/dds.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 

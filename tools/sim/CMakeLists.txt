@@ -26,7 +26,7 @@ foreach(program sim sim-pilot sim-eval)
     set(stem sim)
   endif()
   add_executable(aeroact-${program} src/${stem}_main.cpp)
-  target_link_libraries(aeroact-${program} PRIVATE aeroact_sim_node aeroact_cli aeroact_log aeroact_warnings)
+  target_link_libraries(aeroact-${program} PRIVATE aeroact_sim_node aeroact_runner aeroact_cli aeroact_log aeroact_warnings)
   target_compile_definitions(aeroact-${program} PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
 

@@ -12,10 +12,11 @@ namespace {
 class FedExpert : public ExpertModel {
  public:
   FedExpert(ExpertSettings settings, const model::ModelSite& site) : ExpertModel(std::move(settings)) {
+    if (!site.node) throw model::ModelError("the SITL expert needs a DDS node (its feed is sim/status)");
     const auto topic = site.cfg.get<std::string>("sim.topics.status");
     for (const auto& v : site.vehicles) {
       const uint32_t id = v.id;
-      feeds_.push_back(site.node.create_subscription<aeroact_msgs::msg::SimStatus>(
+      feeds_.push_back(site.node->create_subscription<aeroact_msgs::msg::SimStatus>(
           "/" + v.ns + "/" + topic, transport::Qos::control(),
           [this, id](const aeroact_msgs::msg::SimStatus& m, const transport::SampleInfo&) {
             on_truth(id, time::to_ns(m.header().stamp()), EpisodeTruth{m.scenario(), m.seed(), m.episode_time_s()});

@@ -85,7 +85,7 @@ options:
   p.start = [&variant](const config::Config& cfg, transport::Node& node) {
     keep_frame_buffers_in_heap();
     const auto settings = InferenceSettings::from_config(cfg);
-    model::ModelSite site{cfg, node, {}};
+    model::ModelSite site{cfg, &node, {}};
     for (const auto& v : settings.vehicles) site.vehicles.push_back({v.id, v.ns});
     std::shared_ptr<model::ActionModel> model = variant.registry.create(settings.model_kind, site);
     auto service = std::make_shared<InferenceNode>(settings, InferenceTopics::from_config(cfg), node, *model);

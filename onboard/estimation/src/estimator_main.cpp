@@ -20,9 +20,11 @@ options:
   p.start = [](const config::Config& cfg, transport::Node& node) {
     auto estimator = std::make_shared<estimation::EstimatorNode>(estimation::EstimatorSettings::from_config(cfg),
                                                                  estimation::EstimatorTopics::from_config(cfg), node);
-    return runner::Running{estimator, cfg.get<std::string>("estimator.mode"), {}, [estimator] {
-                             return std::to_string(estimator->published()) + " outputs published";
-                           }};
+    return runner::Running{estimator,
+                           cfg.get<std::string>("estimator.mode"),
+                           {},
+                           [estimator] { return std::to_string(estimator->published()) + " outputs published"; },
+                           {}};
   };
   return runner::run(p, argc, argv);
 }

@@ -27,6 +27,7 @@ options:
     return runner::Running{monitor,
                            safety::to_string(settings.initial_mode),
                            [monitor](const std::atomic<bool>& stop) { monitor->run(stop); },
+                           {},
                            {}};
   };
   return runner::run(p, argc, argv);

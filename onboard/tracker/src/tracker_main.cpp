@@ -23,9 +23,11 @@ options:
   p.start = [](const config::Config& cfg, transport::Node& node) {
     auto tracker = std::make_shared<tracker::TrackerNode>(tracker::TrackerSettings::from_config(cfg),
                                                           tracker::TrackerTopics::from_config(cfg), node);
-    return runner::Running{tracker, cfg.get<std::string>("tracker.controller"), {}, [tracker] {
-                             return std::to_string(tracker->commands()) + " commands sent";
-                           }};
+    return runner::Running{tracker,
+                           cfg.get<std::string>("tracker.controller"),
+                           {},
+                           [tracker] { return std::to_string(tracker->commands()) + " commands sent"; },
+                           {}};
   };
   return runner::run(p, argc, argv);
 }

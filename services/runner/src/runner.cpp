@@ -12,20 +12,20 @@ void on_signal(int) {
   g_stop = true;
 }
 
-const char* kRunnerFlags = R"(  --sim-time             run on the simulator's /clock (transport.use_sim_time=true)
+const char* kSimTimeFlag = R"(  --sim-time             run on the simulator's /clock (transport.use_sim_time=true)
 )";
 const char* kVehicleFlag = R"(  --vehicle-id N         this vehicle's id (transport.vehicle_id, default 0)
 )";
-const char* kExitCodes = "\nexit codes: 0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error\n";
 
 }  // namespace
 
 int run(const Program& program, int argc, char** argv) {
-  const std::string help =
-      program.usage + kRunnerFlags + (program.takes_vehicle_id ? kVehicleFlag : "") + cli::kCommonHelp + kExitCodes;
+  const std::string help = program.usage + (program.takes_sim_time ? kSimTimeFlag : "") +
+                           (program.takes_vehicle_id ? kVehicleFlag : "") + cli::kCommonHelp +
+                           "\nexit codes: " + program.exit_codes + "\n";
   cli::Args args(program.name, help, argc, argv);
   args.parse([&](const std::string& a) {
-    if (a == "--sim-time") {
+    if (a == "--sim-time" && program.takes_sim_time) {
       args.set("transport.use_sim_time=true");
       return true;
     }
@@ -39,6 +39,8 @@ int run(const Program& program, int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     const auto cfg = args.load();
+    if (program.offline)
+      if (const auto done = program.offline(cfg)) return *done;
     transport::Node node(transport::NodeOptions::from_config(cfg, program.node_name, transport::process_environment()));
     Running running = program.start(cfg, node);
     std::cout << program.name << " ready" << (running.ready.empty() ? "" : ": " + running.ready) << std::endl;
@@ -50,11 +52,13 @@ int run(const Program& program, int argc, char** argv) {
       const auto text = running.summary();
       if (!text.empty()) std::cout << program.name << ": " << text << std::endl;
     }
+    const int code = running.exit_code ? running.exit_code() : 0;
     // What runs, then what it keeps: a summary or loop holding a component must not outlive it.
+    running.exit_code = nullptr;
     running.summary = nullptr;
     running.run = nullptr;
     running.keep.reset();
-    return 0;
+    return code;
   } catch (const std::exception& e) {
     std::cerr << program.name << ": " << e.what() << "\n";
     return 3;

@@ -56,7 +56,7 @@ std::string command_problem(const aeroact_msgs::msg::ControlCommand& msg, uint32
 }
 
 SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim, Renderer* renderer)
-    : settings_(std::move(settings)), node_(node), sim_(sim), renderer_(renderer) {
+    : settings_(std::move(settings)), node_(node), vehicle_id_(node.vehicle_id()), sim_(sim), renderer_(renderer) {
   using transport::Qos;
   const auto& t = settings_.topics;
   mocap_pub_ = node_.create_publisher<geometry_msgs::msg::PoseStamped>(t.mocap, Qos::sensor());
@@ -86,7 +86,7 @@ SimNode::~SimNode() {
 }
 
 void SimNode::on_command(const aeroact_msgs::msg::ControlCommand& msg) {
-  const std::string problem = command_problem(msg, settings_.vehicle_id);
+  const std::string problem = command_problem(msg, vehicle_id_);
   std::lock_guard lock(mutex_);
   if (!problem.empty()) {
     ++stats_.commands_refused;
@@ -132,7 +132,7 @@ void SimNode::publish_outputs(int64_t stamp_ns) {
   publish_sensors();
   if (t + 1e-9 >= next_truth_t_) {
     next_truth_t_ += 1.0 / sim_.settings().ground_truth_rate_hz;
-    status_pub_->publish(status_message(sim_, stamp_ns, settings_.vehicle_id, settings_.episode));
+    status_pub_->publish(status_message(sim_, stamp_ns, vehicle_id_, settings_.episode));
     truth_pub_->publish(ground_truth_message(sim_, stamp_ns));
   }
   if (renderer_ && t + 1e-9 >= next_frame_t_) {
@@ -172,7 +172,7 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
   info_pub_->publish(camera_info_message(sim_.settings().camera, stamp_of(0)));
   aeroact_msgs::msg::Instruction instruction;
   instruction.header().stamp(time::from_ns(stamp_of(0)));
-  instruction.vehicle_id(settings_.vehicle_id);
+  instruction.vehicle_id(vehicle_id_);
   instruction.task_kind(sim_.episode().task == world::Task::Search
                             ? aeroact_msgs::msg::Instruction_Constants::TASK_SEARCH
                             : aeroact_msgs::msg::Instruction_Constants::TASK_TRACK);
@@ -243,7 +243,7 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
         rosgraph_msgs::msg::Clock clock;
         clock.clock(time::from_ns(tick_stamp));
         clock_pub_->publish(clock);
-        status_pub_->publish(status_message(sim_, tick_stamp, settings_.vehicle_id, settings_.episode));
+        status_pub_->publish(status_message(sim_, tick_stamp, vehicle_id_, settings_.episode));
         truth_pub_->publish(ground_truth_message(sim_, tick_stamp));
         lock.lock();
       }
@@ -275,7 +275,7 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
   }
   // The final state, so scorers and operators see how it ended (delivered before the process
   // goes: the FC's disarm is often what ended the run).
-  status_pub_->publish(status_message(sim_, stamp_of(sim_.time()), settings_.vehicle_id, settings_.episode));
+  status_pub_->publish(status_message(sim_, stamp_of(sim_.time()), vehicle_id_, settings_.episode));
   status_pub_->wait_for_acknowledgments(std::chrono::milliseconds(500));
   stats_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   std::lock_guard lock(mutex_);

@@ -1,18 +1,15 @@
 // aeroact-sim-pilot: the simulator's scripted privileged pilot as its own process over DDS.
-#include <csignal>
-#include <iostream>
-
-#include "aeroact/sim/data_files.hpp"
+#include "aeroact/runner/runner.hpp"
 #include "aeroact/sim/pilot_node.hpp"
+#include "aeroact/sim/simulator.hpp"
 
-namespace {
-
-std::atomic<bool> g_stop{false};
-void on_signal(int) {
-  g_stop = true;
-}
-
-const char* kUsage = R"(usage: aeroact-sim-pilot [options]
+int main(int argc, char** argv) {
+  using namespace aeroact;
+  double replan_hz = 2, idle_exit = 3;
+  runner::Program p;
+  p.name = "aeroact-sim-pilot";
+  p.node_name = "aeroact_sim_pilot";
+  p.usage = R"(usage: aeroact-sim-pilot [options]
 
 Flies the simulated vehicle on ground truth (sim/ground_truth + sim/status) toward the episode's
 target, publishing ControlCommand on fc/command stamped with each tick it answers: a stand-in for
@@ -23,16 +20,8 @@ options:
   --replan-hz F          replanning frequency (the policy's f_server; default 2)
   --idle-exit S          exit when no ground truth came for S seconds (default 3)
 )";
-
-}  // namespace
-
-int main(int argc, char** argv) {
-  using namespace aeroact;
-  double replan_hz = 2, idle_exit = 3;
-  const std::string usage =
-      std::string(kUsage) + aeroact::cli::kCommonHelp + "\nexit codes: 0 done, 2 usage, 3 configuration/DDS error\n";
-  aeroact::cli::Args args("aeroact-sim-pilot", usage, argc, argv);
-  args.parse([&](const std::string& a) {
+  p.exit_codes = "0 done (idle or stopped by SIGINT/SIGTERM), 2 usage, 3 configuration/DDS error";
+  p.flag = [&](cli::Args& args, const std::string& a) {
     if (a == "--replan-hz") {
       replan_hz = args.number();
       if (!(replan_hz > 0)) args.usage_error("--replan-hz must be positive");
@@ -42,25 +31,20 @@ int main(int argc, char** argv) {
       return false;
     }
     return true;
-  });
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  try {
-    const auto cfg = args.load();
+  };
+  p.start = [&](const config::Config& cfg, transport::Node& node) {
     const auto settings = sim::SimSettings::from_config(cfg);
-    const auto node_settings = sim::SimNodeSettings::from_config(cfg);
     sim::PilotSettings pilot;
     pilot.replan_hz = replan_hz;
     pilot.gains = control::GeometricGains::from_config(cfg);
-    auto options = transport::NodeOptions::from_config(cfg, "aeroact_sim_pilot", transport::process_environment());
-    transport::Node node(options);
-    sim::PilotNode pilot_node(node_settings, pilot, settings.vehicle.mass, settings.gravity, node);
-    std::cout << "aeroact-sim-pilot ready" << std::endl;
-    const long sent = pilot_node.run(g_stop, idle_exit);
-    std::cout << "aeroact-sim-pilot: " << sent << " commands sent" << std::endl;
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "aeroact-sim-pilot: " << e.what() << "\n";
-    return 3;
-  }
+    auto pilot_node = std::make_shared<sim::PilotNode>(sim::SimNodeSettings::from_config(cfg), pilot, node,
+                                                       settings.vehicle.mass, settings.gravity);
+    auto sent = std::make_shared<long>(0);
+    runner::Running r;
+    r.keep = pilot_node;
+    r.run = [pilot_node, sent, idle_exit](const std::atomic<bool>& stop) { *sent = pilot_node->run(stop, idle_exit); };
+    r.summary = [sent] { return std::to_string(*sent) + " commands sent"; };
+    return r;
+  };
+  return runner::run(p, argc, argv);
 }

@@ -9,9 +9,9 @@
 
 namespace aeroact::sim {
 
-PilotNode::PilotNode(const SimNodeSettings& settings, const PilotSettings& pilot, double mass, double gravity,
-                     transport::Node& node)
-    : settings_(settings), pilot_settings_(pilot), mass_(mass), gravity_(gravity) {
+PilotNode::PilotNode(const SimNodeSettings& settings, const PilotSettings& pilot, transport::Node& node, double mass,
+                     double gravity)
+    : settings_(settings), pilot_settings_(pilot), vehicle_id_(node.vehicle_id()), mass_(mass), gravity_(gravity) {
   using transport::Qos;
   command_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(settings_.topics.command, Qos::control());
   instruction_sub_ = node.create_subscription<aeroact_msgs::msg::Instruction>(
@@ -61,7 +61,7 @@ void PilotNode::try_fly() {
     const auto st = status_.find(it->first);
     if (st == status_.end()) break;
     const RateCommand cmd = pilot_->control(pilot_observation(it->second, st->second));
-    command_pub_->publish(command_message(cmd, it->first, settings_.vehicle_id, ++sequence_));
+    command_pub_->publish(command_message(cmd, it->first, vehicle_id_, ++sequence_));
     last_answered_ = it->first;
     status_.erase(status_.begin(), std::next(st));
     truth_.erase(it);

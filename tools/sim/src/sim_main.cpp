@@ -1,57 +1,23 @@
 // aeroact-sim: the SITL simulator process (one vehicle, one episode) over DDS.
-#include <csignal>
 #include <fstream>
 #include <iostream>
 
-#include "aeroact/log/log.hpp"
+#include "aeroact/runner/runner.hpp"
 #include "aeroact/sim/data_files.hpp"
 #include "aeroact/sim/node.hpp"
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-void on_signal(int) {
-  g_stop = true;
-}
+using namespace aeroact;
 
-const char* kUsage = R"(usage: aeroact-sim [options]
-
-Simulates one quadrotor through one episode of a scenario and publishes, in the vehicle's
-namespace: mocap/pose (PoseStamped), imu/data (Imu), camera/image/compressed (JPEG),
-camera/camera_info, sim/ground_truth (Odometry), sim/status (SimStatus), sim/instruction; in lockstep
-also /clock. It flies the ControlCommands it receives on fc/command. At the end it prints the
-episode's metrics (paper appendix) and writes them if asked.
-
-options:
-  --scenario FILE        scenario YAML (default: config sim.scenario)
-  --seed N               episode seed (default: config sim.seed)
-  --mode MODE            realtime | lockstep (default: config sim.clock.mode)
-  --duration S           run the episode for S seconds (default: the scenario's duration)
-  --no-camera            do not render or publish images
-  --on-ground            start the episode on the floor, disarmed (default: as the scenario says)
-  --start-on-mission     fly a mission: start on the floor and begin the episode (target motion,
-                         scoring, duration) when the safety monitor starts the mission
-  --results FILE         write the episode's metrics as JSON
-  --mocap-dropout AT:S   fault injection: no mocap from AT s after the episode start for S s
-                         (S = inf: never back); repeatable
-  --snapshot FILE        render the episode's first camera frame to FILE (JPEG) and exit
-  --save-target-path F   write the episode's target path (CSV, tracking) and exit
-)";
-
-}  // namespace
-
-int main(int argc, char** argv) {
-  using namespace aeroact;
+struct SimFlags {
   std::string scenario_file, mode, results_file, snapshot_file, path_file;
   long seed = -1;
   double duration = -1;
   bool camera = true, on_ground = false, start_on_mission = false;
   std::vector<sim::DropoutWindow> dropouts;
-  const std::string usage = std::string(kUsage) + aeroact::cli::kCommonHelp +
-                            "\nexit codes: 0 episode flown to its end, 1 interrupted, 2 usage, 3 "
-                            "configuration/scenario/DDS error\n";
-  aeroact::cli::Args args("aeroact-sim", usage, argc, argv);
-  args.parse([&](const std::string& a) {
+
+  bool parse(cli::Args& args, const std::string& a) {
     if (a == "--scenario")
       scenario_file = args.value();
     else if (a == "--seed")
@@ -85,64 +51,136 @@ int main(int argc, char** argv) {
     else
       return false;
     return true;
-  });
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  try {
-    auto cfg = args.load();
+  }
+
+  config::Config apply(config::Config cfg) const {
     if (!mode.empty()) cfg.set("sim.clock.mode=" + mode);
     if (seed >= 0) cfg.set("sim.seed=" + std::to_string(seed));
     if (!camera) cfg.set("sim.camera.enabled=false");
-    const auto settings = sim::SimSettings::from_config(cfg);
-    auto node_settings = sim::SimNodeSettings::from_config(cfg);
+    return cfg;
+  }
+
+  world::Episode episode(const config::Config& cfg, const sim::SimSettings& settings) const {
     const auto scenario = world::Scenario::load(
         sim::cli::find_data_file(scenario_file.empty() ? cfg.get<std::string>("sim.scenario") : scenario_file));
-    auto episode = scenario.make_episode(settings.seed);
-    if (duration > 0) episode.duration_s = duration;
-    if (on_ground) episode.airborne = false;
-    node_settings.episode = static_cast<uint32_t>(settings.seed);
-    node_settings.start_on_mission = start_on_mission;
-    node_settings.mocap_dropouts = dropouts;
-    if (!path_file.empty()) {
-      std::ofstream(path_file) << episode.target_path.to_csv();
-      std::cout << "target path (" << episode.target_path.t.size() << " samples) written to " << path_file << "\n";
+    auto e = scenario.make_episode(settings.seed);
+    if (duration > 0) e.duration_s = duration;
+    if (on_ground) e.airborne = false;
+    return e;
+  }
+};
+
+// The simulator, its renderer and its DDS node, and how the episode went.
+struct SimProcess {
+  SimProcess(const sim::SimSettings& settings, world::Episode episode) : simulator(settings, std::move(episode)) {}
+  sim::Simulator simulator;
+  std::unique_ptr<sim::Renderer> renderer;
+  std::unique_ptr<sim::SimNode> node;
+  sim::SimRunStats stats;
+  bool interrupted = false;
+};
+
+void report(const SimProcess& p, const std::string& results_file) {
+  const auto& simulator = p.simulator;
+  const auto result = simulator.result();
+  std::cout << "episode done: t=" << simulator.time() << " s, wall " << p.stats.wall_s << " s (real-time factor "
+            << simulator.time() / std::max(p.stats.wall_s, 1e-9) << "), " << p.stats.commands << " commands, "
+            << p.stats.commands_refused << " refused, " << p.stats.frames << " frames, " << p.stats.lockstep_timeouts
+            << " lockstep timeouts\n";
+  if (simulator.events().collided)
+    std::cout << "collision with '" << simulator.events().collision_with << "' at t=" << simulator.events().collision_t
+              << " s\n";
+  std::cout << "metrics: task " << world::to_string(result.task) << ", final distance " << result.final_distance
+            << " m, min distance " << result.min_distance << " m, in-view " << 100 * result.in_view_rate
+            << " %, centered " << 100 * result.centered_rate << " %, collided " << (result.collided ? "yes" : "no")
+            << ", success " << (result.success ? "yes" : "no") << std::endl;
+  if (!results_file.empty()) {
+    std::ofstream out(results_file);
+    sim::write_json(out, {result}, sim::aggregate({result}));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  SimFlags flags;
+  runner::Program p;
+  p.name = "aeroact-sim";
+  p.node_name = "aeroact_sim";
+  p.takes_sim_time = false;
+  p.usage = R"(usage: aeroact-sim [options]
+
+Simulates one quadrotor through one episode of a scenario and publishes, in the vehicle's
+namespace: mocap/pose (PoseStamped), imu/data (Imu), camera/image/compressed (JPEG),
+camera/camera_info, sim/ground_truth (Odometry), sim/status (SimStatus), sim/instruction; in lockstep
+also /clock. It flies the ControlCommands it receives on fc/command. At the end it prints the
+episode's metrics (paper appendix) and writes them if asked.
+
+options:
+  --scenario FILE        scenario YAML (default: config sim.scenario)
+  --seed N               episode seed (default: config sim.seed)
+  --mode MODE            realtime | lockstep (default: config sim.clock.mode)
+  --duration S           run the episode for S seconds (default: the scenario's duration)
+  --no-camera            do not render or publish images
+  --on-ground            start the episode on the floor, disarmed (default: as the scenario says)
+  --start-on-mission     fly a mission: start on the floor and begin the episode (target motion,
+                         scoring, duration) when the safety monitor starts the mission
+  --results FILE         write the episode's metrics as JSON
+  --mocap-dropout AT:S   fault injection: no mocap from AT s after the episode start for S s
+                         (S = inf: never back); repeatable
+  --snapshot FILE        render the episode's first camera frame to FILE (JPEG) and exit
+  --save-target-path F   write the episode's target path (CSV, tracking) and exit
+)";
+  p.exit_codes = "0 episode flown to its end, 1 interrupted, 2 usage, 3 configuration/scenario/DDS error";
+  p.flag = [&flags](cli::Args& args, const std::string& a) { return flags.parse(args, a); };
+  // A snapshot or a saved target path needs no DDS.
+  p.offline = [&flags](const config::Config& base) -> std::optional<int> {
+    if (flags.path_file.empty() && flags.snapshot_file.empty()) return std::nullopt;
+    const auto cfg = flags.apply(base);
+    const auto settings = sim::SimSettings::from_config(cfg);
+    const auto episode = flags.episode(cfg, settings);
+    if (!flags.path_file.empty()) {
+      std::ofstream(flags.path_file) << episode.target_path.to_csv();
+      std::cout << "target path (" << episode.target_path.t.size() << " samples) written to " << flags.path_file
+                << "\n";
       return 0;
     }
     sim::Simulator simulator(settings, episode);
-    std::unique_ptr<sim::Renderer> renderer;
-    if (settings.camera.enabled || !snapshot_file.empty()) renderer = std::make_unique<sim::Renderer>(settings.camera);
-    if (!snapshot_file.empty()) {
-      const auto image = renderer->render(simulator.scene(), simulator.truth().p, simulator.truth().q);
-      const auto jpeg = sim::encode_jpeg(image, settings.camera.jpeg_quality);
-      std::ofstream(snapshot_file, std::ios::binary).write(reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
-      std::cout << "first frame (" << image.width << "x" << image.height << ") written to " << snapshot_file << "\n";
-      return 0;
-    }
-    auto options = transport::NodeOptions::from_config(cfg, "aeroact_sim", transport::process_environment());
-    transport::Node node(options);
-    sim::SimNode sim_node(node_settings, node, simulator, renderer.get());
-    std::cout << "aeroact-sim ready: scenario '" << scenario.name << "' seed " << settings.seed << ", instruction \""
-              << episode.instruction << "\"" << std::endl;
-    const auto stats = sim_node.run(g_stop);
-    const auto result = simulator.result();
-    std::cout << "episode done: t=" << simulator.time() << " s, wall " << stats.wall_s << " s (real-time factor "
-              << simulator.time() / std::max(stats.wall_s, 1e-9) << "), " << stats.commands << " commands, "
-              << stats.commands_refused << " refused, " << stats.frames << " frames, " << stats.lockstep_timeouts
-              << " lockstep timeouts\n";
-    if (simulator.events().collided)
-      std::cout << "collision with '" << simulator.events().collision_with
-                << "' at t=" << simulator.events().collision_t << " s\n";
-    std::cout << "metrics: task " << world::to_string(result.task) << ", final distance " << result.final_distance
-              << " m, min distance " << result.min_distance << " m, in-view " << 100 * result.in_view_rate
-              << " %, centered " << 100 * result.centered_rate << " %, collided " << (result.collided ? "yes" : "no")
-              << ", success " << (result.success ? "yes" : "no") << std::endl;
-    if (!results_file.empty()) {
-      std::ofstream out(results_file);
-      sim::write_json(out, {result}, sim::aggregate({result}));
-    }
-    return g_stop ? 1 : 0;
-  } catch (const std::exception& e) {
-    std::cerr << "aeroact-sim: " << e.what() << "\n";
-    return 3;
-  }
+    sim::Renderer renderer(settings.camera);
+    const auto image = renderer.render(simulator.scene(), simulator.truth().p, simulator.truth().q);
+    const auto jpeg = sim::encode_jpeg(image, settings.camera.jpeg_quality);
+    std::ofstream(flags.snapshot_file, std::ios::binary)
+        .write(reinterpret_cast<const char*>(jpeg.data()), static_cast<std::streamsize>(jpeg.size()));
+    std::cout << "first frame (" << image.width << "x" << image.height << ") written to " << flags.snapshot_file
+              << "\n";
+    return 0;
+  };
+  p.start = [&flags](const config::Config& base, transport::Node& node) {
+    const auto cfg = flags.apply(base);
+    const auto settings = sim::SimSettings::from_config(cfg);
+    auto node_settings = sim::SimNodeSettings::from_config(cfg);
+    const auto episode = flags.episode(cfg, settings);
+    node_settings.episode = static_cast<uint32_t>(settings.seed);
+    node_settings.start_on_mission = flags.start_on_mission;
+    node_settings.mocap_dropouts = flags.dropouts;
+    auto process = std::make_shared<SimProcess>(settings, episode);
+    if (settings.camera.enabled) process->renderer = std::make_unique<sim::Renderer>(settings.camera);
+    process->node = std::make_unique<sim::SimNode>(node_settings, node, process->simulator, process->renderer.get());
+    runner::Running r;
+    r.keep = process;
+    r.ready = "scenario '" + episode.scenario + "' seed " + std::to_string(settings.seed) + ", instruction \"" +
+              episode.instruction + "\"";
+    SimProcess* sp = process.get();
+    r.run = [sp](const std::atomic<bool>& stop) {
+      sp->stats = sp->node->run(stop);
+      sp->interrupted = stop;
+    };
+    r.summary = [sp, results = flags.results_file] {
+      report(*sp, results);
+      return std::string();
+    };
+    r.exit_code = [sp] { return sp->interrupted ? 1 : 0; };
+    return r;
+  };
+  return runner::run(p, argc, argv);
 }

@@ -30,7 +30,7 @@ struct ServedVehicle {
 
 struct ModelSite {
   const config::Config& cfg;
-  transport::Node& node;
+  transport::Node* node = nullptr;  // null: no DDS (a batch evaluation in one process)
   std::vector<ServedVehicle> vehicles;
 };
 

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "aeroact/cli/args.hpp"
@@ -21,6 +22,7 @@ struct Running {
   std::string ready;                                  // shown as "<program> ready: <ready>"
   std::function<void(const std::atomic<bool>&)> run;  // the process's loop; empty: wait for a signal
   std::function<std::string()> summary;               // the closing lines; empty: none
+  std::function<int()> exit_code;                     // after run; empty: 0
 };
 
 struct Program {
@@ -28,10 +30,15 @@ struct Program {
   std::string node_name;  // DDS participant name and default security enclave: "aeroact_tracker"
   std::string usage;      // "usage: ...", what it does, and "options:" with its own flags
   bool takes_vehicle_id = true;
+  bool takes_sim_time = true;  // false for the simulator: it is the /clock
   // The program's own flags: true if `arg` was one (read its value with args.value()).
   std::function<bool(cli::Args& args, const std::string& arg)> flag;
+  // Work that needs no DDS (e.g. render one frame and exit): an exit code when it did it all,
+  // nullopt to go on and join the domain. Empty: always go on.
+  std::function<std::optional<int>(const config::Config& cfg)> offline;
   // Reads its settings from `cfg` and starts on `node` (throws on a bad configuration).
   std::function<Running(const config::Config& cfg, transport::Node& node)> start;
+  std::string exit_codes = "0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error";
 };
 
 int run(const Program& program, int argc, char** argv);

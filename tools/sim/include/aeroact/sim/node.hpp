@@ -30,7 +30,6 @@ struct SimNodeSettings {
   double tick_s = 0.01;
   double lockstep_timeout_s = 2.0;
   double start_timeout_s = 30;  // lockstep: wall seconds to wait for a controller to appear
-  uint32_t vehicle_id = 0;
   uint32_t episode = 0;
   struct Topics {
     std::string mocap, imu, ground_truth, camera, camera_info, status, command, instruction;
@@ -72,6 +71,7 @@ class SimNode {
 
   SimNodeSettings settings_;
   transport::Node& node_;
+  uint32_t vehicle_id_;  // the node's
   Simulator& sim_;
   Renderer* renderer_;
   int64_t epoch_ns_ = 0;  // realtime: system time of sim time 0

@@ -15,8 +15,8 @@ namespace aeroact::sim {
 
 class PilotNode {
  public:
-  PilotNode(const SimNodeSettings& topics, const PilotSettings& pilot, double mass, double gravity,
-            transport::Node& node);
+  PilotNode(const SimNodeSettings& settings, const PilotSettings& pilot, transport::Node& node, double mass,
+            double gravity);
   ~PilotNode();
   // Flies until stop is set or no ground truth has come for idle_exit_s after the first.
   // Returns the number of commands sent.
@@ -29,6 +29,7 @@ class PilotNode {
 
   SimNodeSettings settings_;
   PilotSettings pilot_settings_;
+  uint32_t vehicle_id_;  // the node's
   double mass_, gravity_;
   std::unique_ptr<ScriptedPilot> pilot_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ControlCommand>> command_pub_;

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers shared by the transport tests.
+// DDS helpers of the tests: the domain id of each test, loopback nodes, waiting for a condition.
 #include <chrono>
 #include <functional>
 #include <thread>
@@ -41,6 +41,7 @@ enum Domain : uint32_t {
   kSourceTimestamps = 164,
   kReplayRecording = 165,
   kSecurityProcess = 166,
+  kNodeSimClock = 167,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,
