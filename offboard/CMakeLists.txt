@@ -76,7 +76,7 @@ target_include_directories(aeroact_inference PUBLIC inference/include)
 target_link_libraries(aeroact_inference PUBLIC aeroact_model aeroact_time PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 add_library(aeroact_inference_node STATIC inference/src/node.cpp)
-target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_transport aeroact_messages
+target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_transport aeroact_topics aeroact_messages
   PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 # The service as a process (the runner, the model registry's production kinds), and its
@@ -101,7 +101,7 @@ target_link_libraries(aeroact_expert PUBLIC aeroact_model aeroact_world PRIVATE 
 # subscription to the simulator's status.
 add_library(aeroact_expert_sitl STATIC expert/src/sitl_models.cpp)
 target_include_directories(aeroact_expert_sitl PUBLIC expert/include)
-target_link_libraries(aeroact_expert_sitl PUBLIC aeroact_model PRIVATE aeroact_expert aeroact_transport aeroact_messages
+target_link_libraries(aeroact_expert_sitl PUBLIC aeroact_model PRIVATE aeroact_expert aeroact_transport aeroact_topics aeroact_messages
   aeroact_config aeroact_warnings)
 add_executable(aeroact-inference-sitl expert/src/inference_sitl_main.cpp)
 target_link_libraries(aeroact-inference-sitl PRIVATE aeroact_inference_service aeroact_expert_sitl aeroact_warnings)

@@ -15,8 +15,9 @@ add_executable(transport_tests
   transport/loopback_test.cpp
   transport/faults_test.cpp
   transport/interop_process_test.cpp
-  transport/node_clock_test.cpp)
-target_link_libraries(transport_tests PRIVATE aeroact_transport aeroact_dds_exchange aeroact_messages_testing
+  transport/node_clock_test.cpp
+  transport/topic_table_test.cpp)
+target_link_libraries(transport_tests PRIVATE aeroact_transport aeroact_topics aeroact_dds_exchange aeroact_messages_testing
   aeroact_process aeroact_config aeroact_test_support aeroact_warnings)
 target_compile_definitions(transport_tests PRIVATE AEROACT_DDS_PEER="$<TARGET_FILE:aeroact-dds-peer>"
   AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

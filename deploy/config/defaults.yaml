@@ -17,6 +17,10 @@ transport:
   # The process's clock: false - system time; true - the simulator's /clock (lockstep SITL),
   # subscribed by the node itself, as ROS 2's use_sim_time; --sim-time.
   use_sim_time: false
+  # Topic renames for this process, ROS 2 style "from:=to", e.g.
+  # ["camera/image/compressed:=camera/color/image_raw/compressed"]. The topics and their types
+  # are declared once, in services/topics/include/aeroact/topics/topics.def (aeroact-record --list).
+  remap: []
   # Network the participants may use:
   #   default  - the vendor's own defaults (all interfaces, multicast discovery), or the vendor's
   #              XML when FASTRTPS_DEFAULT_PROFILES_FILE / CYCLONEDDS_URI is set;
@@ -142,15 +146,6 @@ sim:
     pitch_deg: 0.0                # up-tilt of the optical axis above body x
     enabled: true
   # What the simulator publishes, in the vehicle's namespace (transport.namespace).
-  topics:
-    mocap: mocap/pose             # geometry_msgs/PoseStamped
-    imu: imu/data                 # sensor_msgs/Imu
-    ground_truth: sim/ground_truth  # nav_msgs/Odometry (scoring and debugging only)
-    camera: camera/image/compressed # sensor_msgs/CompressedImage
-    camera_info: camera/camera_info # sensor_msgs/CameraInfo
-    status: sim/status            # aeroact_msgs/SimStatus
-    command: fc/command           # aeroact_msgs/ControlCommand (subscribed)
-    instruction: sim/instruction  # aeroact_msgs/Instruction: what the episode asks (latched)
   # Scoring (paper appendix, "Evaluation Metrics").
   metrics:
     centered_threshold: 0.25      # tau_c, normalized image-plane offset
@@ -196,12 +191,6 @@ estimator:
     lost_mocap_age_s: 0.5
     degraded_position_std_m: 0.05
     lost_position_std_m: 0.5
-  topics:
-    mocap: mocap/pose            # geometry_msgs/PoseStamped (subscribed)
-    imu: imu/data                # sensor_msgs/Imu (subscribed)
-    odometry: estimator/odometry # nav_msgs/Odometry (pose in world, twist in base_link)
-    state: estimator/state       # aeroact_msgs/StateSnapshot (with acceleration and proprioception)
-    status: estimator/status     # aeroact_msgs/EstimatorStatus
 
 safety:
   # The safety monitor owns the flight mode (disarmed -> armed -> takeoff -> hover -> policy ->
@@ -224,7 +213,7 @@ safety:
   # else the estimator's IMU-propagated attitude, and the IMU's gyro; never the monitor's own
   # extrapolation over a mocap gap (that once killed a healthy vehicle: "tilt 74 deg", true 13).
   measurement_max_age_s: 0.05
-  imu_required: true             # arming refused without a fresh IMU sample (estimator.topics.imu)
+  imu_required: true             # arming refused without a fresh IMU sample (imu/data)
   # Touchdown with mocap lost (the FC's own failsafe descending blind): an IMU impact (specific
   # force above g by impact_accel), then at rest (|f| within rest_accel of g, |w| < rest_rate)
   # for landed_time_s: the monitor disarms (else the FC keeps the motors spinning on the floor).
@@ -255,16 +244,6 @@ safety:
     offboard:       {enabled: true, timeout_s: 1.0, action: hold}      # policy only (PX4 COM_OF_LOSS_T)
     tracker_command: {enabled: true, timeout_s: 0.1, action: hold}     # policy only: late or invalid
     floor:          {enabled: true, action: hold}   # policy only: would stop below geofence.min_height
-  topics:
-    operator_command: operator/command   # aeroact_msgs/OperatorCommand (subscribed)
-    operator_ack: operator/ack           # aeroact_msgs/OperatorAck
-    flight_mode: flight_mode             # aeroact_msgs/FlightMode (latched)
-    status: safety/status                # aeroact_msgs/SafetyStatus
-    instruction: instruction             # aeroact_msgs/Instruction (latched) for the policy
-    tracker_command: tracker/command     # aeroact_msgs/ControlCommand (subscribed)
-    tracker_status: tracker/status       # aeroact_msgs/TrackerStatus (subscribed)
-    offboard_heartbeat: offboard/heartbeat  # aeroact_msgs/Heartbeat from the inference service
-    fc_command: fc/command               # aeroact_msgs/ControlCommand to the flight controller
 
 tracker:
   controller: om_mpc             # om_mpc | se3 (the geometric baseline; also the MPC's fallback)
@@ -324,17 +303,11 @@ tracker:
     # where the vehicle is and the next chunk starts there, instead of chaining onto a reference
     # the vehicle is not on.
     reanchor_distance_m: 1.0
-  topics:
-    chunk: policy/action_chunk   # aeroact_msgs/ActionChunk (subscribed; from the inference service)
-    reference: tracker/reference # aeroact_msgs/TrajectoryReference (the next second, for monitoring)
-    latency: latency/report      # aeroact_msgs/LatencyReport: each chunk's stage stamps (aeroact-latency)
-    # The tracker's command and status topics are the safety monitor's (safety.topics).
 
 inference:
   # The offboard inference service (aeroact-inference). One process serves every vehicle listed;
-  # its topics are /<namespace>/<topic> with the topics of the onboard side (sim.topics.camera,
-  # estimator.topics.state, safety.topics.instruction, tracker.topics.chunk,
-  # safety.topics.offboard_heartbeat).
+  # its topics are /<namespace>/<topic> for the vehicle's camera image, state, instruction,
+  # clock offset and latency reports in, its action chunks and heartbeat out (topics.def).
   vehicles:
     - {id: 0, namespace: drone0}
   rate_hz: 2.0                   # per vehicle; the paper evaluates 1, 2 and 5 Hz; 0: back to back
@@ -371,7 +344,7 @@ inference:
     # with the past actions skipped and a blend (the older hand-off).
     plan_ahead: true
     # L, capture -> chunk received onboard: > 0 fixed; 0 = measured from the tracker's
-    # LatencyReports (tracker.topics.latency): this percentile over the last `window` reports
+    # LatencyReports (latency/report): this percentile over the last `window` reports
     # plus the margin; latency_initial_s until the first report (generous: a chunk planned for
     # too short a latency arrives late and is refused).
     latency_s: 0.0
@@ -420,7 +393,3 @@ clocksync:
   server:
     inject_offset_s: 0.0         # tests/demonstrations: the server's clock pretends to be off by this
     inject_drift_ppm: 0.0
-  topics:
-    ping: clock/ping             # aeroact_msgs/ClockSync, client -> server
-    pong: clock/pong             # aeroact_msgs/ClockSync, server -> client
-    offset: clock/offset         # aeroact_msgs/ClockOffset (latched), the client's estimate

@@ -3,4 +3,4 @@ add_library(aeroact_recording STATIC src/mcap.cpp src/catalog.cpp src/recorder.c
 target_include_directories(aeroact_recording PUBLIC include)
 target_link_libraries(aeroact_recording
   PUBLIC aeroact_transport aeroact_messages
-  PRIVATE aeroact_message_schemas aeroact_config aeroact_time aeroact_warnings)
+  PRIVATE aeroact_topics aeroact_message_schemas aeroact_config aeroact_time aeroact_warnings)

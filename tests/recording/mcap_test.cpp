@@ -3,6 +3,8 @@
 // Foxglove's independent CDR decoder); truncated and damaged files are told apart.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <filesystem>
 #include <fstream>
 
@@ -208,16 +210,24 @@ TEST(Mcap, ATruncatedFileYieldsWhatCameBeforeTheCutAndADamagedOneIsRefused) {
   EXPECT_THROW(recording::read_mcap((dir / "not.mcap").string()), recording::McapError);
 }
 
-TEST(Catalog, EveryStackTopicNamesAConfiguredTopicAndOneOfOurTypes) {
-  const auto cfg = config::Config::defaults();
+TEST(Catalog, EveryStackTopicIsOnceInTheTableWithOneOfOurTypes) {
+  auto cfg = config::Config::defaults();
   const auto topics = recording::stack_topics(cfg);
   EXPECT_GE(topics.size(), 20u);
+  std::set<std::string> names;
   for (const auto& t : topics) {
     EXPECT_TRUE(recording::find_type(t.type)) << t.topic << " " << t.type;
     EXPECT_NO_THROW(recording::qos_by_name(t.qos)) << t.topic;
+    EXPECT_TRUE(names.insert(t.topic).second) << t.topic << " is declared twice";
+    EXPECT_FALSE(t.publisher.empty()) << t.topic;
   }
   EXPECT_THROW(recording::qos_by_name("fast"), std::invalid_argument);
-  const auto spec = recording::parse_topic_spec("tracker.topics.chunk", topics);
+  // A remap renames the topic for the recorder as for every node of that configuration.
+  cfg.set("transport.remap=[\"camera/image/compressed:=camera/color/image_raw/compressed\"]");
+  const auto remapped = recording::stack_topics(cfg);
+  EXPECT_NO_THROW(recording::parse_topic_spec("camera/color/image_raw/compressed", remapped));
+  EXPECT_THROW(recording::parse_topic_spec("camera/image/compressed", remapped), std::invalid_argument);
+  const auto spec = recording::parse_topic_spec("kActionChunk", topics);
   EXPECT_EQ(spec.topic, "policy/action_chunk");
   EXPECT_EQ(spec.qos, "control");
   EXPECT_EQ(recording::parse_topic_spec("x/y:aeroact_msgs::msg::dds_::ClockOffset_:latched", topics).qos, "latched");

@@ -42,6 +42,7 @@ enum Domain : uint32_t {
   kReplayRecording = 165,
   kSecurityProcess = 166,
   kNodeSimClock = 167,
+  kTopicRemap = 168,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

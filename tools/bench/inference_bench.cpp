@@ -16,6 +16,7 @@
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/msg/eigen.hpp"
 #include "aeroact/process/child_process.hpp"
+#include "aeroact/topics/topics.hpp"
 #include "aeroact/worker/client.hpp"
 
 namespace {
@@ -62,26 +63,23 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
   auto settings = inference::InferenceSettings::from_config(cfg);
   settings.guidance = guidance;
   settings.guidance_latency_s = 0.3;  // guide 3 actions, as a real 0.3 s inference would
-  const auto topics = inference::InferenceTopics::from_config(cfg);
   transport::NodeOptions o;
   o.name = "bench_inference";
   o.ns = "drone0";
   o.domain_id = 91;
   o.network = transport::NetworkMode::Loopback;
   transport::Node service_node(o);
-  inference::InferenceNode service(settings, topics, service_node, model);
+  inference::InferenceNode service(settings, service_node, model);
   o.name = "bench_vehicle";
   transport::Node vehicle(o);
-  using transport::Qos;
-  auto camera = vehicle.create_publisher<sensor_msgs::msg::CompressedImage>("camera/image/compressed", Qos::sensor(2));
-  auto state = vehicle.create_publisher<aeroact_msgs::msg::StateSnapshot>("estimator/state", Qos::control());
-  auto instruction = vehicle.create_publisher<aeroact_msgs::msg::Instruction>("instruction", Qos::latched());
+  auto camera = vehicle.create_publisher(topics::kCameraImage);
+  auto state = vehicle.create_publisher(topics::kState);
+  auto instruction = vehicle.create_publisher(topics::kInstruction);
   std::mutex mutex;
   std::map<int64_t, Clock::time_point> sent;
   Figures f;
-  auto chunks = vehicle.create_subscription<aeroact_msgs::msg::ActionChunk>(
-      "policy/action_chunk", Qos::control(50),
-      [&](const aeroact_msgs::msg::ActionChunk& c, const transport::SampleInfo&) {
+  auto chunks = vehicle.create_subscription(
+      topics::kActionChunk.with_depth(50), [&](const aeroact_msgs::msg::ActionChunk& c, const transport::SampleInfo&) {
         const auto now = Clock::now();
         std::lock_guard lock(mutex);
         if (auto it = sent.find(time::to_ns(c.t_obs())); it != sent.end())

@@ -9,4 +9,4 @@ target_link_libraries(aeroact_latency
           aeroact_warnings)
 
 add_executable(aeroact-latency src/latency_main.cpp)
-target_link_libraries(aeroact-latency PRIVATE aeroact_latency aeroact_transport aeroact_cli aeroact_config aeroact_warnings)
+target_link_libraries(aeroact-latency PRIVATE aeroact_latency aeroact_transport aeroact_topics aeroact_cli aeroact_config aeroact_warnings)

@@ -17,7 +17,7 @@ target_link_libraries(aeroact_sim_render PUBLIC aeroact_sim PRIVATE PkgConfig::O
 
 add_library(aeroact_sim_node STATIC src/node.cpp src/pilot_node.cpp)
 target_include_directories(aeroact_sim_node PUBLIC include)
-target_link_libraries(aeroact_sim_node PUBLIC aeroact_sim aeroact_sim_render aeroact_transport
+target_link_libraries(aeroact_sim_node PUBLIC aeroact_sim aeroact_sim_render aeroact_transport aeroact_topics
   PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 foreach(program sim sim-pilot sim-eval)

@@ -3,6 +3,7 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/expert/expert.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/topics/topics.hpp"
 #include "aeroact/transport/node.hpp"
 
 namespace aeroact::expert {
@@ -13,11 +14,10 @@ class FedExpert : public ExpertModel {
  public:
   FedExpert(ExpertSettings settings, const model::ModelSite& site) : ExpertModel(std::move(settings)) {
     if (!site.node) throw model::ModelError("the SITL expert needs a DDS node (its feed is sim/status)");
-    const auto topic = site.cfg.get<std::string>("sim.topics.status");
     for (const auto& v : site.vehicles) {
       const uint32_t id = v.id;
-      feeds_.push_back(site.node->create_subscription<aeroact_msgs::msg::SimStatus>(
-          "/" + v.ns + "/" + topic, transport::Qos::control(),
+      feeds_.push_back(site.node->create_subscription(
+          topics::kSimStatus.in_namespace(v.ns),
           [this, id](const aeroact_msgs::msg::SimStatus& m, const transport::SampleInfo&) {
             on_truth(id, time::to_ns(m.header().stamp()), EpisodeTruth{m.scenario(), m.seed(), m.episode_time_s()});
           }));

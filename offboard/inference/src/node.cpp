@@ -1,5 +1,7 @@
 #include "aeroact/inference/node.hpp"
 
+#include "aeroact/topics/topics.hpp"
+
 #include <malloc.h>
 
 #include <algorithm>
@@ -57,18 +59,6 @@ aeroact_msgs::msg::ActionChunk chunk_message(const ChunkResult& r, uint32_t vehi
   return c;
 }
 
-InferenceTopics InferenceTopics::from_config(const config::Config& cfg) {
-  InferenceTopics t;
-  t.camera = cfg.get<std::string>("sim.topics.camera");
-  t.state = cfg.get<std::string>("estimator.topics.state");
-  t.instruction = cfg.get<std::string>("safety.topics.instruction");
-  t.chunk = cfg.get<std::string>("tracker.topics.chunk");
-  t.heartbeat = cfg.get<std::string>("safety.topics.offboard_heartbeat");
-  t.clock_offset = cfg.get<std::string>("clocksync.topics.offset");
-  t.latency = cfg.get<std::string>("tracker.topics.latency");
-  return t;
-}
-
 struct InferenceNode::Vehicle {
   explicit Vehicle(VehicleEntry e, const InferenceSettings& s) : channel(std::move(e), s) {}
   mutable std::mutex mutex;  // guards channel and stats (callbacks vs the scheduler)
@@ -100,20 +90,18 @@ struct InferenceNode::Vehicle {
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::LatencyReport>> latency_sub;
 };
 
-InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics, transport::Node& node,
-                             model::ActionModel& model)
-    : settings_(std::move(settings)), topics_(std::move(topics)), clock_(node.clock()) {
+InferenceNode::InferenceNode(InferenceSettings settings, transport::Node& node, model::ActionModel& model)
+    : settings_(std::move(settings)), clock_(node.clock()) {
   using transport::Qos;
   using transport::SampleInfo;
   engine_ = std::make_unique<InferenceEngine>(settings_, model, clock_);
   for (const auto& entry : settings_.vehicles) {
     auto v = std::make_unique<Vehicle>(entry, settings_);
     Vehicle* vp = v.get();
-    const std::string base = "/" + entry.ns + "/";
-    v->chunk_pub = node.create_publisher<aeroact_msgs::msg::ActionChunk>(base + topics_.chunk, Qos::control());
-    v->heartbeat_pub = node.create_publisher<aeroact_msgs::msg::Heartbeat>(base + topics_.heartbeat, Qos::control());
-    v->camera_sub = node.create_subscription<sensor_msgs::msg::CompressedImage>(
-        base + topics_.camera, Qos::sensor(2),
+    v->chunk_pub = node.create_publisher(topics::kActionChunk.in_namespace(entry.ns));
+    v->heartbeat_pub = node.create_publisher(topics::kOffboardHeartbeat.in_namespace(entry.ns));
+    v->camera_sub = node.create_subscription(
+        topics::kCameraImage.with_depth(2).in_namespace(entry.ns),
         [this, vp](const sensor_msgs::msg::CompressedImage& m, const SampleInfo& info) {
           const auto arrival = std::chrono::steady_clock::now();
           const int64_t now = now_ns();
@@ -134,37 +122,39 @@ InferenceNode::InferenceNode(InferenceSettings settings, InferenceTopics topics,
           }
           wake_.notify_one();
         });
-    v->state_sub = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
-        base + topics_.state, Qos::control(), [vp](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) {
-          observation::VehicleState s;
-          s.stamp_ns = time::to_ns(m.stamp());
-          s.position = msg::from_msg(m.position());
-          s.orientation = msg::from_msg(m.orientation());
-          s.velocity = msg::from_msg(m.velocity());
-          s.acceleration = msg::from_msg(m.acceleration());
-          for (size_t i = 0; i < 9; ++i) s.proprioception[i] = m.proprioception()[i];
-          std::lock_guard lock(vp->mutex);
-          if (const auto why = vp->channel.on_state(s); !why.empty())
-            log::warn(kLog, vp->channel.entry().ns, ": state refused: ", why);
-        });
-    v->instruction_sub = node.create_subscription<aeroact_msgs::msg::Instruction>(
-        base + topics_.instruction, Qos::latched(), [vp](const aeroact_msgs::msg::Instruction& m, const SampleInfo&) {
+    v->state_sub = node.create_subscription(topics::kState.in_namespace(entry.ns),
+                                            [vp](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) {
+                                              observation::VehicleState s;
+                                              s.stamp_ns = time::to_ns(m.stamp());
+                                              s.position = msg::from_msg(m.position());
+                                              s.orientation = msg::from_msg(m.orientation());
+                                              s.velocity = msg::from_msg(m.velocity());
+                                              s.acceleration = msg::from_msg(m.acceleration());
+                                              for (size_t i = 0; i < 9; ++i)
+                                                s.proprioception[i] = m.proprioception()[i];
+                                              std::lock_guard lock(vp->mutex);
+                                              if (const auto why = vp->channel.on_state(s); !why.empty())
+                                                log::warn(kLog, vp->channel.entry().ns, ": state refused: ", why);
+                                            });
+    v->instruction_sub = node.create_subscription(
+        topics::kInstruction.in_namespace(entry.ns), [vp](const aeroact_msgs::msg::Instruction& m, const SampleInfo&) {
           std::lock_guard lock(vp->mutex);
           if (const auto why = vp->channel.on_instruction(m.text(), m.task_kind()); !why.empty())
             log::warn(kLog, vp->channel.entry().ns, ": instruction refused: ", why);
           else
             log::info(kLog, vp->channel.entry().ns, ": instruction \"", m.text(), "\"");
         });
-    v->offset_sub = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
-        base + topics_.clock_offset, Qos::latched(), [vp](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
-          if (!m.valid() || !std::isfinite(m.offset_s())) return;
-          std::lock_guard lock(vp->mutex);
-          vp->clock_offset_ns = time::from_seconds(m.offset_s());
-        });
+    v->offset_sub = node.create_subscription(topics::kClockOffset.in_namespace(entry.ns),
+                                             [vp](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
+                                               if (!m.valid() || !std::isfinite(m.offset_s())) return;
+                                               std::lock_guard lock(vp->mutex);
+                                               vp->clock_offset_ns = time::from_seconds(m.offset_s());
+                                             });
     // The expected latency: capture -> chunk received onboard, both on the onboard clock, of
     // every chunk the tracker saw (refused ones too: a late chunk is the measurement that matters).
-    v->latency_sub = node.create_subscription<aeroact_msgs::msg::LatencyReport>(
-        base + topics_.latency, Qos::control(), [vp](const aeroact_msgs::msg::LatencyReport& m, const SampleInfo&) {
+    v->latency_sub = node.create_subscription(
+        topics::kLatencyReport.in_namespace(entry.ns),
+        [vp](const aeroact_msgs::msg::LatencyReport& m, const SampleInfo&) {
           const int64_t capture = time::to_ns(m.capture()), received = time::to_ns(m.received_onboard());
           if (capture <= 0 || received <= 0 || m.vehicle_id() != vp->channel.entry().id) return;
           std::lock_guard lock(vp->mutex);

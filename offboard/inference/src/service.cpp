@@ -88,7 +88,7 @@ options:
     model::ModelSite site{cfg, &node, {}};
     for (const auto& v : settings.vehicles) site.vehicles.push_back({v.id, v.ns});
     std::shared_ptr<model::ActionModel> model = variant.registry.create(settings.model_kind, site);
-    auto service = std::make_shared<InferenceNode>(settings, InferenceTopics::from_config(cfg), node, *model);
+    auto service = std::make_shared<InferenceNode>(settings, node, *model);
     // The service stops before the model it calls.
     auto keep = std::make_shared<std::pair<std::shared_ptr<model::ActionModel>, std::shared_ptr<InferenceNode>>>(
         model, service);

@@ -1,5 +1,7 @@
 #include "aeroact/estimation/node.hpp"
 
+#include "aeroact/topics/topics.hpp"
+
 #include <cmath>
 
 #include "aeroact/config/config.hpp"
@@ -30,28 +32,16 @@ uint8_t health_code(Health h) {
 
 }  // namespace
 
-EstimatorTopics EstimatorTopics::from_config(const config::Config& cfg) {
-  EstimatorTopics t;
-  t.mocap = cfg.get<std::string>("estimator.topics.mocap");
-  t.imu = cfg.get<std::string>("estimator.topics.imu");
-  t.odometry = cfg.get<std::string>("estimator.topics.odometry");
-  t.state = cfg.get<std::string>("estimator.topics.state");
-  t.status = cfg.get<std::string>("estimator.topics.status");
-  return t;
-}
-
-EstimatorNode::EstimatorNode(EstimatorSettings settings, EstimatorTopics topics, transport::Node& node)
-    : estimator_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(node.vehicle_id()) {
-  using transport::Qos;
-  odom_pub_ = node.create_publisher<nav_msgs::msg::Odometry>(topics_.odometry, Qos::control());
-  state_pub_ = node.create_publisher<aeroact_msgs::msg::StateSnapshot>(topics_.state, Qos::control());
-  status_pub_ = node.create_publisher<aeroact_msgs::msg::EstimatorStatus>(topics_.status, Qos::control());
-  imu_sub_ = node.create_subscription<sensor_msgs::msg::Imu>(
-      topics_.imu, Qos::sensor(50),
-      [this](const sensor_msgs::msg::Imu& m, const transport::SampleInfo&) { on_imu(m); });
+EstimatorNode::EstimatorNode(EstimatorSettings settings, transport::Node& node)
+    : estimator_(std::move(settings)), vehicle_id_(node.vehicle_id()) {
+  odom_pub_ = node.create_publisher(topics::kOdometry);
+  state_pub_ = node.create_publisher(topics::kState);
+  status_pub_ = node.create_publisher(topics::kEstimatorStatus);
+  imu_sub_ = node.create_subscription(
+      topics::kImu.with_depth(50), [this](const sensor_msgs::msg::Imu& m, const transport::SampleInfo&) { on_imu(m); });
   // Mocap drivers publish best effort (vrpn_mocap's default); a best-effort reader matches both.
-  pose_sub_ = node.create_subscription<geometry_msgs::msg::PoseStamped>(
-      topics_.mocap, Qos::sensor(10),
+  pose_sub_ = node.create_subscription(
+      topics::kMocapPose.with_depth(10),
       [this](const geometry_msgs::msg::PoseStamped& m, const transport::SampleInfo&) { on_pose(m); });
   watchdog_ = std::thread([this] { watchdog(); });
 }

@@ -1,5 +1,7 @@
 #include "aeroact/safety/node.hpp"
 
+#include "aeroact/topics/topics.hpp"
+
 #include <thread>
 
 #include "aeroact/config/config.hpp"
@@ -60,90 +62,67 @@ uint8_t action_code(Action a) {
 
 }  // namespace
 
-SafetyTopics SafetyTopics::from_config(const config::Config& cfg) {
-  SafetyTopics t;
-  const std::string b = "safety.topics.";
-  t.operator_command = cfg.get<std::string>(b + "operator_command");
-  t.operator_ack = cfg.get<std::string>(b + "operator_ack");
-  t.flight_mode = cfg.get<std::string>(b + "flight_mode");
-  t.status = cfg.get<std::string>(b + "status");
-  t.instruction = cfg.get<std::string>(b + "instruction");
-  t.tracker_command = cfg.get<std::string>(b + "tracker_command");
-  t.tracker_status = cfg.get<std::string>(b + "tracker_status");
-  t.offboard_heartbeat = cfg.get<std::string>(b + "offboard_heartbeat");
-  t.fc_command = cfg.get<std::string>(b + "fc_command");
-  t.mocap = cfg.get<std::string>("estimator.topics.mocap");
-  t.estimator_status = cfg.get<std::string>("estimator.topics.status");
-  t.estimator_state = cfg.get<std::string>("estimator.topics.state");
-  t.imu = cfg.get<std::string>("estimator.topics.imu");
-  return t;
-}
-
-SafetyNode::SafetyNode(SafetySettings settings, SafetyTopics topics, transport::Node& node)
-    : monitor_(settings),
-      topics_(std::move(topics)),
-      settings_(std::move(settings)),
-      vehicle_id_(node.vehicle_id()),
-      clock_(node.clock()) {
-  using transport::Qos;
+SafetyNode::SafetyNode(SafetySettings settings, transport::Node& node)
+    : monitor_(settings), settings_(std::move(settings)), vehicle_id_(node.vehicle_id()), clock_(node.clock()) {
   using transport::SampleInfo;
-  fc_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.fc_command, Qos::control());
+  fc_pub_ = node.create_publisher(topics::kFcCommand);
   // Real time: tracker commands go out on receipt. Lockstep: from the step of each tick (the
   // simulator waits for the command stamped with its tick; nothing waits on a loop's phase).
   monitor_.set_forward_on_receipt(!clock_.simulated());
-  mode_pub_ = node.create_publisher<aeroact_msgs::msg::FlightMode>(topics_.flight_mode, Qos::latched());
-  status_pub_ = node.create_publisher<aeroact_msgs::msg::SafetyStatus>(topics_.status, Qos::control());
-  instruction_pub_ = node.create_publisher<aeroact_msgs::msg::Instruction>(topics_.instruction, Qos::latched());
-  ack_pub_ = node.create_publisher<aeroact_msgs::msg::OperatorAck>(topics_.operator_ack, Qos::control(50));
-  operator_sub_ = node.create_subscription<aeroact_msgs::msg::OperatorCommand>(
-      topics_.operator_command, Qos::control(50),
+  mode_pub_ = node.create_publisher(topics::kFlightMode);
+  status_pub_ = node.create_publisher(topics::kSafetyStatus);
+  instruction_pub_ = node.create_publisher(topics::kInstruction);
+  ack_pub_ = node.create_publisher(topics::kOperatorAck);
+  operator_sub_ = node.create_subscription(
+      topics::kOperatorCommand.with_depth(50),
       [this](const aeroact_msgs::msg::OperatorCommand& m, const SampleInfo&) { on_operator(m); });
-  mocap_sub_ = node.create_subscription<geometry_msgs::msg::PoseStamped>(
-      topics_.mocap, Qos::sensor(10), [this](const geometry_msgs::msg::PoseStamped& m, const SampleInfo&) {
+  mocap_sub_ = node.create_subscription(
+      topics::kMocapPose.with_depth(10), [this](const geometry_msgs::msg::PoseStamped& m, const SampleInfo&) {
         const auto& p = m.pose().position();
         const auto& q = m.pose().orientation();
         std::lock_guard lock(mutex_);
         monitor_.on_mocap({time::to_seconds(m.header().stamp()), Vec3(p.x(), p.y(), p.z()),
                            Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z())});
       });
-  estimator_sub_ = node.create_subscription<aeroact_msgs::msg::EstimatorStatus>(
-      topics_.estimator_status, Qos::control(), [this](const aeroact_msgs::msg::EstimatorStatus& m, const SampleInfo&) {
+  estimator_sub_ = node.create_subscription(
+      topics::kEstimatorStatus, [this](const aeroact_msgs::msg::EstimatorStatus& m, const SampleInfo&) {
         std::lock_guard lock(mutex_);
         monitor_.on_estimator_status(now(),
                                      m.health() != aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_OK &&
                                          m.health() != aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_DEGRADED);
       });
-  state_sub_ = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
-      topics_.estimator_state, Qos::control(), [this](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) {
+  state_sub_ =
+      node.create_subscription(topics::kState, [this](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) {
         const auto& q = m.orientation();
         std::lock_guard lock(mutex_);
         monitor_.on_estimator_state(time::to_seconds(m.stamp()), Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()));
       });
-  imu_sub_ = node.create_subscription<sensor_msgs::msg::Imu>(
-      topics_.imu, Qos::sensor(20), [this](const sensor_msgs::msg::Imu& m, const SampleInfo&) {
+  imu_sub_ =
+      node.create_subscription(topics::kImu.with_depth(20), [this](const sensor_msgs::msg::Imu& m, const SampleInfo&) {
         const auto& w = m.angular_velocity();
         const auto& a = m.linear_acceleration();
         std::lock_guard lock(mutex_);
         monitor_.on_imu(time::to_seconds(m.header().stamp()), Vec3(w.x(), w.y(), w.z()), Vec3(a.x(), a.y(), a.z()));
       });
-  tracker_cmd_sub_ = node.create_subscription<aeroact_msgs::msg::ControlCommand>(
-      topics_.tracker_command, Qos::control(), [this](const aeroact_msgs::msg::ControlCommand& m, const SampleInfo&) {
+  tracker_cmd_sub_ = node.create_subscription(
+      topics::kTrackerCommand, [this](const aeroact_msgs::msg::ControlCommand& m, const SampleInfo&) {
         std::lock_guard lock(mutex_);
         const auto& w = m.body_rates();
         monitor_.on_tracker_command(now(), {m.collective_thrust_n(), Vec3(w.x(), w.y(), w.z())});
         if (const auto c = monitor_.command_to_forward()) publish_fc(time::to_seconds(m.header().stamp()), *c);
       });
-  tracker_status_sub_ = node.create_subscription<aeroact_msgs::msg::TrackerStatus>(
-      topics_.tracker_status, Qos::control(), [this](const aeroact_msgs::msg::TrackerStatus& m, const SampleInfo&) {
-        std::lock_guard lock(mutex_);
-        monitor_.on_tracker_status(now(), m.reference_age_s());
-      });
-  heartbeat_sub_ = node.create_subscription<aeroact_msgs::msg::Heartbeat>(
-      topics_.offboard_heartbeat, Qos::control(), [this](const aeroact_msgs::msg::Heartbeat& m, const SampleInfo&) {
-        if (m.health() == aeroact_msgs::msg::Heartbeat_Constants::HEALTH_ERROR) return;  // alive but not serving
-        std::lock_guard lock(mutex_);
-        monitor_.on_offboard_heartbeat(now());
-      });
+  tracker_status_sub_ = node.create_subscription(topics::kTrackerStatus,
+                                                 [this](const aeroact_msgs::msg::TrackerStatus& m, const SampleInfo&) {
+                                                   std::lock_guard lock(mutex_);
+                                                   monitor_.on_tracker_status(now(), m.reference_age_s());
+                                                 });
+  heartbeat_sub_ = node.create_subscription(topics::kOffboardHeartbeat,
+                                            [this](const aeroact_msgs::msg::Heartbeat& m, const SampleInfo&) {
+                                              if (m.health() == aeroact_msgs::msg::Heartbeat_Constants::HEALTH_ERROR)
+                                                return;  // alive but not serving
+                                              std::lock_guard lock(mutex_);
+                                              monitor_.on_offboard_heartbeat(now());
+                                            });
 }
 
 SafetyNode::~SafetyNode() {

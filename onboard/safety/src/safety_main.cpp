@@ -23,7 +23,7 @@ options:
 )";
   p.start = [](const config::Config& cfg, transport::Node& node) {
     const auto settings = safety::SafetySettings::from_config(cfg);
-    auto monitor = std::make_shared<safety::SafetyNode>(settings, safety::SafetyTopics::from_config(cfg), node);
+    auto monitor = std::make_shared<safety::SafetyNode>(settings, node);
     return runner::Running{monitor,
                            safety::to_string(settings.initial_mode),
                            [monitor](const std::atomic<bool>& stop) { monitor->run(stop); },

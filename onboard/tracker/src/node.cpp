@@ -1,5 +1,7 @@
 #include "aeroact/tracker/node.hpp"
 
+#include "aeroact/topics/topics.hpp"
+
 #include <cmath>
 
 #include "aeroact/config/config.hpp"
@@ -15,44 +17,27 @@ constexpr const char* kLog = "tracker";
 
 }  // namespace
 
-TrackerTopics TrackerTopics::from_config(const config::Config& cfg) {
-  TrackerTopics t;
-  t.state = cfg.get<std::string>("estimator.topics.state");
-  t.chunk = cfg.get<std::string>("tracker.topics.chunk");
-  t.flight_mode = cfg.get<std::string>("safety.topics.flight_mode");
-  t.command = cfg.get<std::string>("safety.topics.tracker_command");
-  t.status = cfg.get<std::string>("safety.topics.tracker_status");
-  t.reference = cfg.get<std::string>("tracker.topics.reference");
-  t.clock_offset = cfg.get<std::string>("clocksync.topics.offset");
-  t.latency = cfg.get<std::string>("tracker.topics.latency");
-  return t;
-}
-
-TrackerNode::TrackerNode(TrackerSettings settings, TrackerTopics topics, transport::Node& node)
-    : tracker_(std::move(settings)), topics_(std::move(topics)), vehicle_id_(node.vehicle_id()), clock_(node.clock()) {
-  using transport::Qos;
+TrackerNode::TrackerNode(TrackerSettings settings, transport::Node& node)
+    : tracker_(std::move(settings)), vehicle_id_(node.vehicle_id()), clock_(node.clock()) {
   using transport::SampleInfo;
-  command_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(topics_.command, Qos::control());
-  status_pub_ = node.create_publisher<aeroact_msgs::msg::TrackerStatus>(topics_.status, Qos::control());
-  reference_pub_ = node.create_publisher<aeroact_msgs::msg::TrajectoryReference>(topics_.reference, Qos::control(2));
-  latency_pub_ = node.create_publisher<aeroact_msgs::msg::LatencyReport>(topics_.latency, Qos::control(50));
-  offset_sub_ = node.create_subscription<aeroact_msgs::msg::ClockOffset>(
-      topics_.clock_offset, Qos::latched(), [this](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
+  command_pub_ = node.create_publisher(topics::kTrackerCommand);
+  status_pub_ = node.create_publisher(topics::kTrackerStatus);
+  reference_pub_ = node.create_publisher(topics::kTrackerReference);
+  latency_pub_ = node.create_publisher(topics::kLatencyReport);
+  offset_sub_ = node.create_subscription(
+      topics::kClockOffset, [this](const aeroact_msgs::msg::ClockOffset& m, const SampleInfo&) {
         if (!m.valid() || !std::isfinite(m.offset_s()) || m.vehicle_id() != vehicle_id_) return;
         std::lock_guard lock(mutex_);
         offset_s_ = m.offset_s();
         offset_uncertainty_s_ = m.uncertainty_s();
         if (tracker_.settings().handoff.use_clock_offset_estimate) tracker_.manager().set_clock_offset(m.offset_s());
       });
-  mode_sub_ = node.create_subscription<aeroact_msgs::msg::FlightMode>(
-      topics_.flight_mode, Qos::latched(),
-      [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) { on_mode(m); });
-  chunk_sub_ = node.create_subscription<aeroact_msgs::msg::ActionChunk>(
-      topics_.chunk, Qos::control(),
-      [this](const aeroact_msgs::msg::ActionChunk& m, const SampleInfo& info) { on_chunk(m, info); });
-  state_sub_ = node.create_subscription<aeroact_msgs::msg::StateSnapshot>(
-      topics_.state, Qos::control(),
-      [this](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) { on_state(m); });
+  mode_sub_ = node.create_subscription(
+      topics::kFlightMode, [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) { on_mode(m); });
+  chunk_sub_ = node.create_subscription(topics::kActionChunk, [this](const aeroact_msgs::msg::ActionChunk& m,
+                                                                     const SampleInfo& info) { on_chunk(m, info); });
+  state_sub_ = node.create_subscription(
+      topics::kState, [this](const aeroact_msgs::msg::StateSnapshot& m, const SampleInfo&) { on_state(m); });
 }
 
 TrackerNode::~TrackerNode() {

@@ -21,8 +21,7 @@ go out as a LatencyReport on latency/report (aeroact-latency shows them).
 options:
 )";
   p.start = [](const config::Config& cfg, transport::Node& node) {
-    auto tracker = std::make_shared<tracker::TrackerNode>(tracker::TrackerSettings::from_config(cfg),
-                                                          tracker::TrackerTopics::from_config(cfg), node);
+    auto tracker = std::make_shared<tracker::TrackerNode>(tracker::TrackerSettings::from_config(cfg), node);
     return runner::Running{tracker,
                            cfg.get<std::string>("tracker.controller"),
                            {},

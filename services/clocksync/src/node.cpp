@@ -1,5 +1,7 @@
 #include "aeroact/clocksync/node.hpp"
 
+#include "aeroact/topics/topics.hpp"
+
 #include <thread>
 
 #include <chrono>
@@ -24,9 +26,6 @@ ClockSyncSettings ClockSyncSettings::from_config(const config::Config& cfg) {
   s.estimator.step_confirmations = static_cast<int>(config::get_number(cfg, b + "step_confirmations", Bound::Positive));
   s.inject_offset_s = config::get_number(cfg, b + "server.inject_offset_s");
   s.inject_drift_ppm = config::get_number(cfg, b + "server.inject_drift_ppm");
-  s.ping_topic = cfg.get<std::string>(b + "topics.ping");
-  s.pong_topic = cfg.get<std::string>(b + "topics.pong");
-  s.offset_topic = cfg.get<std::string>(b + "topics.offset");
   return s;
 }
 
@@ -48,12 +47,12 @@ bool ShiftedClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout
   return true;
 }
 
-ClockSyncServer::ClockSyncServer(const ClockSyncSettings& s, const time::Clock& clock, transport::Node& node)
+ClockSyncServer::ClockSyncServer(const ClockSyncSettings& /*settings: the server needs none of them*/,
+                                 const time::Clock& clock, transport::Node& node)
     : clock_(clock) {
-  using transport::Qos;
-  pong_pub_ = node.create_publisher<aeroact_msgs::msg::ClockSync>(s.pong_topic, Qos::control(20));
-  ping_sub_ = node.create_subscription<aeroact_msgs::msg::ClockSync>(
-      s.ping_topic, Qos::control(20), [this](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) {
+  pong_pub_ = node.create_publisher(topics::kClockPong);
+  ping_sub_ = node.create_subscription(
+      topics::kClockPing.with_depth(20), [this](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) {
         auto reply = m;
         reply.t2(time::from_ns(clock_.now_ns()));  // receipt, as early as the callback allows
         reply.header().stamp(reply.t2());
@@ -70,11 +69,10 @@ ClockSyncServer::~ClockSyncServer() {
 ClockSyncClient::ClockSyncClient(const ClockSyncSettings& s, const time::Clock& clock, uint32_t vehicle_id,
                                  uint32_t client_id, transport::Node& node)
     : settings_(s), clock_(clock), vehicle_id_(vehicle_id), client_id_(client_id), estimator_(s.estimator) {
-  using transport::Qos;
-  ping_pub_ = node.create_publisher<aeroact_msgs::msg::ClockSync>(s.ping_topic, Qos::control(20));
-  offset_pub_ = node.create_publisher<aeroact_msgs::msg::ClockOffset>(s.offset_topic, Qos::latched());
-  pong_sub_ = node.create_subscription<aeroact_msgs::msg::ClockSync>(
-      s.pong_topic, Qos::control(20),
+  ping_pub_ = node.create_publisher(topics::kClockPing);
+  offset_pub_ = node.create_publisher(topics::kClockOffset);
+  pong_sub_ = node.create_subscription(
+      topics::kClockPong.with_depth(20),
       [this](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) { on_pong(m); });
   thread_ = std::thread([this] { ping_loop(); });
 }

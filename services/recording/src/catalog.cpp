@@ -7,6 +7,8 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/msg/all.hpp"
 #include "aeroact/msg/schemas.hpp"
+#include "aeroact/topics/topics.hpp"
+#include "aeroact/transport/options.hpp"
 
 namespace aeroact::recording {
 namespace {
@@ -57,44 +59,13 @@ std::string qos_name(const transport::Qos& qos) {
 }
 
 std::vector<CatalogTopic> stack_topics(const config::Config& cfg) {
-  const std::string A = "aeroact_msgs::msg::dds_::";
-  // config key, type, QoS of its publisher (the sources: sim, estimator, safety, tracker,
-  // inference, clocksync nodes; tests/recording checks each key and type exists).
-  const std::vector<std::tuple<std::string, std::string, std::string>> entries{
-      {"sim.topics.mocap", "geometry_msgs::msg::dds_::PoseStamped_", "sensor"},
-      {"sim.topics.imu", "sensor_msgs::msg::dds_::Imu_", "sensor"},
-      {"sim.topics.ground_truth", "nav_msgs::msg::dds_::Odometry_", "control"},
-      {"sim.topics.camera", "sensor_msgs::msg::dds_::CompressedImage_", "sensor"},
-      {"sim.topics.camera_info", "sensor_msgs::msg::dds_::CameraInfo_", "latched"},
-      {"sim.topics.status", A + "SimStatus_", "control"},
-      {"sim.topics.instruction", A + "Instruction_", "latched"},
-      {"estimator.topics.odometry", "nav_msgs::msg::dds_::Odometry_", "control"},
-      {"estimator.topics.state", A + "StateSnapshot_", "control"},
-      {"estimator.topics.status", A + "EstimatorStatus_", "control"},
-      {"safety.topics.operator_command", A + "OperatorCommand_", "control"},
-      {"safety.topics.operator_ack", A + "OperatorAck_", "control"},
-      {"safety.topics.flight_mode", A + "FlightMode_", "latched"},
-      {"safety.topics.status", A + "SafetyStatus_", "control"},
-      {"safety.topics.instruction", A + "Instruction_", "latched"},
-      {"safety.topics.tracker_command", A + "ControlCommand_", "control"},
-      {"safety.topics.tracker_status", A + "TrackerStatus_", "control"},
-      {"safety.topics.offboard_heartbeat", A + "Heartbeat_", "control"},
-      {"safety.topics.fc_command", A + "ControlCommand_", "control"},
-      {"tracker.topics.chunk", A + "ActionChunk_", "control"},
-      {"tracker.topics.reference", A + "TrajectoryReference_", "control"},
-      {"tracker.topics.latency", A + "LatencyReport_", "control"},
-      {"clocksync.topics.ping", A + "ClockSync_", "control"},
-      {"clocksync.topics.pong", A + "ClockSync_", "control"},
-      {"clocksync.topics.offset", A + "ClockOffset_", "latched"},
-  };
+  // The table (services/topics), under this configuration's remaps.
+  const auto remaps = transport::NodeOptions::from_config(cfg, "catalog", {}).remaps;
   std::vector<CatalogTopic> out;
-  for (const auto& [key, type, qos] : entries) {
-    const auto name = cfg.get<std::string>(key);
-    bool seen = false;  // sim and safety both name fc/command etc.: one entry per topic
-    for (const auto& t : out) seen = seen || t.topic == name;
-    if (!seen) out.push_back({name, type, qos, key});
+  for (const auto& t : topics::all()) {
+    auto it = remaps.find(t.name);
+    out.push_back({it == remaps.end() ? t.name : it->second, t.type, t.qos, t.constant, t.publisher});
   }
-  out.push_back({"/clock", "rosgraph_msgs::msg::dds_::Clock_", "sensor", ""});
   return out;
 }
 

@@ -54,7 +54,7 @@ CatalogTopic parse_topic_spec(const std::string& spec, const std::vector<Catalog
   const auto colon = spec.find(':');
   if (colon == std::string::npos) {
     for (const auto& c : catalog)
-      if (c.topic == spec || c.config_key == spec) return c;
+      if (c.topic == spec || c.constant == spec) return c;
     throw std::invalid_argument("topic '" + spec +
                                 "' is not one of the stack's (aeroact-record --list); give its type as topic:Type");
   }

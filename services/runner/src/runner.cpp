@@ -4,6 +4,8 @@
 #include <iostream>
 #include <thread>
 
+#include "aeroact/topics/topics.hpp"
+
 namespace aeroact::runner {
 namespace {
 
@@ -41,7 +43,9 @@ int run(const Program& program, int argc, char** argv) {
     const auto cfg = args.load();
     if (program.offline)
       if (const auto done = program.offline(cfg)) return *done;
-    transport::Node node(transport::NodeOptions::from_config(cfg, program.node_name, transport::process_environment()));
+    auto options = transport::NodeOptions::from_config(cfg, program.node_name, transport::process_environment());
+    topics::check_remaps(options.remaps);
+    transport::Node node(options);
     Running running = program.start(cfg, node);
     std::cout << program.name << " ready" << (running.ready.empty() ? "" : ": " + running.ready) << std::endl;
     if (running.run)

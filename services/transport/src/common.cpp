@@ -97,6 +97,14 @@ NodeOptions NodeOptions::from_config(const config::Config& cfg, const std::strin
     throw TransportError("config key 'transport.vehicle_id': must be an integer 0..4294967295");
   o.vehicle_id = static_cast<uint32_t>(vehicle_id);
   o.use_sim_time = cfg.get<bool>("transport.use_sim_time");
+  for (const auto& e : cfg.get<std::vector<std::string>>("transport.remap")) {
+    const auto at = e.find(":=");
+    const std::string from = at == std::string::npos ? "" : e.substr(0, at);
+    const std::string to = at == std::string::npos ? "" : e.substr(at + 2);
+    if (from.empty() || to.empty()) throw TransportError("config key 'transport.remap': '" + e + "' is not from:=to");
+    if (!o.remaps.emplace(from, to).second)
+      throw TransportError("config key 'transport.remap': '" + from + "' is remapped twice");
+  }
   std::string impl = cfg.get<std::string>("transport.implementation");
   std::string impl_origin = "config key transport.implementation";
   if (auto it = env.find("AEROACT_DDS_IMPLEMENTATION"); it != env.end() && !it->second.empty()) {

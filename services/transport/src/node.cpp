@@ -74,6 +74,13 @@ Node::~Node() {
   clock_sub_.reset();  // before the clock it sets and the participant it reads from
 }
 
+std::string Node::resolve(const std::string& name, const std::string& ns) const {
+  auto it = options_.remaps.find(name);
+  const std::string& used = it == options_.remaps.end() ? name : it->second;
+  if (ns.empty() || used.starts_with('/')) return used;
+  return "/" + ns + "/" + used;
+}
+
 std::unique_ptr<EndpointMonitor> Node::make_monitor(const std::string& topic, const TypeSupport& type, const Qos& qos,
                                                     bool is_reader) const {
   return std::make_unique<EndpointMonitor>(options_.name, dds_topic_name(options_.ns, topic), type.name, qos,

@@ -19,6 +19,7 @@
 #include "aeroact/msg/nav_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/topics/topics.hpp"
 #include "aeroact/trajectory/settings.hpp"
 #include "aeroact/transport/node.hpp"
 
@@ -79,28 +80,24 @@ class Observer {
     auto options = transport::NodeOptions::from_config(cfg_, "aeroact_faults", transport::process_environment());
     options.domain_id = domain;
     node_ = std::make_unique<transport::Node>(options);
-    using transport::Qos;
     using transport::SampleInfo;
-    auto key = [&](const char* k) { return cfg_.get<std::string>(k); };
-    mode_sub_ = node_->create_subscription<aeroact_msgs::msg::FlightMode>(
-        key("safety.topics.flight_mode"), Qos::latched(),
-        [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) {
+    mode_sub_ = node_->create_subscription(
+        topics::kFlightMode, [this](const aeroact_msgs::msg::FlightMode& m, const SampleInfo&) {
           std::lock_guard lock(mutex_);
           modes_.push_back({Clock::now(), mode_name(m.mode()), mode_name(m.previous_mode()), m.reason()});
         });
-    ack_sub_ = node_->create_subscription<aeroact_msgs::msg::OperatorAck>(
-        key("safety.topics.operator_ack"), Qos::control(50),
-        [this](const aeroact_msgs::msg::OperatorAck& m, const SampleInfo&) {
-          std::lock_guard lock(mutex_);
-          acks_[m.sequence_number()] = m;
-        });
-    status_sub_ = node_->create_subscription<aeroact_msgs::msg::SimStatus>(
-        key("sim.topics.status"), Qos::control(), [this](const aeroact_msgs::msg::SimStatus& m, const SampleInfo&) {
-          std::lock_guard lock(mutex_);
-          sim_ = m;
-        });
-    truth_sub_ = node_->create_subscription<nav_msgs::msg::Odometry>(
-        key("sim.topics.ground_truth"), Qos::sensor(), [this](const nav_msgs::msg::Odometry& m, const SampleInfo&) {
+    ack_sub_ = node_->create_subscription(topics::kOperatorAck.with_depth(50),
+                                          [this](const aeroact_msgs::msg::OperatorAck& m, const SampleInfo&) {
+                                            std::lock_guard lock(mutex_);
+                                            acks_[m.sequence_number()] = m;
+                                          });
+    status_sub_ = node_->create_subscription(topics::kSimStatus,
+                                             [this](const aeroact_msgs::msg::SimStatus& m, const SampleInfo&) {
+                                               std::lock_guard lock(mutex_);
+                                               sim_ = m;
+                                             });
+    truth_sub_ =
+        node_->create_subscription(topics::kGroundTruth, [this](const nav_msgs::msg::Odometry& m, const SampleInfo&) {
           const auto& p = m.pose().pose().position();
           const auto& q = m.pose().pose().orientation();
           const auto& v = m.twist().twist().linear();
@@ -114,26 +111,22 @@ class Observer {
           max_distance_ = std::max(max_distance_, (truth_.p - *start_).head<2>().norm());
           have_truth_ = true;
         });
-    report_sub_ = node_->create_subscription<aeroact_msgs::msg::LatencyReport>(
-        key("tracker.topics.latency"), Qos::control(50),
-        [this](const aeroact_msgs::msg::LatencyReport& m, const SampleInfo&) {
+    report_sub_ = node_->create_subscription(
+        topics::kLatencyReport.with_depth(50), [this](const aeroact_msgs::msg::LatencyReport& m, const SampleInfo&) {
           std::lock_guard lock(mutex_);
           reports_.push_back({Clock::now(), m.chunk_sequence(), m.accepted(), m.refusal()});
         });
-    chunk_sub_ = node_->create_subscription<aeroact_msgs::msg::ActionChunk>(
-        key("tracker.topics.chunk"), Qos::control(),
-        [this](const aeroact_msgs::msg::ActionChunk& m, const SampleInfo&) {
-          if (m.model_id() == "hostile") return;
-          std::lock_guard lock(mutex_);
-          overheard_ = m;
-          overheard_at_ = Clock::now();
-        });
-    op_pub_ = node_->create_publisher<aeroact_msgs::msg::OperatorCommand>(key("safety.topics.operator_command"),
-                                                                          Qos::control(50));
+    chunk_sub_ = node_->create_subscription(topics::kActionChunk,
+                                            [this](const aeroact_msgs::msg::ActionChunk& m, const SampleInfo&) {
+                                              if (m.model_id() == "hostile") return;
+                                              std::lock_guard lock(mutex_);
+                                              overheard_ = m;
+                                              overheard_at_ = Clock::now();
+                                            });
+    op_pub_ = node_->create_publisher(topics::kOperatorCommand);
     if (hostile) {  // (a secured runner may not write chunks: its identity is an operator's)
-      chunk_pub_ = node_->create_publisher<aeroact_msgs::msg::ActionChunk>(key("tracker.topics.chunk"), Qos::control());
-      replay_pub_ =
-          node_->create_publisher<aeroact_msgs::msg::ActionChunk>(key("tracker.topics.chunk"), Qos::control());
+      chunk_pub_ = node_->create_publisher(topics::kActionChunk);
+      replay_pub_ = node_->create_publisher(topics::kActionChunk);
     }
   }
   ~Observer() {

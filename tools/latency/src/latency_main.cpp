@@ -9,6 +9,7 @@
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/latency/report.hpp"
+#include "aeroact/topics/topics.hpp"
 #include "aeroact/transport/node.hpp"
 
 namespace {
@@ -91,16 +92,15 @@ int main(int argc, char** argv) {
     std::mutex mutex;
     latency::LatencyAccumulator live(window), all;
     std::vector<std::unique_ptr<transport::Subscription<aeroact_msgs::msg::LatencyReport>>> subs;
-    const auto topic = cfg.get<std::string>("tracker.topics.latency");
     for (const auto& ns : namespaces)
-      subs.push_back(node.create_subscription<aeroact_msgs::msg::LatencyReport>(
-          "/" + ns + "/" + topic, transport::Qos::control(100),
-          [&](const aeroact_msgs::msg::LatencyReport& r, const transport::SampleInfo&) {
-            const auto c = latency::from_report(r);
-            std::lock_guard lock(mutex);
-            live.add(c);
-            if (!report_dir.empty()) all.add(c);
-          }));
+      subs.push_back(
+          node.create_subscription(topics::kLatencyReport.with_depth(100).in_namespace(ns),
+                                   [&](const aeroact_msgs::msg::LatencyReport& r, const transport::SampleInfo&) {
+                                     const auto c = latency::from_report(r);
+                                     std::lock_guard lock(mutex);
+                                     live.add(c);
+                                     if (!report_dir.empty()) all.add(c);
+                                   }));
     const auto start = std::chrono::steady_clock::now();
     auto next = start;
     while (!g_stop) {

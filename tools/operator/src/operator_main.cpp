@@ -10,6 +10,7 @@
 #include "aeroact/cli/args.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/topics/topics.hpp"
 #include "aeroact/transport/node.hpp"
 
 namespace {
@@ -102,11 +103,8 @@ int main(int argc, char** argv) {
     const auto cfg = args.load();
     auto options = transport::NodeOptions::from_config(cfg, "aeroact_operator", transport::process_environment());
     transport::Node node(options);
-    using transport::Qos;
-    auto mode_sub = node.create_subscription<aeroact_msgs::msg::FlightMode>(
-        cfg.get<std::string>("safety.topics.flight_mode"), Qos::latched());
-    auto status_sub = node.create_subscription<aeroact_msgs::msg::SafetyStatus>(
-        cfg.get<std::string>("safety.topics.status"), Qos::control());
+    auto mode_sub = node.create_subscription(topics::kFlightMode);
+    auto status_sub = node.create_subscription(topics::kSafetyStatus);
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
     auto before_deadline = [&] { return std::chrono::steady_clock::now() < deadline && !g_stop; };
 
@@ -143,10 +141,8 @@ int main(int argc, char** argv) {
       return 3;
     }
 
-    auto pub = node.create_publisher<aeroact_msgs::msg::OperatorCommand>(
-        cfg.get<std::string>("safety.topics.operator_command"), Qos::control(50));
-    auto ack_sub = node.create_subscription<aeroact_msgs::msg::OperatorAck>(
-        cfg.get<std::string>("safety.topics.operator_ack"), Qos::control(50));
+    auto pub = node.create_publisher(topics::kOperatorCommand);
+    auto ack_sub = node.create_subscription(topics::kOperatorAck.with_depth(50));
     aeroact_msgs::msg::OperatorCommand msg;
     msg.header().stamp(time::from_ns(time::SystemClock().now_ns()));
     msg.vehicle_id(vehicle_id);

@@ -19,8 +19,8 @@ const char* kUsage = R"(usage: aeroact-record -o FILE.mcap [options] [TOPIC ...]
 
 Records topics to MCAP: CDR payloads as they came off the wire, each type's IDL embedded as its
 schema (encoding omgidl), so Foxglove Studio and the MCAP tools open the file without our code.
-TOPIC is one of the stack's topics (--list shows them, with their types; a config key such as
-tracker.topics.chunk works too) or topic:Type[:qos] for another topic of one of our types
+TOPIC is one of the stack's topics (--list shows them, with their types; its table constant such as
+kActionChunk works too) or topic:Type[:qos] for another topic of one of our types
 (qos: sensor | control | latched; default sensor, which hears every publisher). Without TOPIC:
 every topic of the stack. Topics without a publisher yet start recording when one appears.
 Relative names are under this node's namespace (transport.namespace); "/x" is absolute.
@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
     const auto catalog = recording::stack_topics(cfg);
     if (list) {
       for (const auto& t : catalog)
-        std::printf("%-32s %-45s %-8s %s\n", t.topic.c_str(), t.type.c_str(), t.qos.c_str(), t.config_key.c_str());
+        std::printf("%-26s %-45s %-8s %-19s %s\n", t.topic.c_str(), t.type.c_str(), t.qos.c_str(), t.constant.c_str(),
+                    t.publisher.c_str());
       return 0;
     }
     std::vector<recording::CatalogTopic> topics;

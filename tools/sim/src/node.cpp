@@ -9,6 +9,7 @@
 #include "aeroact/log/log.hpp"
 #include "aeroact/sim/wire.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/topics/topics.hpp"
 
 namespace aeroact::sim {
 namespace {
@@ -30,16 +31,6 @@ SimNodeSettings SimNodeSettings::from_config(const config::Config& cfg) {
   if (!(s.tick_s >= 0.001 && s.tick_s <= 0.1))
     throw config::ConfigError("config key 'sim.clock.tick_s': must be 0.001..0.1 s");
   s.lockstep_timeout_s = cfg.get<double>("sim.clock.lockstep_timeout_s");
-  auto& t = s.topics;
-  t.mocap = cfg.get<std::string>("sim.topics.mocap");
-  t.imu = cfg.get<std::string>("sim.topics.imu");
-  t.ground_truth = cfg.get<std::string>("sim.topics.ground_truth");
-  t.camera = cfg.get<std::string>("sim.topics.camera");
-  t.camera_info = cfg.get<std::string>("sim.topics.camera_info");
-  t.status = cfg.get<std::string>("sim.topics.status");
-  t.command = cfg.get<std::string>("sim.topics.command");
-  t.instruction = cfg.get<std::string>("sim.topics.instruction");
-  t.mission = cfg.get<std::string>("safety.topics.instruction");
   return s;
 }
 
@@ -57,24 +48,21 @@ std::string command_problem(const aeroact_msgs::msg::ControlCommand& msg, uint32
 
 SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim, Renderer* renderer)
     : settings_(std::move(settings)), node_(node), vehicle_id_(node.vehicle_id()), sim_(sim), renderer_(renderer) {
-  using transport::Qos;
-  const auto& t = settings_.topics;
-  mocap_pub_ = node_.create_publisher<geometry_msgs::msg::PoseStamped>(t.mocap, Qos::sensor());
-  imu_pub_ = node_.create_publisher<sensor_msgs::msg::Imu>(t.imu, Qos::sensor(20));
-  truth_pub_ = node_.create_publisher<nav_msgs::msg::Odometry>(t.ground_truth, Qos::control());
-  status_pub_ = node_.create_publisher<aeroact_msgs::msg::SimStatus>(t.status, Qos::control());
-  info_pub_ = node_.create_publisher<sensor_msgs::msg::CameraInfo>(t.camera_info, Qos::latched());
-  instruction_pub_ = node_.create_publisher<aeroact_msgs::msg::Instruction>(t.instruction, Qos::latched());
-  if (renderer_) camera_pub_ = node_.create_publisher<sensor_msgs::msg::CompressedImage>(t.camera, Qos::sensor(2));
-  if (settings_.mode == ClockMode::Lockstep)
-    clock_pub_ = node_.create_publisher<rosgraph_msgs::msg::Clock>("/clock", Qos::sensor(1));
-  command_sub_ = node_.create_subscription<aeroact_msgs::msg::ControlCommand>(
-      t.command, Qos::control(),
+  mocap_pub_ = node_.create_publisher(topics::kMocapPose);
+  imu_pub_ = node_.create_publisher(topics::kImu);
+  truth_pub_ = node_.create_publisher(topics::kGroundTruth);
+  status_pub_ = node_.create_publisher(topics::kSimStatus);
+  info_pub_ = node_.create_publisher(topics::kCameraInfo);
+  instruction_pub_ = node_.create_publisher(topics::kSimInstruction);
+  if (renderer_) camera_pub_ = node_.create_publisher(topics::kCameraImage);
+  if (settings_.mode == ClockMode::Lockstep) clock_pub_ = node_.create_publisher(topics::kClock);
+  command_sub_ = node_.create_subscription(
+      topics::kFcCommand,
       [this](const aeroact_msgs::msg::ControlCommand& msg, const transport::SampleInfo&) { on_command(msg); });
   if (settings_.start_on_mission) {
     sim_.wait_for_mission();
-    mission_sub_ = node_.create_subscription<aeroact_msgs::msg::Instruction>(
-        t.mission, Qos::latched(), [this](const aeroact_msgs::msg::Instruction& m, const transport::SampleInfo&) {
+    mission_sub_ = node_.create_subscription(
+        topics::kInstruction, [this](const aeroact_msgs::msg::Instruction& m, const transport::SampleInfo&) {
           if (!mission_started_.exchange(true)) log::info(kLog, "mission \"", m.text(), "\": the episode starts now");
         });
   }
@@ -192,7 +180,7 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
     while (!(command_matched() && listened()) && !stop && std::chrono::steady_clock::now() < deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (!command_matched())
-      log::warn(kLog, "lockstep: no controller on '", settings_.topics.command, "'; ticking on");
+      log::warn(kLog, "lockstep: no controller on '", node_.resolve(topics::kFcCommand.name), "'; ticking on");
     else
       std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }

@@ -1,5 +1,7 @@
 #include "aeroact/sim/pilot_node.hpp"
 
+#include "aeroact/topics/topics.hpp"
+
 #include <chrono>
 #include <thread>
 
@@ -12,21 +14,17 @@ namespace aeroact::sim {
 PilotNode::PilotNode(const SimNodeSettings& settings, const PilotSettings& pilot, transport::Node& node, double mass,
                      double gravity)
     : settings_(settings), pilot_settings_(pilot), vehicle_id_(node.vehicle_id()), mass_(mass), gravity_(gravity) {
-  using transport::Qos;
-  command_pub_ = node.create_publisher<aeroact_msgs::msg::ControlCommand>(settings_.topics.command, Qos::control());
-  instruction_sub_ = node.create_subscription<aeroact_msgs::msg::Instruction>(
-      settings_.topics.instruction, Qos::latched(),
-      [this](const aeroact_msgs::msg::Instruction& msg, const transport::SampleInfo&) {
+  command_pub_ = node.create_publisher(topics::kFcCommand);
+  instruction_sub_ = node.create_subscription(
+      topics::kSimInstruction, [this](const aeroact_msgs::msg::Instruction& msg, const transport::SampleInfo&) {
         std::lock_guard lock(mutex_);
         task_ = msg.task_kind() == aeroact_msgs::msg::Instruction_Constants::TASK_TRACK ? world::Task::Track
                                                                                         : world::Task::Search;
       });
-  truth_sub_ = node.create_subscription<nav_msgs::msg::Odometry>(
-      settings_.topics.ground_truth, Qos::control(),
-      [this](const nav_msgs::msg::Odometry& msg, const transport::SampleInfo&) { on_truth(msg); });
-  status_sub_ = node.create_subscription<aeroact_msgs::msg::SimStatus>(
-      settings_.topics.status, Qos::control(),
-      [this](const aeroact_msgs::msg::SimStatus& msg, const transport::SampleInfo&) { on_status(msg); });
+  truth_sub_ = node.create_subscription(topics::kGroundTruth, [this](const nav_msgs::msg::Odometry& msg,
+                                                                     const transport::SampleInfo&) { on_truth(msg); });
+  status_sub_ = node.create_subscription(topics::kSimStatus, [this](const aeroact_msgs::msg::SimStatus& msg,
+                                                                    const transport::SampleInfo&) { on_status(msg); });
 }
 
 PilotNode::~PilotNode() {

@@ -18,13 +18,6 @@
 
 namespace aeroact::inference {
 
-struct InferenceTopics {
-  std::string camera, state, instruction, chunk, heartbeat;  // relative to each vehicle's namespace
-  std::string clock_offset;  // aeroact_msgs/ClockOffset of the vehicle (aeroact-clocksync --client)
-  std::string latency;       // aeroact_msgs/LatencyReport of the vehicle's tracker (the expected latency)
-  static InferenceTopics from_config(const config::Config& cfg);
-};
-
 struct VehicleStats {
   uint64_t chunks = 0, failures = 0, frames_refused = 0;
   std::string last_error;
@@ -53,7 +46,7 @@ aeroact_msgs::msg::ActionChunk chunk_message(const ChunkResult& r, uint32_t vehi
 
 class InferenceNode {
  public:
-  InferenceNode(InferenceSettings settings, InferenceTopics topics, transport::Node& node, model::ActionModel& model);
+  InferenceNode(InferenceSettings settings, transport::Node& node, model::ActionModel& model);
   ~InferenceNode();  // stops the inference and heartbeat threads
   VehicleStats stats(uint32_t vehicle_id) const;
   std::vector<ChunkTiming> timings(uint32_t vehicle_id) const;  // the last 10000 chunks
@@ -66,7 +59,6 @@ class InferenceNode {
   int64_t now_ns() const;
 
   InferenceSettings settings_;
-  InferenceTopics topics_;
   time::Clock& clock_;  // the node's
   std::unique_ptr<InferenceEngine> engine_;
   std::vector<std::unique_ptr<Vehicle>> vehicles_;

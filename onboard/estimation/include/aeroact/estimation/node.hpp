@@ -16,14 +16,9 @@
 
 namespace aeroact::estimation {
 
-struct EstimatorTopics {
-  std::string mocap, imu, odometry, state, status;
-  static EstimatorTopics from_config(const config::Config& cfg);  // `estimator.topics`
-};
-
 class EstimatorNode {
  public:
-  EstimatorNode(EstimatorSettings settings, EstimatorTopics topics, transport::Node& node);
+  EstimatorNode(EstimatorSettings settings, transport::Node& node);
   ~EstimatorNode();
   uint64_t published() const { return published_.load(); }
 
@@ -34,7 +29,6 @@ class EstimatorNode {
   void watchdog();
 
   Estimator estimator_;
-  EstimatorTopics topics_;
   uint32_t vehicle_id_;
   std::mutex mutex_;
   double next_output_t_ = -1;

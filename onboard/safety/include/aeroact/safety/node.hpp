@@ -8,7 +8,6 @@
 
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
-#include "aeroact/msg/rosgraph_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/safety/monitor.hpp"
 #include "aeroact/time/time.hpp"
@@ -16,16 +15,9 @@
 
 namespace aeroact::safety {
 
-struct SafetyTopics {
-  std::string operator_command, operator_ack, flight_mode, status, instruction, tracker_command, tracker_status,
-      offboard_heartbeat, fc_command, mocap, estimator_status;
-  std::string estimator_state, imu;  // the attitude and rate measurements (monitor.hpp)
-  static SafetyTopics from_config(const config::Config& cfg);
-};
-
 class SafetyNode {
  public:
-  SafetyNode(SafetySettings settings, SafetyTopics topics, transport::Node& node);
+  SafetyNode(SafetySettings settings, transport::Node& node);
   ~SafetyNode();
   // Steps at settings.rate_hz on the system clock, or on every /clock tick with use_sim_time.
   void run(const std::atomic<bool>& stop);
@@ -38,7 +30,6 @@ class SafetyNode {
   void on_operator(const aeroact_msgs::msg::OperatorCommand& msg);
 
   SafetyMonitor monitor_;
-  SafetyTopics topics_;
   SafetySettings settings_;
   uint32_t vehicle_id_;
   time::Clock& clock_;  // the node's

@@ -12,20 +12,12 @@
 
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
-#include "aeroact/msg/rosgraph_msgs.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/tracker/sequence_guard.hpp"
 #include "aeroact/tracker/tracker.hpp"
 #include "aeroact/transport/node.hpp"
 
 namespace aeroact::tracker {
-
-struct TrackerTopics {
-  std::string state, chunk, flight_mode, command, status, reference;
-  std::string clock_offset;  // aeroact_msgs/ClockOffset: converts offboard stamps (and t_obs, see handoff.hpp)
-  std::string latency;       // aeroact_msgs/LatencyReport, one per chunk
-  static TrackerTopics from_config(const config::Config& cfg);
-};
 
 // The stage stamps of each chunk go out as a LatencyReport when its first command is computed
 // (or when it is refused), on this node's clock: the system clock, or /clock with use_sim_time.
@@ -38,7 +30,7 @@ std::string malformed_chunk(const aeroact_msgs::msg::ActionChunk& msg);
 
 class TrackerNode {
  public:
-  TrackerNode(TrackerSettings settings, TrackerTopics topics, transport::Node& node);
+  TrackerNode(TrackerSettings settings, transport::Node& node);
   ~TrackerNode();
   uint64_t commands() const { return commands_.load(); }
 
@@ -54,7 +46,6 @@ class TrackerNode {
   void publish_applied_reports(double t, int64_t applied_ns);
 
   Tracker tracker_;
-  TrackerTopics topics_;
   uint32_t vehicle_id_;
   std::mutex mutex_;
   bool in_control_ = false;

@@ -20,7 +20,6 @@ class Config;
 namespace aeroact::clocksync {
 
 struct ClockSyncSettings {
-  std::string ping_topic = "clock/ping", pong_topic = "clock/pong", offset_topic = "clock/offset";
   double rate_hz = 10;
   EstimatorSettings estimator;
   // Tests and demonstrations: the server pretends its clock is off by this (and drifting).

@@ -30,13 +30,14 @@ transport::Qos qos_by_name(const std::string& name);  // throws std::invalid_arg
 std::string qos_name(const transport::Qos& qos);
 
 struct CatalogTopic {
-  std::string topic;       // as a node of the vehicle's namespace writes it (relative: "estimator/state")
-  std::string type;        // DDS type name
-  std::string qos;         // sensor | control | latched
-  std::string config_key;  // where its name comes from ("" for fixed names such as /clock)
+  std::string topic;      // as a node of the vehicle's namespace writes it (relative: "estimator/state")
+  std::string type;       // DDS type name
+  std::string qos;        // sensor | control | latched
+  std::string constant;   // its constant in the topic table (topics::kState)
+  std::string publisher;  // who publishes it
 };
 
-// The stack's topics of one vehicle as configured (names from *.topics.*).
+// The stack's topics of one vehicle (the table of services/topics, with transport.remap).
 std::vector<CatalogTopic> stack_topics(const config::Config& cfg);
 
 // What the recorder notes on each channel: its DDS type and QoS profile name.

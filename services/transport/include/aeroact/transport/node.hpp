@@ -22,6 +22,7 @@
 #include "aeroact/transport/cdr.hpp"
 #include "aeroact/transport/options.hpp"
 #include "aeroact/transport/qos.hpp"
+#include "aeroact/transport/topic.hpp"
 
 namespace aeroact::transport {
 
@@ -258,6 +259,20 @@ class Node {
     sub->attach(backend_->create_reader(raw->topic(), type, qos, raw->monitor().events([raw] { raw->on_data(); })));
     return sub;
   }
+
+  // A topic of the table (aeroact/topics/topics.hpp): its remapped name, its type, the QoS its
+  // publisher offers (a subscriber may keep its own depth: topic.with_depth(n)).
+  template <class T>
+  std::unique_ptr<Publisher<T>> create_publisher(const Topic<T>& topic) {
+    return create_publisher<T>(resolve(topic.name, topic.ns), topic.qos);
+  }
+  template <class T>
+  std::unique_ptr<Subscription<T>> create_subscription(const Topic<T>& topic,
+                                                       typename Subscription<T>::Callback callback = {}) {
+    return create_subscription<T>(resolve(topic.name, topic.ns), topic.qos, std::move(callback));
+  }
+  // A topic name as this process uses it: remapped (options.remaps), and in `ns` if given.
+  std::string resolve(const std::string& name, const std::string& ns = "") const;
 
   // For payloads that are already CDR: `type` names the DDS type (e.g. from a recording).
   std::unique_ptr<RawPublisher> create_raw_publisher(const std::string& topic, const TypeSupport& type, const Qos& qos);

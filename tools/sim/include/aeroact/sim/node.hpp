@@ -31,11 +31,7 @@ struct SimNodeSettings {
   double lockstep_timeout_s = 2.0;
   double start_timeout_s = 30;  // lockstep: wall seconds to wait for a controller to appear
   uint32_t episode = 0;
-  struct Topics {
-    std::string mocap, imu, ground_truth, camera, camera_info, status, command, instruction;
-    std::string mission;  // the safety monitor's Instruction (mission start)
-  } topics;
-  // The episode starts when the mission does (the first Instruction on topics.mission): a flight
+  // The episode starts when the mission does (the first Instruction on topics::kInstruction): a flight
   // with take-off, scored from the mission start (the vehicle starts on the floor).
   bool start_on_mission = false;
   // Scripted mocap dropouts (fault injection), their starts in seconds after the episode's start.
