@@ -73,7 +73,7 @@ add_custom_target(aeroact_worker_python ALL DEPENDS ${AEROACT_WORKER_PY_OUT} ${A
 
 add_library(aeroact_inference STATIC inference/src/engine.cpp inference/src/execution.cpp)
 target_include_directories(aeroact_inference PUBLIC inference/include)
-target_link_libraries(aeroact_inference PUBLIC aeroact_model aeroact_time PRIVATE aeroact_config aeroact_log aeroact_warnings)
+target_link_libraries(aeroact_inference PUBLIC aeroact_model aeroact_time aeroact_trajectory_config PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 add_library(aeroact_inference_node STATIC inference/src/node.cpp)
 target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_transport aeroact_topics aeroact_messages
@@ -96,7 +96,7 @@ find_library(OMPL_LIBRARY ompl REQUIRED)
 add_library(aeroact_expert STATIC expert/src/expert.cpp expert/src/planner.cpp)
 target_include_directories(aeroact_expert PUBLIC expert/include)
 target_include_directories(aeroact_expert SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
-target_link_libraries(aeroact_expert PUBLIC aeroact_model aeroact_world PRIVATE aeroact_config ${OMPL_LIBRARY} aeroact_warnings)
+target_link_libraries(aeroact_expert PUBLIC aeroact_model aeroact_world PRIVATE aeroact_trajectory_config aeroact_config ${OMPL_LIBRARY} aeroact_warnings)
 # The SITL variant of the service: the production models plus the expert, fed by its own
 # subscription to the simulator's status.
 add_library(aeroact_expert_sitl STATIC expert/src/sitl_models.cpp)

@@ -25,16 +25,16 @@ add_dependencies(transport_tests aeroact-dds-peer)
 gtest_discover_tests(transport_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 
 add_executable(config_tests config/config_test.cpp)
-target_link_libraries(config_tests PRIVATE aeroact_config aeroact_transport aeroact_test_support aeroact_warnings)
+target_link_libraries(config_tests PRIVATE aeroact_config aeroact_control_config aeroact_transport aeroact_test_support aeroact_warnings)
 gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(trajectory_tests trajectory/quintic_frames_test.cpp trajectory/chunk_test.cpp
   trajectory/flatness_validity_test.cpp)
-target_link_libraries(trajectory_tests PRIVATE aeroact_trajectory aeroact_config aeroact_test_support aeroact_warnings)
+target_link_libraries(trajectory_tests PRIVATE aeroact_trajectory_config aeroact_trajectory aeroact_config aeroact_test_support aeroact_warnings)
 gtest_discover_tests(trajectory_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(chunk_cli_tests trajectory/chunk_cli_test.cpp)
-target_link_libraries(chunk_cli_tests PRIVATE aeroact_chunk_tool aeroact_config aeroact_process aeroact_test_support
+target_link_libraries(chunk_cli_tests PRIVATE aeroact_trajectory_config aeroact_chunk_tool aeroact_config aeroact_process aeroact_test_support
   aeroact_warnings)
 target_compile_definitions(chunk_cli_tests PRIVATE AEROACT_CHUNK_CLI="$<TARGET_FILE:aeroact-chunk>")
 add_dependencies(chunk_cli_tests aeroact-chunk)
@@ -83,7 +83,7 @@ gtest_discover_tests(safety_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOU
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 add_executable(control_tests control/mpc_test.cpp)
-target_link_libraries(control_tests PRIVATE aeroact_control aeroact_sim aeroact_config PkgConfig::IPOPT aeroact_test_support
+target_link_libraries(control_tests PRIVATE aeroact_trajectory_config aeroact_control_config aeroact_control aeroact_sim aeroact_config PkgConfig::IPOPT aeroact_test_support
   aeroact_warnings)
 gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)
 
@@ -132,7 +132,7 @@ gtest_discover_tests(worker_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 add_executable(inference_process_tests offboard/inference_process_test.cpp)
 target_include_directories(inference_process_tests SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
-target_link_libraries(inference_process_tests PRIVATE aeroact_transport aeroact_messages aeroact_process
+target_link_libraries(inference_process_tests PRIVATE aeroact_trajectory_config aeroact_transport aeroact_messages aeroact_process
   aeroact_model aeroact_trajectory aeroact_time ${AEROACT_TEST_OPENCV} aeroact_test_support aeroact_warnings)
 target_compile_definitions(inference_process_tests PRIVATE AEROACT_INFERENCE_BIN="$<TARGET_FILE:aeroact-inference>"
   AEROACT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python" AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
@@ -201,7 +201,7 @@ gtest_discover_tests(latency_tests DISCOVERY_TIMEOUT 60)
 # (RUN_SERIAL): their failsafe timings are tenths of a second, not to be shared with a CPU-bound
 # neighbour on a 2-core machine. Domains 170..189 (tests/support/dds.hpp).
 add_executable(faults_tests faults/faults_test.cpp)
-target_link_libraries(faults_tests PRIVATE aeroact_faults aeroact_tracker_node aeroact_config aeroact_time
+target_link_libraries(faults_tests PRIVATE aeroact_trajectory_config aeroact_faults aeroact_tracker_node aeroact_config aeroact_time
   aeroact_test_support aeroact_warnings)
 gtest_discover_tests(faults_tests DISCOVERY_TIMEOUT 60)
 set(AEROACT_FAULT_CASES baseline inference_killed_restarted inference_killed inference_stopped tracker_killed

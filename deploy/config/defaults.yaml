@@ -56,7 +56,6 @@ trajectory:
   yaw_rate_limit: 1.5        # rad/s
   yaw_min_speed: 0.3         # m/s: below it, velocity mode holds the yaw
   yaw_min_distance: 0.3      # m: within it, endpoint mode holds the yaw
-  gravity: 9.81
   # A chunk outside these limits is refused with the action and field that broke them.
   limits:
     max_r: 10.0              # m, endpoint distance of one action
@@ -72,6 +71,7 @@ vehicle:
   # quadrotor with an onboard computer and camera, like the paper's aircraft. A larger frame is
   # in deploy/config/vehicles/quad5in.yaml (pass it with --config).
   name: cinewhoop35
+  gravity: 9.81                   # m/s^2, the one value every model of the vehicle uses
   mass: 0.60                      # kg, all up
   inertia: [1.3e-3, 1.3e-3, 2.2e-3]  # kg m^2, body x, y, z (FLU)
   arm_length: 0.075               # m, centre to motor (X frame, motors at +-45 and +-135 deg)
@@ -87,7 +87,6 @@ vehicle:
 sim:
   # Simulation step of the rigid-body integrator (RK4) and of the flight controller's loop.
   physics_rate_hz: 1000
-  gravity: 9.81
   # Seed of every random draw (initial state, noise, dropouts, scenario generation).
   seed: 1
   scenario: deploy/scenarios/search_yellow_mat.yaml
@@ -156,11 +155,7 @@ sim:
 control:
   # Geometric SE(3) controller (the tracker's baseline and fallback; also flies the simulator's
   # scripted pilot): PD on position/velocity, P on attitude error, flatness feedforward.
-  geometric:
-    position_gain: [6.0, 6.0, 8.0]   # 1/s^2
-    velocity_gain: [4.0, 4.0, 5.0]   # 1/s
-    attitude_gain: [8.0, 8.0, 4.0]   # rad/s per rad
-    max_tilt_deg: 45.0
+  geometric: !params onboard/control/include/aeroact/control/geometric.params
 
 estimator:
   # imu_mocap: error-state Kalman filter on SO(3), IMU propagation, mocap correction at the
@@ -259,21 +254,7 @@ tracker:
   # and body rates. The public re-implementations' weights (Q = 15000/40/80, R = 0.5/0.6 over
   # 20 x 10 ms) are too stiff for this simulator's motor lag and rate loop (they crash it: see
   # aeroact-bench-tracker); these are softer, over a 1 s horizon (tuned with the benchmark).
-  mpc:
-    horizon: 20                  # steps
-    dt: 0.05                     # s per step
-    weight_position: [400.0, 400.0, 400.0]
-    weight_velocity: [40.0, 40.0, 40.0]
-    weight_attitude: [20.0, 20.0, 20.0]
-    weight_thrust: 1.0
-    weight_rates: [1.0, 1.0, 1.0]
-    terminal_scale: 1.0
-    min_thrust_ratio: 0.05       # of the vehicle's maximum total thrust
-    max_thrust_ratio: 0.85
-    max_body_rate: [8.0, 8.0, 4.0]  # rad/s
-    admm_rho: 1.0                # ADMM penalty: converges in ~20 iterations with these weights (bench)
-    tolerance: 1.0e-4
-    max_iterations: 100
+  mpc: !params onboard/control/include/aeroact/control/ommpc.params
   # Chunk hand-off (onboard/tracker/include/aeroact/tracker/handoff.hpp).
   handoff:
     late_tolerance_s: 0.02       # a planned chunk (t_exec set) may start this long after its t_exec; later: refused as late

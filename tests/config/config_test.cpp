@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/control/config.hpp"
 #include "aeroact/transport/options.hpp"
 
 namespace aeroact {
@@ -82,6 +83,43 @@ TEST(TransportOptions, BadValuesAreRefusedWithTheirSource) {
   cfg.set("transport.network=unicast");
   auto peers = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {}); });
   EXPECT_NE(peers.find("peer"), std::string::npos) << peers;
+}
+
+// A .params line is the one declaration: the struct's default and the compiled-in key are the
+// same value (the build expanded the file into the defaults), and its bound is enforced.
+TEST(Params, TheStructDefaultIsTheConfigDefaultAndTheBoundIsEnforced) {
+  auto cfg = Config::defaults();
+  const control::GeometricGains plain;
+  const auto loaded = control::geometric_gains_from_config(cfg);
+  EXPECT_EQ(loaded.position_gain, plain.position_gain);
+  EXPECT_EQ(loaded.velocity_gain, plain.velocity_gain);
+  EXPECT_EQ(loaded.attitude_gain, plain.attitude_gain);
+  EXPECT_EQ(loaded.max_tilt_deg, plain.max_tilt_deg);
+  EXPECT_EQ(cfg.get<double>("control.geometric.max_tilt_deg"), plain.max_tilt_deg);
+  const control::OmMpcSettings mpc_plain;
+  const auto mpc = control::mpc_settings_from_config(cfg, 0.6, 24.0);
+  EXPECT_EQ(mpc.horizon, mpc_plain.horizon);
+  EXPECT_EQ(mpc.dt, mpc_plain.dt);
+  EXPECT_EQ(mpc.weight_position, mpc_plain.weight_position);
+  EXPECT_EQ(mpc.max_iterations, mpc_plain.max_iterations);
+  EXPECT_EQ(mpc.tolerance, mpc_plain.tolerance);
+  EXPECT_NEAR(mpc.max_collective_accel, mpc.max_thrust_ratio * 24.0 / 0.6, 1e-12);
+
+  auto bad = cfg;
+  bad.set("tracker.mpc.horizon=1");
+  auto m = message_of([&] { control::mpc_settings_from_config(bad, 0.6, 24.0); });
+  EXPECT_NE(m.find("tracker.mpc.horizon"), std::string::npos) << m;
+  EXPECT_NE(m.find("2..200"), std::string::npos) << m;
+  bad = cfg;
+  bad.set("tracker.mpc.horizon=2.5");
+  m = message_of([&] { control::mpc_settings_from_config(bad, 0.6, 24.0); });
+  EXPECT_NE(m.find("integer"), std::string::npos) << m;
+  bad = cfg;
+  bad.set("control.geometric.max_tilt_deg=95");
+  m = message_of([&] { control::geometric_gains_from_config(bad); });
+  EXPECT_NE(m.find("max_tilt_deg"), std::string::npos) << m;
+  // A key the .params file does not declare is unknown, as any key outside the defaults.
+  EXPECT_THROW(cfg.set("control.geometric.integral_gain=[1, 1, 1]"), config::ConfigError);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/control/config.hpp"
 #include "aeroact/control/ommpc.hpp"
 #include "aeroact/sim/simulator.hpp"
 #include "aeroact/trajectory/so3.hpp"
@@ -243,9 +244,9 @@ trajectory::FlatOutput figure8(double t) {
 TEST(OmMpc, RealProblemsMatchIpoptAndRespectTheBox) {
   const auto cfg = config::Config::defaults();
   const double mass = cfg.get<double>("vehicle.mass"), max_thrust = 4 * cfg.get<double>("vehicle.max_motor_thrust");
-  auto settings = control::OmMpcSettings::from_config(cfg, mass, max_thrust);
-  settings.solver.tolerance = 1e-7;
-  settings.solver.max_iterations = 20000;
+  auto settings = control::mpc_settings_from_config(cfg, mass, max_thrust);
+  settings.tolerance = 1e-7;
+  settings.max_iterations = 20000;
   control::OmMpc mpc(settings, mass, 9.81);
   for (const double offset : {0.05, 0.5, 2.0}) {  // small offsets leave the box inactive, large saturate it
     control::MeasuredState s;
@@ -254,7 +255,7 @@ TEST(OmMpc, RealProblemsMatchIpoptAndRespectTheBox) {
     s.v = ref.v;
     s.R = Eigen::AngleAxisd(0.2 * offset, Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Problem p = mpc.build(figure8, 1.0, s);
-    const auto ours = Solver(settings.solver).solve(p);
+    const auto ours = Solver(settings.solver()).solve(p);
     ASSERT_TRUE(ours.converged) << offset;
     double ipopt_cost = 0;
     const Eigen::VectorXd theirs = ipopt_solve(p, &ipopt_cost);
@@ -267,7 +268,7 @@ TEST(OmMpc, RealProblemsMatchIpoptAndRespectTheBox) {
 
 TEST(OmMpc, LinearisationPredictsTheNonlinearErrorDynamics) {
   const auto cfg = config::Config::defaults();
-  auto settings = control::OmMpcSettings::from_config(cfg, 0.6, 24);
+  auto settings = control::mpc_settings_from_config(cfg, 0.6, 24);
   settings.dt = 0.01;  // a first-order model: checked over one fine step
   control::OmMpc mpc(settings, 0.6, 9.81);
   // A small error and input deviation, propagated through the true kinematics one step, versus

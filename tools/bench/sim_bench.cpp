@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/control/config.hpp"
 #include "aeroact/sim/batch.hpp"
 #include "aeroact/sim/renderer.hpp"
 
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
   const auto cfg = config::Config::defaults();
   const auto settings = sim::SimSettings::from_config(cfg);
   sim::PilotSettings pilot;
-  pilot.gains = control::GeometricGains::from_config(cfg);
+  pilot.gains = control::geometric_gains_from_config(cfg);
   const std::string root = AEROACT_SOURCE_DIR;
   for (const char* name : {"search_yellow_mat.yaml", "track_corridor.yaml"}) {
     const auto scenario = world::Scenario::load(root + "/deploy/scenarios/" + name);

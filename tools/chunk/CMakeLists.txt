@@ -4,4 +4,4 @@ target_include_directories(aeroact_chunk_tool PUBLIC include)
 target_link_libraries(aeroact_chunk_tool PUBLIC aeroact_trajectory PRIVATE yaml-cpp aeroact_warnings)
 
 add_executable(aeroact-chunk src/chunk_main.cpp)
-target_link_libraries(aeroact-chunk PRIVATE aeroact_chunk_tool aeroact_config aeroact_warnings)
+target_link_libraries(aeroact-chunk PRIVATE aeroact_chunk_tool aeroact_trajectory_config aeroact_config aeroact_warnings)

@@ -8,7 +8,7 @@ pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 add_library(aeroact_sim STATIC src/vehicle.cpp src/flight_controller.cpp src/camera.cpp
   src/sensors.cpp src/metrics.cpp src/simulator.cpp src/pilot.cpp src/wire.cpp src/batch.cpp)
 target_include_directories(aeroact_sim PUBLIC include)
-target_link_libraries(aeroact_sim PUBLIC aeroact_world aeroact_trajectory aeroact_control aeroact_messages aeroact_time
+target_link_libraries(aeroact_sim PUBLIC aeroact_world aeroact_trajectory aeroact_control aeroact_control_config aeroact_messages aeroact_time
   PRIVATE aeroact_config yaml-cpp aeroact_warnings)
 
 add_library(aeroact_sim_render STATIC src/renderer.cpp)

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "aeroact/config/checked.hpp"
-
 namespace aeroact::control {
 namespace {
 
@@ -14,22 +12,11 @@ Vec3 vee(const Mat3& S) {
 
 }  // namespace
 
-GeometricGains GeometricGains::from_config(const config::Config& cfg) {
-  GeometricGains g;
-  g.position = config::get_vec3(cfg, "control.geometric.position_gain", config::Bound::NonNegative);
-  g.velocity = config::get_vec3(cfg, "control.geometric.velocity_gain", config::Bound::NonNegative);
-  g.attitude = config::get_vec3(cfg, "control.geometric.attitude_gain", config::Bound::NonNegative);
-  g.max_tilt_deg = cfg.get<double>("control.geometric.max_tilt_deg");
-  if (!(g.max_tilt_deg > 0 && g.max_tilt_deg < 90))
-    throw config::ConfigError("config key 'control.geometric.max_tilt_deg': must be in (0, 90)");
-  return g;
-}
-
 GeometricController::GeometricController(GeometricGains gains, double mass, double gravity)
     : gains_(std::move(gains)), mass_(mass), gravity_(gravity) {}
 
 RateSetpoint GeometricController::compute(const trajectory::FlatOutput& ref, const MeasuredState& s) const {
-  Vec3 acc = ref.a + gains_.position.cwiseProduct(ref.p - s.p) + gains_.velocity.cwiseProduct(ref.v - s.v) +
+  Vec3 acc = ref.a + gains_.position_gain.cwiseProduct(ref.p - s.p) + gains_.velocity_gain.cwiseProduct(ref.v - s.v) +
              Vec3(0, 0, gravity_);
   // Keep the thrust direction within the tilt limit (and pointing up).
   acc.z() = std::max(acc.z(), 0.2 * gravity_);
@@ -50,7 +37,7 @@ RateSetpoint GeometricController::compute(const trajectory::FlatOutput& ref, con
   out.attitude_error_rad = std::acos(std::clamp(0.5 * ((flat.R.transpose() * R).trace() - 1), -1.0, 1.0));
   out.collective_thrust_n = mass_ * acc.dot(R.col(2));
   out.collective_thrust_n = std::max(out.collective_thrust_n, 0.0);
-  out.body_rates = R.transpose() * flat.R * flat.body_rates - gains_.attitude.cwiseProduct(e_R);
+  out.body_rates = R.transpose() * flat.R * flat.body_rates - gains_.attitude_gain.cwiseProduct(e_R);
   return out;
 }
 

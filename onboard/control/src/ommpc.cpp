@@ -2,38 +2,13 @@
 
 #include <cmath>
 
-#include "aeroact/config/checked.hpp"
 #include "aeroact/trajectory/so3.hpp"
 
 namespace aeroact::control {
 
 namespace so3 = trajectory::so3;
-OmMpcSettings OmMpcSettings::from_config(const config::Config& cfg, double mass, double max_total_thrust) {
-  OmMpcSettings s;
-  const std::string b = "tracker.mpc.";
-  s.horizon = cfg.get<int>(b + "horizon");
-  if (s.horizon < 2 || s.horizon > 200) throw config::ConfigError("config key '" + b + "horizon': must be 2..200");
-  s.dt = cfg.get<double>(b + "dt");
-  if (!(s.dt > 0 && s.dt <= 0.1)) throw config::ConfigError("config key '" + b + "dt': must be in (0, 0.1]");
-  s.weight_position = config::get_vec3(cfg, b + "weight_position", config::Bound::NonNegative);
-  s.weight_velocity = config::get_vec3(cfg, b + "weight_velocity", config::Bound::NonNegative);
-  s.weight_attitude = config::get_vec3(cfg, b + "weight_attitude", config::Bound::NonNegative);
-  s.weight_thrust = cfg.get<double>(b + "weight_thrust");
-  s.weight_rates = config::get_vec3(cfg, b + "weight_rates", config::Bound::NonNegative);
-  if (!(s.weight_thrust > 0) || !(s.weight_rates.array() > 0).all())
-    throw config::ConfigError("config keys '" + b + "weight_thrust/weight_rates': must be positive");
-  s.terminal_scale = cfg.get<double>(b + "terminal_scale");
-  s.min_collective_accel = cfg.get<double>(b + "min_thrust_ratio") * max_total_thrust / mass;
-  s.max_collective_accel = cfg.get<double>(b + "max_thrust_ratio") * max_total_thrust / mass;
-  s.max_body_rate = config::get_vec3(cfg, b + "max_body_rate", config::Bound::NonNegative);
-  s.solver.rho = cfg.get<double>(b + "admm_rho");
-  s.solver.tolerance = cfg.get<double>(b + "tolerance");
-  s.solver.max_iterations = cfg.get<int>(b + "max_iterations");
-  return s;
-}
-
 OmMpc::OmMpc(OmMpcSettings settings, double mass, double gravity)
-    : settings_(std::move(settings)), mass_(mass), gravity_(gravity), solver_(settings_.solver) {}
+    : settings_(std::move(settings)), mass_(mass), gravity_(gravity), solver_(settings_.solver()) {}
 
 BoxLqrProblem<9, 4> OmMpc::build(const FlatReference& reference, double t, const MeasuredState& state,
                                  std::vector<trajectory::FlatState>* flat_out) const {

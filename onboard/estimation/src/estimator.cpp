@@ -19,7 +19,7 @@ EstimatorSettings EstimatorSettings::from_config(const config::Config& cfg) {
   if (s.output_rate_hz < 100) throw config::ConfigError("config key 'estimator.output_rate_hz': must be >= 100");
   s.mocap_latency_s = config::get_number(cfg, "estimator.mocap_latency_s", config::Bound::NonNegative);
   auto& e = s.eskf;
-  e.gravity = config::get_number(cfg, "sim.gravity", config::Bound::Positive);
+  e.gravity = config::get_number(cfg, "vehicle.gravity", config::Bound::Positive);
   e.accel_noise = config::get_number(cfg, "estimator.accel_noise", config::Bound::Positive);
   e.gyro_noise = config::get_number(cfg, "estimator.gyro_noise", config::Bound::Positive);
   e.accel_bias_walk = config::get_number(cfg, "estimator.accel_bias_walk", config::Bound::Positive);

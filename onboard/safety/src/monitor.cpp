@@ -1,4 +1,5 @@
 #include "aeroact/safety/monitor.hpp"
+#include "aeroact/control/config.hpp"
 
 #include <cmath>
 #include <sstream>
@@ -115,9 +116,9 @@ SafetySettings SafetySettings::from_config(const config::Config& cfg) {
   if (!(s.geofence_min.array() < s.geofence_max.array()).all())
     throw config::ConfigError("config keys 'safety.triggers.geofence.min/max': min must be below max");
   s.mass = positive("vehicle.mass");
-  s.gravity = positive("sim.gravity");
+  s.gravity = positive("vehicle.gravity");
   s.max_total_thrust = 4 * positive("vehicle.max_motor_thrust");
-  s.gains = control::GeometricGains::from_config(cfg);
+  s.gains = control::geometric_gains_from_config(cfg);
   s.mocap_filter.mocap_position_std = positive("estimator.mocap_position_std");
   s.mocap_filter.reset_after_rejections = cfg.get<int>("safety.mocap_reset_after_rejections");
   if (s.mocap_filter.reset_after_rejections < 1)

@@ -1,4 +1,5 @@
 #include "aeroact/tracker/tracker.hpp"
+#include "aeroact/control/config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,9 +20,9 @@ TrackerSettings TrackerSettings::from_config(const config::Config& cfg) {
   else
     throw config::ConfigError("config key 'tracker.controller': '" + controller + "' is not om_mpc | se3");
   s.mass = cfg.get<double>("vehicle.mass");
-  s.gravity = cfg.get<double>("sim.gravity");
-  s.mpc = control::OmMpcSettings::from_config(cfg, s.mass, 4 * cfg.get<double>("vehicle.max_motor_thrust"));
-  s.gains = control::GeometricGains::from_config(cfg);
+  s.gravity = config::get_number(cfg, "vehicle.gravity", config::Bound::Positive);
+  s.mpc = control::mpc_settings_from_config(cfg, s.mass, 4 * cfg.get<double>("vehicle.max_motor_thrust"));
+  s.gains = control::geometric_gains_from_config(cfg);
   s.handoff = HandoffSettings::from_config(cfg);
   s.rate_hz = cfg.get<double>("tracker.rate_hz");
   s.delay.command_delay_s = cfg.get<double>("tracker.delay_model.command_delay_s");

@@ -1,6 +1,6 @@
 #include "aeroact/trajectory/settings.hpp"
 
-#include "aeroact/config/config.hpp"
+#include "aeroact/config/checked.hpp"
 
 namespace aeroact::trajectory {
 
@@ -23,7 +23,7 @@ TrajectorySettings TrajectorySettings::from_config(const config::Config& cfg) {
   s.yaw.max_rate = cfg.get<double>("trajectory.yaw_rate_limit");
   s.yaw.min_speed = cfg.get<double>("trajectory.yaw_min_speed");
   s.yaw.min_distance = cfg.get<double>("trajectory.yaw_min_distance");
-  s.gravity = cfg.get<double>("trajectory.gravity");
+  s.gravity = config::get_number(cfg, "vehicle.gravity", config::Bound::Positive);
   s.limits.max_r = cfg.get<double>("trajectory.limits.max_r");
   s.limits.max_v_end = cfg.get<double>("trajectory.limits.max_v_end");
   s.limits.max_a_end = cfg.get<double>("trajectory.limits.max_a_end");

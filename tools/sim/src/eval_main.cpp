@@ -5,6 +5,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "aeroact/control/config.hpp"
 #include "aeroact/sim/batch.hpp"
 #include "aeroact/sim/data_files.hpp"
 #include "aeroact/sim/node.hpp"
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
     const auto node_settings = sim::SimNodeSettings::from_config(cfg);
     const uint64_t first_seed = seed >= 0 ? static_cast<uint64_t>(seed) : settings.seed;
     sim::PilotSettings pilot;
-    pilot.gains = control::GeometricGains::from_config(cfg);
+    pilot.gains = control::geometric_gains_from_config(cfg);
     std::vector<world::Scenario> loaded;
     for (const auto& s : scenarios) loaded.push_back(world::Scenario::load(sim::cli::find_data_file(s)));
 

@@ -1,4 +1,5 @@
 // aeroact-sim-pilot: the simulator's scripted privileged pilot as its own process over DDS.
+#include "aeroact/control/config.hpp"
 #include "aeroact/runner/runner.hpp"
 #include "aeroact/sim/pilot_node.hpp"
 #include "aeroact/sim/simulator.hpp"
@@ -36,7 +37,7 @@ options:
     const auto settings = sim::SimSettings::from_config(cfg);
     sim::PilotSettings pilot;
     pilot.replan_hz = replan_hz;
-    pilot.gains = control::GeometricGains::from_config(cfg);
+    pilot.gains = control::geometric_gains_from_config(cfg);
     auto pilot_node = std::make_shared<sim::PilotNode>(sim::SimNodeSettings::from_config(cfg), pilot, node,
                                                        settings.vehicle.mass, settings.gravity);
     auto sent = std::make_shared<long>(0);

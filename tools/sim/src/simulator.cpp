@@ -1,5 +1,7 @@
 #include "aeroact/sim/simulator.hpp"
 
+#include "aeroact/config/checked.hpp"
+
 #include <cmath>
 
 #include "aeroact/config/config.hpp"
@@ -13,7 +15,7 @@ SimSettings SimSettings::from_config(const config::Config& cfg) {
   s.physics_rate_hz = cfg.get<double>("sim.physics_rate_hz");
   if (s.physics_rate_hz < 500 || s.physics_rate_hz > 20000)
     throw config::ConfigError("config key 'sim.physics_rate_hz': must be 500..20000 (RK4 step of at most 2 ms)");
-  s.gravity = cfg.get<double>("sim.gravity");
+  s.gravity = config::get_number(cfg, "vehicle.gravity", config::Bound::Positive);
   s.seed = cfg.get<uint64_t>("sim.seed");
   s.ground_truth_rate_hz = cfg.get<double>("sim.ground_truth_rate_hz");
   if (!(s.ground_truth_rate_hz > 0))

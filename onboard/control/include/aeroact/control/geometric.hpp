@@ -15,12 +15,12 @@ namespace aeroact::control {
 using trajectory::Mat3;
 using trajectory::Vec3;
 
+// control.geometric, declared in geometric.params (defaults, bounds, units); loaded by
+// aeroact/control/config.hpp.
 struct GeometricGains {
-  Vec3 position = Vec3(6, 6, 8);                                 // 1/s^2
-  Vec3 velocity = Vec3(4, 4, 5);                                 // 1/s
-  Vec3 attitude = Vec3(8, 8, 4);                                 // rad/s per rad of attitude error
-  double max_tilt_deg = 45;                                      // desired thrust direction is limited to this tilt
-  static GeometricGains from_config(const config::Config& cfg);  // `control.geometric`
+#define AEROACT_PARAM(type, name, def, bound, unit, doc) type name = type def;
+#include "aeroact/control/geometric.params"
+#undef AEROACT_PARAM
 };
 
 struct MeasuredState {

@@ -15,19 +15,17 @@
 
 namespace aeroact::control {
 
+// tracker.mpc, declared in ommpc.params (defaults, bounds, units); loaded by
+// aeroact/control/config.hpp, which also sets the collective acceleration box of the vehicle.
 struct OmMpcSettings {
-  int horizon = 20;
-  double dt = 0.01;
-  Vec3 weight_position = Vec3::Constant(15000), weight_velocity = Vec3::Constant(40),
-       weight_attitude = Vec3::Constant(80);
-  double weight_thrust = 0.5;
-  Vec3 weight_rates = Vec3::Constant(0.6);
-  double terminal_scale = 1.0;         // Qf = terminal_scale * Q
-  double min_collective_accel = 2.0;   // m/s^2
-  double max_collective_accel = 30.0;  // m/s^2 (thrust / mass)
-  Vec3 max_body_rate = Vec3(8, 8, 4);  // rad/s
-  BoxLqrSettings solver;
-  static OmMpcSettings from_config(const config::Config& cfg, double mass, double max_total_thrust);  // `tracker.mpc`
+#define AEROACT_PARAM(type, name, def, bound, unit, doc) type name = type def;
+#include "aeroact/control/ommpc.params"
+#undef AEROACT_PARAM
+  // Derived from min/max_thrust_ratio and the vehicle (ratio * max total thrust / mass), m/s^2.
+  double min_collective_accel = 0, max_collective_accel = 0;
+  BoxLqrSettings solver() const {
+    return {admm_rho, tolerance, max_iterations};
+  }
 };
 
 // A reference the MPC samples over its horizon: flat outputs at absolute time t (seconds).

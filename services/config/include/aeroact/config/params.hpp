@@ -1,0 +1,59 @@
+#pragma once
+// Parameters declared once. A package lists a section's parameters in a .params file, one line
+// each:
+//   AEROACT_PARAM(type, name, (default), bound, "unit", "meaning")
+// type: int | double | Vec3; bound: Any | NonNegative | Positive | Within(lo, hi) (inclusive).
+// From that one line come
+//  - the struct field with its default, in the package's plain struct (no config dependency,
+//    so math libraries stay free of it):
+//      struct Gains {
+//      #define AEROACT_PARAM(type, name, def, bound, unit, doc) type name = type def;
+//      #include "aeroact/control/geometric.params"
+//      #undef AEROACT_PARAM
+//      };
+//  - the loader's read with its bound check, in the package's config adapter:
+//      #define AEROACT_PARAM(...) AEROACT_PARAM_READ(__VA_ARGS__)  (with `out`, `cfg`, `prefix`)
+//  - the key with its default, unit and bound in the compiled-in defaults: defaults.yaml names
+//    the file (`section: !params path/to/file.params`), expanded at build time by
+//    services/config/embed_defaults.cmake, so overrides are checked against it as any key.
+// Adding a parameter is that one line.
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "aeroact/config/checked.hpp"
+
+namespace aeroact::config {
+
+// An inclusive range (an open lower end for Positive).
+struct ParamBound {
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;
+  std::string describe() const;
+};
+namespace param_bound {
+inline const ParamBound Any{};
+inline const ParamBound NonNegative{0, std::numeric_limits<double>::infinity(), false};
+inline const ParamBound Positive{0, std::numeric_limits<double>::infinity(), true};
+inline ParamBound Within(double lo, double hi) {
+  return {lo, hi, false};
+}
+}  // namespace param_bound
+
+void check_param(double x, const ParamBound& bound, const std::string& key);
+
+template <class T>
+T get_param(const Config& cfg, const std::string& key, const ParamBound& bound);
+template <>
+double get_param<double>(const Config& cfg, const std::string& key, const ParamBound& bound);
+template <>
+int get_param<int>(const Config& cfg, const std::string& key, const ParamBound& bound);
+template <>
+Eigen::Vector3d get_param<Eigen::Vector3d>(const Config& cfg, const std::string& key, const ParamBound& bound);
+
+}  // namespace aeroact::config
+
+// Reads every parameter of `out` from section `prefix` ("control.geometric.") of `cfg`.
+#define AEROACT_PARAM_READ(type, name, def, bound, unit, doc) \
+  out.name = ::aeroact::config::get_param<type>(cfg, prefix + #name, ::aeroact::config::param_bound::bound);
