@@ -2,12 +2,11 @@
 #include "aeroact/estimation/node.hpp"
 #include "aeroact/runner/runner.hpp"
 
-int main(int argc, char** argv) {
-  using namespace aeroact;
-  runner::Program p;
-  p.name = "aeroact-estimator";
-  p.node_name = "aeroact_estimator";
-  p.usage = R"(usage: aeroact-estimator [options]
+namespace {
+
+using namespace aeroact;
+
+const char* kUsage = R"(usage: aeroact-estimator [options]
 
 Estimates the vehicle's state from motion capture (geometry_msgs/PoseStamped, as vrpn_mocap and
 mocap4ros2 publish it) and the IMU (sensor_msgs/Imu): an error-state Kalman filter on SO(3),
@@ -17,13 +16,16 @@ aeroact_msgs/EstimatorStatus (health) in the vehicle's namespace (the topics of 
 
 options:
 )";
-  p.start = [](const config::Config& cfg, transport::Node& node) {
-    auto estimator = std::make_shared<estimation::EstimatorNode>(estimation::EstimatorSettings::from_config(cfg), node);
-    return runner::Running{estimator,
-                           cfg.get<std::string>("estimator.mode"),
-                           {},
-                           [estimator] { return std::to_string(estimator->published()) + " outputs published"; },
-                           {}};
-  };
-  return runner::run(p, argc, argv);
+
+runner::Running start(const config::Config& cfg, transport::Node& node) {
+  auto estimator = std::make_shared<estimation::EstimatorNode>(estimation::EstimatorSettings::from_config(cfg), node);
+  auto published = [estimator] { return std::to_string(estimator->published()) + " outputs published"; };
+  return {.keep = estimator, .ready = cfg.get<std::string>("estimator.mode"), .summary = published};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return runner::run({.name = "aeroact-estimator", .node_name = "aeroact_estimator", .usage = kUsage, .start = start},
+                     argc, argv);
 }

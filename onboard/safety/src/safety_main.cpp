@@ -2,12 +2,11 @@
 #include "aeroact/runner/runner.hpp"
 #include "aeroact/safety/node.hpp"
 
-int main(int argc, char** argv) {
-  using namespace aeroact;
-  runner::Program p;
-  p.name = "aeroact-safety";
-  p.node_name = "aeroact_safety";
-  p.usage = R"(usage: aeroact-safety [options]
+namespace {
+
+using namespace aeroact;
+
+const char* kUsage = R"(usage: aeroact-safety [options]
 
 Owns the flight mode (disarmed, armed, takeoff, hover, policy, hold, land, killed) and what the
 flight controller receives on fc/command: the tracker's commands in policy mode only, otherwise
@@ -21,14 +20,19 @@ tick.
 
 options:
 )";
-  p.start = [](const config::Config& cfg, transport::Node& node) {
-    const auto settings = safety::SafetySettings::from_config(cfg);
-    auto monitor = std::make_shared<safety::SafetyNode>(settings, node);
-    return runner::Running{monitor,
-                           safety::to_string(settings.initial_mode),
-                           [monitor](const std::atomic<bool>& stop) { monitor->run(stop); },
-                           {},
-                           {}};
-  };
-  return runner::run(p, argc, argv);
+
+runner::Running start(const config::Config& cfg, transport::Node& node) {
+  const auto settings = safety::SafetySettings::from_config(cfg);
+  auto monitor = std::make_shared<safety::SafetyNode>(settings, node);
+  // Its own loop: a step per control period, or per /clock tick on simulation time.
+  return {.keep = monitor,
+          .ready = safety::to_string(settings.initial_mode),
+          .run = [monitor](const std::atomic<bool>& stop) { monitor->run(stop); }};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return runner::run({.name = "aeroact-safety", .node_name = "aeroact_safety", .usage = kUsage, .start = start}, argc,
+                     argv);
 }

@@ -2,12 +2,11 @@
 #include "aeroact/runner/runner.hpp"
 #include "aeroact/tracker/node.hpp"
 
-int main(int argc, char** argv) {
-  using namespace aeroact;
-  runner::Program p;
-  p.name = "aeroact-tracker";
-  p.node_name = "aeroact_tracker";
-  p.usage = R"(usage: aeroact-tracker [options]
+namespace {
+
+using namespace aeroact;
+
+const char* kUsage = R"(usage: aeroact-tracker [options]
 
 Turns ActionChunks (policy/action_chunk) into a time-indexed reference (absolute time from each
 chunk's t_exec or t_obs; stale, late, replayed, malformed and flipped-frame chunks refused, and
@@ -20,13 +19,16 @@ go out as a LatencyReport on latency/report (aeroact-latency shows them).
 
 options:
 )";
-  p.start = [](const config::Config& cfg, transport::Node& node) {
-    auto tracker = std::make_shared<tracker::TrackerNode>(tracker::TrackerSettings::from_config(cfg), node);
-    return runner::Running{tracker,
-                           cfg.get<std::string>("tracker.controller"),
-                           {},
-                           [tracker] { return std::to_string(tracker->commands()) + " commands sent"; },
-                           {}};
-  };
-  return runner::run(p, argc, argv);
+
+runner::Running start(const config::Config& cfg, transport::Node& node) {
+  auto tracker = std::make_shared<tracker::TrackerNode>(tracker::TrackerSettings::from_config(cfg), node);
+  auto sent = [tracker] { return std::to_string(tracker->commands()) + " commands sent"; };
+  return {.keep = tracker, .ready = cfg.get<std::string>("tracker.controller"), .summary = sent};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return runner::run({.name = "aeroact-tracker", .node_name = "aeroact_tracker", .usage = kUsage, .start = start}, argc,
+                     argv);
 }

@@ -19,10 +19,10 @@ namespace aeroact::runner {
 // What a started process runs. `keep` owns the components (destroyed before the DDS node).
 struct Running {
   std::shared_ptr<void> keep;
-  std::string ready;                                  // shown as "<program> ready: <ready>"
-  std::function<void(const std::atomic<bool>&)> run;  // the process's loop; empty: wait for a signal
-  std::function<std::string()> summary;               // the closing lines; empty: none
-  std::function<int()> exit_code;                     // after run; empty: 0
+  std::string ready = {};                                  // shown as "<program> ready: <ready>"
+  std::function<void(const std::atomic<bool>&)> run = {};  // the process's loop; empty: wait for a signal
+  std::function<std::string()> summary = {};               // the closing lines; empty: none
+  std::function<int()> exit_code = {};                     // after run; empty: 0
 };
 
 struct Program {
@@ -32,12 +32,12 @@ struct Program {
   bool takes_vehicle_id = true;
   bool takes_sim_time = true;  // false for the simulator: it is the /clock
   // The program's own flags: true if `arg` was one (read its value with args.value()).
-  std::function<bool(cli::Args& args, const std::string& arg)> flag;
+  std::function<bool(cli::Args& args, const std::string& arg)> flag = {};
   // Work that needs no DDS (e.g. render one frame and exit): an exit code when it did it all,
   // nullopt to go on and join the domain. Empty: always go on.
-  std::function<std::optional<int>(const config::Config& cfg)> offline;
+  std::function<std::optional<int>(const config::Config& cfg)> offline = {};
   // Reads its settings from `cfg` and starts on `node` (throws on a bad configuration).
-  std::function<Running(const config::Config& cfg, transport::Node& node)> start;
+  std::function<Running(const config::Config& cfg, transport::Node& node)> start = {};
   std::string exit_codes = "0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error";
 };
 
