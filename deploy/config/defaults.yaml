@@ -57,14 +57,7 @@ trajectory:
   yaw_min_speed: 0.3         # m/s: below it, velocity mode holds the yaw
   yaw_min_distance: 0.3      # m: within it, endpoint mode holds the yaw
   # A chunk outside these limits is refused with the action and field that broke them.
-  limits:
-    max_r: 10.0              # m, endpoint distance of one action
-    max_v_end: 5.0           # m/s
-    max_a_end: 8.0           # m/s^2
-    max_speed: 6.0           # m/s, peak along any segment (whole T)
-    max_accel: 12.0          # m/s^2
-    max_jerk: 80.0           # m/s^3
-    samples_per_segment: 64  # peak search resolution
+  limits: !params services/trajectory/include/aeroact/trajectory/limits.params
 
 vehicle:
   # The airframe, shared by the simulator and the tracker. Default: a 3.5-inch cinewhoop class
@@ -181,11 +174,7 @@ estimator:
   mocap_only:
     jerk_noise: 30.0             # m/s^3
     gate_sigma: 6.0
-  health:
-    degraded_mocap_age_s: 0.1
-    lost_mocap_age_s: 0.5
-    degraded_position_std_m: 0.05
-    lost_position_std_m: 0.5
+  health: !params onboard/estimation/include/aeroact/estimation/health.params
 
 safety:
   # The safety monitor owns the flight mode (disarmed -> armed -> takeoff -> hover -> policy ->
@@ -345,21 +334,8 @@ inference:
       encode_timeout_s: 5.0      # the observation encoder
   heartbeat_hz: 5.0
 
-expert:
-  # The privileged SITL expert (inference.model.kind: expert; offboard/expert): plans candidate
-  # chunks with ground truth of the simulator's episode and serves their mixture as the model.
-  scenario: ""                   # the scenario file the simulator runs (its seed comes from sim/status)
-  cruise_speed: 1.2              # m/s along the planned path
-  search_standoff: 1.5           # m, horizontal distance kept from the searched object's centre
-  search_altitude: 1.2           # m
-  track_standoff: 2.5            # m behind the target, along its path
-  track_lateral: 0.4             # m, lateral offset of the side candidates (tracking)
-  clearance: 0.45                # m from obstacles (vehicle radius + margin)
-  candidates: 3                  # OMPL runs per observation (plus the straight line when free)
-  planning_time_s: 0.05          # per run
-  chunk_std: 0.03                # per action element, of each mixture component
-  length_temperature_m: 1.0      # candidate weight exp(-(length - shortest) / this)
-  planner_seed: 1
+# The privileged SITL expert (inference.model.kind: expert; aeroact-inference-sitl).
+expert: !params offboard/expert/include/aeroact/expert/expert.params
 
 clocksync:
   # NTP-style clock offset between the onboard computer (client) and the offboard one (server):

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "aeroact/config/checked.hpp"
 #include "aeroact/config/config.hpp"
+#include "aeroact/config/params.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/sampler/mixture.hpp"
 #include "aeroact/trajectory/frames.hpp"
@@ -136,26 +136,16 @@ struct MixtureContext : model::ModelContext {
 }  // namespace
 
 ExpertSettings ExpertSettings::from_config(const config::Config& cfg) {
-  using config::Bound;
-  ExpertSettings s;
-  const std::string b = "expert.";
-  s.scenario = cfg.get<std::string>(b + "scenario");
-  s.cruise_speed = config::get_number(cfg, b + "cruise_speed", Bound::Positive);
-  s.search_standoff = config::get_number(cfg, b + "search_standoff", Bound::NonNegative);
-  s.search_altitude = config::get_number(cfg, b + "search_altitude", Bound::Positive);
-  s.track_standoff = config::get_number(cfg, b + "track_standoff", Bound::NonNegative);
-  s.track_lateral = config::get_number(cfg, b + "track_lateral", Bound::NonNegative);
-  s.clearance = config::get_number(cfg, b + "clearance", Bound::Positive);
-  s.candidates = static_cast<int>(config::get_number(cfg, b + "candidates", Bound::Positive));
-  s.planning_time_s = config::get_number(cfg, b + "planning_time_s", Bound::Positive);
-  s.chunk_std = config::get_number(cfg, b + "chunk_std", Bound::Positive);
-  s.length_temperature_m = config::get_number(cfg, b + "length_temperature_m", Bound::Positive);
-  s.planner_seed = cfg.get<uint64_t>(b + "planner_seed");
+  ExpertSettings out;
+  const std::string prefix = "expert.";
+#define AEROACT_PARAM(...) AEROACT_PARAM_READ(__VA_ARGS__)
+#include "aeroact/expert/expert.params"
+#undef AEROACT_PARAM
   const auto traj = trajectory::TrajectorySettings::from_config(cfg);
-  s.spec = traj.spec;
-  s.yaw = traj.yaw;
-  s.limits = traj.limits;
-  return s;
+  out.spec = traj.spec;
+  out.yaw = traj.yaw;
+  out.limits = traj.limits;
+  return out;
 }
 
 const world::SceneObject* pick_target(const std::string& instruction, const world::Scene& scene) {

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "aeroact/config/checked.hpp"
+#include "aeroact/config/params.hpp"
 
 namespace aeroact::estimation {
 EstimatorSettings EstimatorSettings::from_config(const config::Config& cfg) {
@@ -38,13 +39,13 @@ EstimatorSettings EstimatorSettings::from_config(const config::Config& cfg) {
   s.mocap_only.gate_sigma = config::get_number(cfg, "estimator.mocap_only.gate_sigma", config::Bound::Positive);
   s.mocap_only.mocap_position_std = e.mocap_position_std;
   s.mocap_only.reset_after_rejections = e.reset_after_rejections;
-  s.health.degraded_mocap_age_s =
-      config::get_number(cfg, "estimator.health.degraded_mocap_age_s", config::Bound::Positive);
-  s.health.lost_mocap_age_s = config::get_number(cfg, "estimator.health.lost_mocap_age_s", config::Bound::Positive);
-  s.health.degraded_position_std_m =
-      config::get_number(cfg, "estimator.health.degraded_position_std_m", config::Bound::Positive);
-  s.health.lost_position_std_m =
-      config::get_number(cfg, "estimator.health.lost_position_std_m", config::Bound::Positive);
+  {
+    auto& out = s.health;
+    const std::string prefix = "estimator.health.";
+#define AEROACT_PARAM(...) AEROACT_PARAM_READ(__VA_ARGS__)
+#include "aeroact/estimation/health.params"
+#undef AEROACT_PARAM
+  }
   return s;
 }
 

@@ -37,6 +37,24 @@ int get_param<int>(const Config& cfg, const std::string& key, const ParamBound& 
 }
 
 template <>
+uint64_t get_param<uint64_t>(const Config& cfg, const std::string& key, const ParamBound& bound) {
+  const double x = cfg.get<double>(key);
+  if (!(x >= 0) || x != std::floor(x)) throw ConfigError("config key '" + key + "': must be an integer >= 0");
+  check_param(x, bound, key);
+  return cfg.get<uint64_t>(key);  // exact, where a double would round above 2^53
+}
+
+template <>
+bool get_param<bool>(const Config& cfg, const std::string& key, const ParamBound&) {
+  return cfg.get<bool>(key);
+}
+
+template <>
+std::string get_param<std::string>(const Config& cfg, const std::string& key, const ParamBound&) {
+  return cfg.get<std::string>(key);
+}
+
+template <>
 Eigen::Vector3d get_param<Eigen::Vector3d>(const Config& cfg, const std::string& key, const ParamBound& bound) {
   const auto v = cfg.get<std::vector<double>>(key);
   if (v.size() != 3) throw ConfigError("config key '" + key + "': expected 3 numbers");

@@ -1,6 +1,6 @@
 #include "aeroact/trajectory/settings.hpp"
 
-#include "aeroact/config/checked.hpp"
+#include "aeroact/config/params.hpp"
 
 namespace aeroact::trajectory {
 
@@ -24,15 +24,12 @@ TrajectorySettings TrajectorySettings::from_config(const config::Config& cfg) {
   s.yaw.min_speed = cfg.get<double>("trajectory.yaw_min_speed");
   s.yaw.min_distance = cfg.get<double>("trajectory.yaw_min_distance");
   s.gravity = config::get_number(cfg, "vehicle.gravity", config::Bound::Positive);
-  s.limits.max_r = cfg.get<double>("trajectory.limits.max_r");
-  s.limits.max_v_end = cfg.get<double>("trajectory.limits.max_v_end");
-  s.limits.max_a_end = cfg.get<double>("trajectory.limits.max_a_end");
-  s.limits.max_speed = cfg.get<double>("trajectory.limits.max_speed");
-  s.limits.max_accel = cfg.get<double>("trajectory.limits.max_accel");
-  s.limits.max_jerk = cfg.get<double>("trajectory.limits.max_jerk");
-  s.limits.samples_per_segment = cfg.get<int>("trajectory.limits.samples_per_segment");
-  if (s.limits.samples_per_segment < 2) {
-    throw ConfigError("config key 'trajectory.limits.samples_per_segment' must be at least 2");
+  {
+    auto& out = s.limits;
+    const std::string prefix = "trajectory.limits.";
+#define AEROACT_PARAM(...) AEROACT_PARAM_READ(__VA_ARGS__)
+#include "aeroact/trajectory/limits.params"
+#undef AEROACT_PARAM
   }
   return s;
 }

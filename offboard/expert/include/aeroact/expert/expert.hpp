@@ -35,19 +35,11 @@ class Scene;
 
 namespace aeroact::expert {
 
+// `expert`, declared in expert.params (defaults, bounds, units), and the action space.
 struct ExpertSettings {
-  std::string scenario;  // scenario file of the episode the simulator runs
-  double cruise_speed = 1.2;
-  double search_standoff = 1.5;  // m, horizontal, from the searched object's centre
-  double search_altitude = 1.2;
-  double track_standoff = 2.5;  // m behind the target along its path
-  double track_lateral = 0.4;   // m, lateral offset of the side candidates
-  double clearance = 0.45;      // m, vehicle radius plus margin kept from obstacles
-  int candidates = 3;
-  double planning_time_s = 0.05;  // per OMPL run
-  double chunk_std = 0.03;        // per action element, of each mixture component
-  double length_temperature_m = 1.0;
-  uint64_t planner_seed = 1;
+#define AEROACT_PARAM(type, name, def, bound, unit, doc) type name = type def;
+#include "aeroact/expert/expert.params"
+#undef AEROACT_PARAM
   trajectory::ChunkSpec spec;
   trajectory::YawRule yaw;
   trajectory::VehicleLimits limits;

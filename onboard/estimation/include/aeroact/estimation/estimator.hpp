@@ -17,11 +17,11 @@ class Config;
 
 namespace aeroact::estimation {
 
+// estimator.health, declared in health.params (defaults, bounds, units).
 struct HealthParams {
-  double degraded_mocap_age_s = 0.1;
-  double lost_mocap_age_s = 0.5;
-  double degraded_position_std_m = 0.05;
-  double lost_position_std_m = 0.5;
+#define AEROACT_PARAM(type, name, def, bound, unit, doc) type name = type def;
+#include "aeroact/estimation/health.params"
+#undef AEROACT_PARAM
 };
 
 struct EstimatorSettings {

@@ -16,6 +16,8 @@ inline const char* kCommonHelp = R"(  --config FILE          YAML configuration 
   --implementation NAME  fastdds | cyclonedds (default: config / AEROACT_DDS_IMPLEMENTATION)
   --domain N             DDS domain id (default: config / ROS_DOMAIN_ID)
   --network MODE         default | loopback | unicast
+  --print-config         print the configuration these flags give (every key, .params sections
+                         expanded) and exit
   -h, --help             this text
 )";
 
@@ -44,8 +46,19 @@ class Args {
         sets_.push_back("transport.domain_id=" + std::to_string(static_cast<long>(number())));
       else if (a == "--network")
         sets_.push_back("transport.network=" + value());
+      else if (a == "--print-config")
+        print_config_ = true;
       else if (!handle(a))
         usage_error("unknown argument '" + a + "'");
+    }
+    if (print_config_) {
+      try {
+        std::cout << load().dump() << "\n";
+      } catch (const std::exception& e) {
+        std::cerr << program_ << ": " << e.what() << "\n";
+        std::exit(3);
+      }
+      std::exit(0);
     }
   }
   // The value after the current flag.
@@ -83,6 +96,7 @@ class Args {
   char** argv_;
   int i_ = 0;
   std::string config_file_;
+  bool print_config_ = false;
   std::vector<std::string> sets_;
 };
 

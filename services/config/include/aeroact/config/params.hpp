@@ -2,7 +2,8 @@
 // Parameters declared once. A package lists a section's parameters in a .params file, one line
 // each:
 //   AEROACT_PARAM(type, name, (default), bound, "unit", "meaning")
-// type: int | double | Vec3; bound: Any | NonNegative | Positive | Within(lo, hi) (inclusive).
+// type: int | uint64_t | double | bool | std::string | Vec3; bound: Any | NonNegative | Positive |
+// Within(lo, hi) (inclusive; numbers only).
 // From that one line come
 //  - the struct field with its default, in the package's plain struct (no config dependency,
 //    so math libraries stay free of it):
@@ -19,6 +20,7 @@
 // Adding a parameter is that one line.
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 
@@ -49,6 +51,12 @@ template <>
 double get_param<double>(const Config& cfg, const std::string& key, const ParamBound& bound);
 template <>
 int get_param<int>(const Config& cfg, const std::string& key, const ParamBound& bound);
+template <>
+uint64_t get_param<uint64_t>(const Config& cfg, const std::string& key, const ParamBound& bound);
+template <>
+bool get_param<bool>(const Config& cfg, const std::string& key, const ParamBound& bound);
+template <>
+std::string get_param<std::string>(const Config& cfg, const std::string& key, const ParamBound& bound);
 template <>
 Eigen::Vector3d get_param<Eigen::Vector3d>(const Config& cfg, const std::string& key, const ParamBound& bound);
 

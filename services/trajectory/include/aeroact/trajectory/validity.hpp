@@ -8,14 +8,11 @@
 
 namespace aeroact::trajectory {
 
+// trajectory.limits, declared in limits.params (defaults, bounds, units).
 struct VehicleLimits {
-  double max_r = 10.0;           // m, endpoint distance
-  double max_v_end = 5.0;        // m/s
-  double max_a_end = 8.0;        // m/s^2
-  double max_speed = 6.0;        // m/s along any segment
-  double max_accel = 12.0;       // m/s^2 along any segment
-  double max_jerk = 80.0;        // m/s^3 along any segment
-  int samples_per_segment = 64;  // peak search: this many equal steps over T, plus the ends
+#define AEROACT_PARAM(type, name, def, bound, unit, doc) type name = type def;
+#include "aeroact/trajectory/limits.params"
+#undef AEROACT_PARAM
 };
 
 struct Verdict {
