@@ -96,8 +96,8 @@ class Observer {
                                                std::lock_guard lock(mutex_);
                                                sim_ = m;
                                              });
-    truth_sub_ =
-        node_->create_subscription(topics::kGroundTruth, [this](const nav_msgs::msg::Odometry& m, const SampleInfo&) {
+    truth_sub_ = node_->create_subscription(
+        topics::kGroundTruth.best_effort(), [this](const nav_msgs::msg::Odometry& m, const SampleInfo&) {
           const auto& p = m.pose().pose().position();
           const auto& q = m.pose().pose().orientation();
           const auto& v = m.twist().twist().linear();

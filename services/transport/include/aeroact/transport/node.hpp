@@ -261,7 +261,8 @@ class Node {
   }
 
   // A topic of the table (aeroact/topics/topics.hpp): its remapped name, its type, the QoS its
-  // publisher offers (a subscriber may keep its own depth: topic.with_depth(n)).
+  // publisher offers (a subscriber may keep its own depth, topic.with_depth(n), or listen best
+  // effort, topic.best_effort()).
   template <class T>
   std::unique_ptr<Publisher<T>> create_publisher(const Topic<T>& topic) {
     return create_publisher<T>(resolve(topic.name, topic.ns), topic.qos);

@@ -20,6 +20,12 @@ struct Topic {
     t.qos.depth = depth;
     return t;
   }
+  // The same topic heard best effort (a monitor that must never make its publisher resend).
+  Topic best_effort() const {
+    Topic t = *this;
+    t.qos.reliability = Reliability::BestEffort;
+    return t;
+  }
   // The same topic in another vehicle's namespace.
   Topic in_namespace(std::string vehicle_ns) const {
     Topic t = *this;
