@@ -9,7 +9,7 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_defaults.cmake
   DEPENDS ${AEROACT_CONFIG_DIR}/defaults.yaml ${CMAKE_CURRENT_SOURCE_DIR}/embed_defaults.cmake ${AEROACT_PARAMS_FILES}
   VERBATIM)
-add_library(aeroact_config STATIC src/config.cpp src/params.cpp ${defaults_cpp})
+add_library(aeroact_config STATIC src/config.cpp src/checked.cpp src/params.cpp ${defaults_cpp})
 target_include_directories(aeroact_config PUBLIC include)
 find_package(Eigen3 REQUIRED NO_MODULE)
 target_link_libraries(aeroact_config PUBLIC yaml-cpp Eigen3::Eigen PRIVATE aeroact_warnings)

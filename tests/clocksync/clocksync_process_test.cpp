@@ -56,7 +56,7 @@ TEST(ClockSyncProcess, AServerClockStepIsDetectedAndReported) {
   clocksync::ClockSyncSettings s;
   time::SystemClock system;
   clocksync::ShiftedClock server_clock(system, 0.02, 0);
-  clocksync::ClockSyncServer server(s, server_clock, node);
+  clocksync::ClockSyncServer server(server_clock, node);
   clocksync::ClockSyncClient client(s, system, 0, 1, node);
   auto offsets = node.create_subscription<aeroact_msgs::msg::ClockOffset>("clock/offset", transport::Qos::latched());
   ASSERT_TRUE(test::eventually([&] { return client.estimate().valid && client.estimate().samples >= 20; },

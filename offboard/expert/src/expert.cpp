@@ -213,7 +213,7 @@ std::pair<std::shared_ptr<const world::Episode>, double> ExpertModel::episode_fo
 }
 
 std::vector<Candidate> ExpertModel::candidates(const observation::Observation& obs) {
-  std::lock_guard plan(plan_mutex_);  // OMPL's random generator is the process's
+  std::lock_guard lock(mutex_);  // one planning at a time: OMPL's random generator is the process's
   const auto [episode, episode_time_s] = episode_for(obs);
   const world::Episode& ep = *episode;
   // Planned from where the chunk will start (the service's plan start at t_exec), else the

@@ -1,7 +1,5 @@
 #include "aeroact/inference/node.hpp"
 
-#include "aeroact/topics/topics.hpp"
-
 #include <malloc.h>
 
 #include <algorithm>
@@ -12,6 +10,7 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
 #include "aeroact/msg/eigen.hpp"
+#include "aeroact/topics/topics.hpp"
 
 namespace aeroact::inference {
 namespace {

@@ -1,13 +1,12 @@
 #include "aeroact/estimation/node.hpp"
 
-#include "aeroact/topics/topics.hpp"
-
 #include <cmath>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
 #include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/topics/topics.hpp"
 #include "aeroact/trajectory/frames.hpp"
 
 namespace aeroact::estimation {

@@ -1,11 +1,10 @@
 #include "aeroact/safety/node.hpp"
 
-#include "aeroact/topics/topics.hpp"
-
 #include <thread>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
+#include "aeroact/topics/topics.hpp"
 
 namespace aeroact::safety {
 namespace {

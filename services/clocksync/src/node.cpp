@@ -1,14 +1,12 @@
 #include "aeroact/clocksync/node.hpp"
 
-#include "aeroact/topics/topics.hpp"
-
-#include <thread>
-
 #include <chrono>
+#include <thread>
 
 #include "aeroact/config/checked.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
+#include "aeroact/topics/topics.hpp"
 
 namespace aeroact::clocksync {
 namespace {
@@ -47,9 +45,7 @@ bool ShiftedClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout
   return true;
 }
 
-ClockSyncServer::ClockSyncServer(const ClockSyncSettings& /*settings: the server needs none of them*/,
-                                 const time::Clock& clock, transport::Node& node)
-    : clock_(clock) {
+ClockSyncServer::ClockSyncServer(const time::Clock& clock, transport::Node& node) : clock_(clock) {
   pong_pub_ = node.create_publisher(topics::kClockPong);
   ping_sub_ = node.create_subscription(
       topics::kClockPing.with_depth(20), [this](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) {

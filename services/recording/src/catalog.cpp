@@ -60,12 +60,10 @@ std::string qos_name(const transport::Qos& qos) {
 
 std::vector<CatalogTopic> stack_topics(const config::Config& cfg) {
   // The table (services/topics), under this configuration's remaps.
-  const auto remaps = transport::NodeOptions::from_config(cfg, "catalog", {}).remaps;
+  const auto remaps = transport::remaps_from_config(cfg);
   std::vector<CatalogTopic> out;
-  for (const auto& t : topics::all()) {
-    auto it = remaps.find(t.name);
-    out.push_back({it == remaps.end() ? t.name : it->second, t.type, t.qos, t.constant, t.publisher});
-  }
+  for (const auto& t : topics::all())
+    out.push_back({transport::remapped(remaps, t.name), t.type, t.qos, t.constant, t.publisher});
   return out;
 }
 

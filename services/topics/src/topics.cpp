@@ -7,7 +7,7 @@ namespace aeroact::topics {
 const std::vector<TopicInfo>& all() {
   static const std::vector<TopicInfo> table{
 #define AEROACT_TOPIC(constant, name, package, type, qos, depth, publisher) \
-  {#constant, name, #package "::msg::dds_::" #type "_", #qos, transport::Qos::qos(depth), publisher},
+  {#constant, name, #package "::msg::dds_::" #type "_", #qos, publisher},
 #include "aeroact/topics/topics.def"
 #undef AEROACT_TOPIC
   };

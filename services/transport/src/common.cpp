@@ -76,6 +76,24 @@ bool parse_implementation(const std::string& text, Implementation& out) {
   return true;
 }
 
+std::map<std::string, std::string> remaps_from_config(const config::Config& cfg) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : cfg.get<std::vector<std::string>>("transport.remap")) {
+    const auto at = e.find(":=");
+    const std::string from = at == std::string::npos ? "" : e.substr(0, at);
+    const std::string to = at == std::string::npos ? "" : e.substr(at + 2);
+    if (from.empty() || to.empty()) throw TransportError("config key 'transport.remap': '" + e + "' is not from:=to");
+    if (!out.emplace(from, to).second)
+      throw TransportError("config key 'transport.remap': '" + from + "' is remapped twice");
+  }
+  return out;
+}
+
+const std::string& remapped(const std::map<std::string, std::string>& remaps, const std::string& name) {
+  auto it = remaps.find(name);
+  return it == remaps.end() ? name : it->second;
+}
+
 std::map<std::string, std::string> process_environment() {
   std::map<std::string, std::string> env;
   for (char** e = environ; e && *e; ++e) {
@@ -97,14 +115,7 @@ NodeOptions NodeOptions::from_config(const config::Config& cfg, const std::strin
     throw TransportError("config key 'transport.vehicle_id': must be an integer 0..4294967295");
   o.vehicle_id = static_cast<uint32_t>(vehicle_id);
   o.use_sim_time = cfg.get<bool>("transport.use_sim_time");
-  for (const auto& e : cfg.get<std::vector<std::string>>("transport.remap")) {
-    const auto at = e.find(":=");
-    const std::string from = at == std::string::npos ? "" : e.substr(0, at);
-    const std::string to = at == std::string::npos ? "" : e.substr(at + 2);
-    if (from.empty() || to.empty()) throw TransportError("config key 'transport.remap': '" + e + "' is not from:=to");
-    if (!o.remaps.emplace(from, to).second)
-      throw TransportError("config key 'transport.remap': '" + from + "' is remapped twice");
-  }
+  o.remaps = remaps_from_config(cfg);
   std::string impl = cfg.get<std::string>("transport.implementation");
   std::string impl_origin = "config key transport.implementation";
   if (auto it = env.find("AEROACT_DDS_IMPLEMENTATION"); it != env.end() && !it->second.empty()) {

@@ -1,8 +1,7 @@
 #include "aeroact/transport/node.hpp"
 
-#include "aeroact/msg/rosgraph_msgs.hpp"
-
 #include "aeroact/log/log.hpp"
+#include "aeroact/msg/rosgraph_msgs.hpp"
 
 namespace aeroact::transport {
 
@@ -75,8 +74,7 @@ Node::~Node() {
 }
 
 std::string Node::resolve(const std::string& name, const std::string& ns) const {
-  auto it = options_.remaps.find(name);
-  const std::string& used = it == options_.remaps.end() ? name : it->second;
+  const std::string& used = remapped(options_.remaps, name);
   if (ns.empty() || used.starts_with('/')) return used;
   return "/" + ns + "/" + used;
 }

@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     time::SystemClock system;
     if (role == "server") {
       clocksync::ShiftedClock clock(system, settings.inject_offset_s, settings.inject_drift_ppm);
-      clocksync::ClockSyncServer server(settings, clock, node);
+      clocksync::ClockSyncServer server(clock, node);
       std::cout << "aeroact-clocksync ready (server)" << std::endl;
       while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
       std::cout << "aeroact-clocksync: " << server.answered() << " pings answered" << std::endl;

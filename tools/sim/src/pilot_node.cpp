@@ -1,13 +1,12 @@
 #include "aeroact/sim/pilot_node.hpp"
 
-#include "aeroact/topics/topics.hpp"
-
 #include <chrono>
 #include <thread>
 
 #include "aeroact/log/log.hpp"
 #include "aeroact/sim/wire.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/topics/topics.hpp"
 
 namespace aeroact::sim {
 

@@ -89,9 +89,8 @@ class ExpertModel : public model::ActionModel {
   // The vehicle's episode and its episode time at t_obs; ModelError before any status.
   std::pair<std::shared_ptr<const world::Episode>, double> episode_for(const observation::Observation& obs);
   ExpertSettings settings_;
-  mutable std::mutex mutex_;        // last_
+  mutable std::mutex mutex_;        // last_, and one planning at a time
   mutable std::mutex truth_mutex_;  // known_
-  std::mutex plan_mutex_;           // one planning at a time
   std::map<uint32_t, Known> known_;
   std::vector<Candidate> last_;
 };

@@ -41,7 +41,6 @@ class ModelRegistry {
   // `summary` is the one line --help shows. A kind registered twice is a programming error
   // (std::logic_error).
   void add(const std::string& kind, const std::string& summary, ModelFactory factory);
-  bool has(const std::string& kind) const { return entries_.count(kind) > 0; }
   // Builds a model of `kind`; an unknown kind throws std::invalid_argument naming the kinds
   // this program has.
   std::unique_ptr<ActionModel> create(const std::string& kind, const ModelSite& site) const;

@@ -45,7 +45,7 @@ class ShiftedClock : public time::Clock {
 
 class ClockSyncServer {
  public:
-  ClockSyncServer(const ClockSyncSettings& settings, const time::Clock& clock, transport::Node& node);
+  ClockSyncServer(const time::Clock& clock, transport::Node& node);
   ~ClockSyncServer();
   uint64_t answered() const { return answered_.load(); }
 

@@ -19,46 +19,37 @@
 //    services/config/embed_defaults.cmake, so overrides are checked against it as any key.
 // Adding a parameter is that one line.
 #include <Eigen/Core>
-#include <cmath>
 #include <cstdint>
-#include <limits>
 #include <string>
 
 #include "aeroact/config/checked.hpp"
 
 namespace aeroact::config {
 
-// An inclusive range (an open lower end for Positive).
-struct ParamBound {
-  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
-  bool lo_open = false;
-  std::string describe() const;
-};
+// The bound column of a .params line (checked.hpp's ranges).
 namespace param_bound {
-inline const ParamBound Any{};
-inline const ParamBound NonNegative{0, std::numeric_limits<double>::infinity(), false};
-inline const ParamBound Positive{0, std::numeric_limits<double>::infinity(), true};
-inline ParamBound Within(double lo, double hi) {
+inline const Range Any = range_of(Bound::Any);
+inline const Range NonNegative = range_of(Bound::NonNegative);
+inline const Range Positive = range_of(Bound::Positive);
+inline Range Within(double lo, double hi) {
   return {lo, hi, false};
 }
 }  // namespace param_bound
 
-void check_param(double x, const ParamBound& bound, const std::string& key);
-
 template <class T>
-T get_param(const Config& cfg, const std::string& key, const ParamBound& bound);
+T get_param(const Config& cfg, const std::string& key, const Range& range);
 template <>
-double get_param<double>(const Config& cfg, const std::string& key, const ParamBound& bound);
+double get_param<double>(const Config& cfg, const std::string& key, const Range& range);
 template <>
-int get_param<int>(const Config& cfg, const std::string& key, const ParamBound& bound);
+int get_param<int>(const Config& cfg, const std::string& key, const Range& range);
 template <>
-uint64_t get_param<uint64_t>(const Config& cfg, const std::string& key, const ParamBound& bound);
+uint64_t get_param<uint64_t>(const Config& cfg, const std::string& key, const Range& range);
 template <>
-bool get_param<bool>(const Config& cfg, const std::string& key, const ParamBound& bound);
+bool get_param<bool>(const Config& cfg, const std::string& key, const Range& range);
 template <>
-std::string get_param<std::string>(const Config& cfg, const std::string& key, const ParamBound& bound);
+std::string get_param<std::string>(const Config& cfg, const std::string& key, const Range& range);
 template <>
-Eigen::Vector3d get_param<Eigen::Vector3d>(const Config& cfg, const std::string& key, const ParamBound& bound);
+Eigen::Vector3d get_param<Eigen::Vector3d>(const Config& cfg, const std::string& key, const Range& range);
 
 }  // namespace aeroact::config
 

@@ -25,11 +25,10 @@ namespace aeroact::topics {
 #undef AEROACT_TOPIC
 
 struct TopicInfo {
-  std::string constant;    // "kState"
-  std::string name;        // "estimator/state"
-  std::string type;        // DDS type name: "aeroact_msgs::msg::dds_::StateSnapshot_"
-  std::string qos;         // sensor | control | latched
-  transport::Qos offered;  // with its depth
+  std::string constant;  // "kState"
+  std::string name;      // "estimator/state"
+  std::string type;      // DDS type name: "aeroact_msgs::msg::dds_::StateSnapshot_"
+  std::string qos;       // sensor | control | latched (the profile; its depth is the constant's)
   std::string publisher;
 };
 

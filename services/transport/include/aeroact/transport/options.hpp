@@ -65,6 +65,11 @@ struct NodeOptions {
 // The process environment as a map (for from_config).
 std::map<std::string, std::string> process_environment();
 
+// transport.remap ("from:=to" entries) as a map; throws TransportError naming a bad entry.
+std::map<std::string, std::string> remaps_from_config(const config::Config& cfg);
+// `name` as `remaps` rename it (itself when none does).
+const std::string& remapped(const std::map<std::string, std::string>& remaps, const std::string& name);
+
 // ROS 2 naming: "odom" in namespace "drone0" -> "rt/drone0/odom"; "/clock" -> "rt/clock".
 std::string dds_topic_name(const std::string& ns, const std::string& topic);
 
