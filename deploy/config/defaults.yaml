@@ -150,6 +150,14 @@ control:
   # scripted pilot): PD on position/velocity, P on attitude error, flatness feedforward.
   geometric: !params onboard/control/include/aeroact/control/geometric.params
 
+mocap:
+  # The motion-capture clients (aeroact-mocap-natnet, aeroact-mocap-vrpn) publish one
+  # geometry_msgs/PoseStamped per rigid body listed here, on <namespace>/mocap/pose, z-up, stamped
+  # with the capture time: [{name: RaceQuad, namespace: drone0}] (Motive's asset name), or
+  # {id: 2, namespace: drone1} (its streaming id); namespace omitted: the client's own.
+  rigid_bodies: []
+  natnet: !params onboard/mocap/include/aeroact/mocap/natnet.params
+
 estimator:
   # imu_mocap: error-state Kalman filter on SO(3), IMU propagation, mocap correction at the
   # capture time (latency compensated); mocap_only: constant-acceleration filter on the poses.

@@ -11,7 +11,8 @@ namespace aeroact::test {
 // Every test that touches DDS uses its own domain id, listed here so that no two collide when
 // ctest runs them in parallel. Range 100..199 is reserved for tests. Parametrized tests over
 // backend pairings use four consecutive ids from base * 4 - 300 (base 101..108 -> 104..135),
-// so the plain ids below start at 140. 170..189: the fault matrix's missions (tests/CMakeLists.txt).
+// so the plain ids below start at 140. 170..189: the fault matrix's missions (tests/CMakeLists.txt);
+// 190 on: after them.
 enum Domain : uint32_t {
   kLoopbackAllTypes = 101,
   kKeyedInstances = 104,
@@ -43,6 +44,8 @@ enum Domain : uint32_t {
   kSecurityProcess = 166,
   kNodeSimClock = 167,
   kTopicRemap = 168,
+  kNatNetMulticast = 169,
+  kNatNetUnicast = 190,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,
