@@ -10,11 +10,14 @@
 # LatencyReports written up (OUT/latency/: latency.md, latency.csv, PNG histograms and series).
 # The simulator's metrics go to OUT/result.json; every process logs to OUT/<process>.log.
 #
+# AEROACT_SITL_MOCAP=natnet flies the mocap through NatNet (aeroact-natnet-server as Motive,
+# aeroact-mocap-natnet onboard; AEROACT_NATNET_PORT picks its command port, default 1510).
+#
 # usage: deploy/fly_mission.sh SCENARIO SEED DURATION_S RATE_HZ OUT [extra aeroact-inference-sitl args...]
 # exit codes: 0 flown (result.json says how well), 1 a process failed or the mission did not run, 2 usage
 set -euo pipefail
 if [[ $# -lt 5 || "$1" == "-h" || "$1" == "--help" ]]; then
-  sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'
   [[ $# -lt 5 && "${1:-}" != "-h" && "${1:-}" != "--help" ]] && exit 2 || exit 0
 fi
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,12 +25,22 @@ BUILD="${AEROACT_BUILD_DIR:-$ROOT/build}"
 SCENARIO="$1" SEED="$2" DURATION="$3" RATE="$4" OUT="$5"
 shift 5
 INSTRUCTION="$(sed -n 's/^instruction: *//p' "$SCENARIO")"
+MOCAP_VARS=()
+case "${AEROACT_SITL_MOCAP:-dds}" in
+  dds) ;;
+  natnet)
+    PORT="${AEROACT_NATNET_PORT:-1510}"
+    # The simulator's poses are the mocap PC's: renamed so only the NatNet client publishes mocap/pose.
+    MOCAP_VARS=(--var natnet=true --var natnet_port="$PORT" --var natnet_data_port="$((PORT + 1))"
+                --var "sim_args=--set transport.remap=[mocap/pose:=sim/mocap_pose]") ;;
+  *) echo "AEROACT_SITL_MOCAP='$AEROACT_SITL_MOCAP': expected dds or natnet" >&2; exit 2 ;;
+esac
 mkdir -p "$OUT"
 rm -f "$OUT/result.json"
 cd "$ROOT"
 "$BUILD/tools/launch/aeroact-launch" deploy/launch/sitl_mission.yaml --var scenario="$SCENARIO" \
   --var instruction="$INSTRUCTION" --var seed="$SEED" --var duration="$DURATION" --var rate="$RATE" \
-  --var out="$OUT" --var inference_args="$*" > "$OUT/launch.log" 2>&1 || {
+  --var out="$OUT" --var inference_args="$*" "${MOCAP_VARS[@]}" > "$OUT/launch.log" 2>&1 || {
   echo "launch failed:"; tail -20 "$OUT/launch.log"; exit 1; }
 sed 's/^/   /' "$OUT/operator.log" | grep -E "accepted|mode|refused|error" || true
 grep -h "^metrics" "$OUT/sim.log" | sed 's/^/   /' || true

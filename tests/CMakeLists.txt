@@ -147,13 +147,16 @@ target_compile_definitions(expert_tests PRIVATE AEROACT_SCENARIOS="${CMAKE_SOURC
 gtest_discover_tests(expert_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(mission_process_tests mission/mission_process_test.cpp)
+find_package(Eigen3 REQUIRED NO_MODULE)
 target_link_libraries(mission_process_tests PRIVATE aeroact_process aeroact_transport aeroact_recording aeroact_time
-  aeroact_test_support aeroact_warnings)
+  aeroact_test_support Eigen3::Eigen aeroact_warnings)
 target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference-sitl
-  aeroact-operator aeroact-record aeroact-mcap-info aeroact-latency aeroact-clocksync)
-gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200)
+  aeroact-operator aeroact-record aeroact-mcap-info aeroact-latency aeroact-clocksync aeroact-natnet-server
+  aeroact-mocap-natnet)
+# Two whole stacks at once on two cores would judge the machine, not the stack: one at a time.
+gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200 RESOURCE_LOCK full_stack)
 
 add_executable(launch_tests launch/launcher_test.cpp)
 target_link_libraries(launch_tests PRIVATE aeroact_launch aeroact_test_support aeroact_warnings)

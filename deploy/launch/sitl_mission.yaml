@@ -9,6 +9,12 @@ variables:
   rate: "2"                 # inference Hz
   out: build/launch/sitl-mission
   inference_args: ""        # extra aeroact-inference-sitl arguments, e.g. "--guidance rtc" (words)
+  # Mocap as in a room with OptiTrack: the simulator's poses go out as NatNet (aeroact-natnet-server,
+  # the mocap PC) and come back through aeroact-mocap-natnet (onboard) instead of straight over DDS.
+  natnet: "false"
+  natnet_port: "1510"       # its command port; the data port is the next one
+  natnet_data_port: "1511"
+  sim_args: ""              # extra aeroact-sim arguments (words)
 log_dir: ${out}
 processes:
   # First in, last out: the recording spans the whole flight (flight.mcap: every stack topic).
@@ -19,12 +25,31 @@ processes:
     args: [--network, loopback, --quiet, -o, "${out}/flight.mcap"]
     on_exit: ignore
     ready_text: aeroact-record ready
+  - name: natnet-server
+    group: sim
+    program: aeroact-natnet-server
+    implementation: fastdds
+    enabled: "${natnet}"
+    args: [--network, loopback, --from-dds, --body, "drone0:1:drone0", --topic, sim/mocap_pose,
+           --port, "${natnet_port}", --data-port, "${natnet_data_port}", --clock-offset, "-3600"]
+    on_exit: stop_all
+    ready_text: aeroact-natnet-server ready
+  - name: natnet-client
+    group: onboard
+    program: aeroact-mocap-natnet
+    implementation: cyclonedds
+    enabled: "${natnet}"
+    args: [--network, loopback, --set, mocap.natnet.local_address=127.0.0.1,
+           --set, "mocap.natnet.command_port=${natnet_port}", --set, "mocap.natnet.data_port=${natnet_data_port}",
+           --set, "mocap.rigid_bodies=[{name: drone0, namespace: drone0}]"]
+    on_exit: stop_all       # no flight without mocap
+    ready_text: aeroact-mocap-natnet ready
   - name: sim
     group: sim
     program: aeroact-sim
     implementation: fastdds
     args: [--network, loopback, --scenario, "${scenario}", --seed, "${seed}", --duration, "${duration}",
-           --start-on-mission, --results, "${out}/result.json"]
+           --start-on-mission, --results, "${out}/result.json", {split: "${sim_args}"}]
     on_exit: stop_all       # the episode is over (or the simulator died): the launch ends
     ready_text: aeroact-sim ready
   - name: estimator

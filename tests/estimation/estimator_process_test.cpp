@@ -8,6 +8,7 @@
 #include <map>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/time/time.hpp"
@@ -96,6 +97,49 @@ TEST(EstimatorProcess, TracksGroundTruthOverDdsAndReportsLossOfMocap) {
   int ok = 0;
   for (const auto& s : statuses) ok += s.health() == aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_OK;
   EXPECT_GT(ok, 300);
+}
+
+// imu_mocap with poses and no IMU (a mocap client up, no FC bridge): instead of publishing
+// nothing, the estimator says why, in its status and its log.
+TEST(EstimatorProcess, SaysSoWhenPosesArriveWithoutAnImu) {
+  const fs::path dir = test::temp_dir("est-noimu");
+  const uint32_t domain = test::kEstimatorNoImu;
+  auto opts = test::loopback_options("mocap", transport::Implementation::CycloneDds, domain);
+  opts.ns = "drone0";
+  transport::Node node(opts);
+  std::mutex mutex;
+  std::vector<aeroact_msgs::msg::EstimatorStatus> statuses;
+  auto sub = node.create_subscription<aeroact_msgs::msg::EstimatorStatus>(
+      "estimator/status", transport::Qos::control(100),
+      [&](const aeroact_msgs::msg::EstimatorStatus& m, const transport::SampleInfo&) {
+        std::lock_guard lock(mutex);
+        statuses.push_back(m);
+      });
+  auto poses = node.create_publisher<geometry_msgs::msg::PoseStamped>("mocap/pose", transport::Qos::sensor(5));
+  process::ChildProcess estimator({AEROACT_ESTIMATOR_BIN, "--network", "loopback", "--domain", std::to_string(domain)},
+                                  {}, (dir / "estimator.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "estimator.log").string(), "ready", std::chrono::seconds(10)));
+  auto said_so = [&] {
+    std::lock_guard lock(mutex);
+    for (const auto& st : statuses)
+      if (st.health() == aeroact_msgs::msg::EstimatorStatus_Constants::HEALTH_LOST &&
+          st.detail().find("no IMU on imu/data: use estimator.mode=mocap_only") != std::string::npos)
+        return true;
+    return false;
+  };
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!said_so() && std::chrono::steady_clock::now() < until) {
+    geometry_msgs::msg::PoseStamped p;
+    p.header().stamp(time::from_ns(time::SystemClock().now_ns()));
+    p.header().frame_id("world");
+    p.pose().position().z(1.0);
+    p.pose().orientation().w(1.0);
+    poses->publish(p);
+    std::this_thread::sleep_for(std::chrono::milliseconds(8));
+  }
+  EXPECT_TRUE(said_so()) << test::read_file(dir / "estimator.log");
+  EXPECT_EQ(estimator.stop(), 0);
+  EXPECT_NE(test::read_file(dir / "estimator.log").find("no IMU on imu/data"), std::string::npos);
 }
 
 }  // namespace

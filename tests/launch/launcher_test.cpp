@@ -142,4 +142,21 @@ TEST(Launcher, ExitPolicyFromAVariable) {
   }
 }
 
+// A variant leaves processes out by a variable (the SITL mission's NatNet mocap).
+TEST(Launcher, ProcessesEnabledByAVariable) {
+  const std::string text =
+      "name: t\nvariables: {natnet: 'false'}\nprocesses:\n  - {name: a, program: /bin/true}\n"
+      "  - {name: b, program: /bin/true, enabled: '${natnet}'}\n";
+  EXPECT_EQ(launch::LaunchFile::parse(text, "t.yaml").processes.size(), 1u);
+  const auto with = launch::LaunchFile::parse(text, "t.yaml", {{"natnet", "true"}});
+  ASSERT_EQ(with.processes.size(), 2u);
+  EXPECT_EQ(with.processes[1].name, "b");
+  try {
+    launch::LaunchFile::parse(text, "t.yaml", {{"natnet", "yes"}});
+    ADD_FAILURE() << "enabled: yes was accepted";
+  } catch (const launch::LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find("enabled: 'yes' is not true | false"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace

@@ -5,10 +5,15 @@
 // (the tracker's LatencyReports in it) are in order within the chunk and increase chunk by chunk.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/msg/geometry_msgs.hpp"
+#include "aeroact/msg/nav_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/recording/mcap.hpp"
 #include "aeroact/time/time.hpp"
@@ -89,6 +94,81 @@ TEST(MissionProcess, DistributedStackReachesTheNamedObjectWithoutCollision) {
   for (size_t i = 1; i < accepted.size(); ++i)
     for (int k = 0; k < 7; ++k) EXPECT_GT(accepted[i][k], accepted[i - 1][k]) << "report " << i << " stamp " << k;
   EXPECT_NE(test::read_file(dir / "latency" / "latency.md").find("end to end"), std::string::npos);
+}
+
+// The same mission with the mocap through NatNet, as in a room with OptiTrack: the simulator's
+// poses go out from aeroact-natnet-server (a mocap PC whose clock is an hour off) and come back
+// through aeroact-mocap-natnet. It flies like the direct-DDS flight, and the poses' stamps are
+// the capture times: against the recorded ground truth, the time shift that fits them best is
+// within 2 ms of zero (a stamp on arrival would be 10 ms late: the simulated mocap latency).
+TEST(MissionProcess, MocapThroughNatNetFliesWithCaptureStamps) {
+  const fs::path dir = test::temp_dir("mission-natnet");
+  process::ChildProcess mission(
+      {"/bin/bash", AEROACT_SOURCE_DIR "/deploy/fly_mission.sh",
+       AEROACT_SOURCE_DIR "/deploy/scenarios/search_yellow_mat.yaml", "3", "20", "2", dir.string()},
+      {{"ROS_DOMAIN_ID", std::to_string(test::kMissionNatNet)},
+       {"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR},
+       {"AEROACT_SITL_MOCAP", "natnet"},
+       {"AEROACT_NATNET_PORT", "44510"}},
+      (dir / "mission.log").string());
+  const auto code = mission.wait(std::chrono::seconds(150));
+  ASSERT_TRUE(code.has_value()) << test::read_file(dir / "mission.log");
+  ASSERT_EQ(*code, 0) << test::read_file(dir / "mission.log") << test::read_file(dir / "launch.log");
+  const std::string results = test::read_file(dir / "result.json");
+  EXPECT_NE(results.find("\"success\": true"), std::string::npos) << results;
+  EXPECT_NE(results.find("\"collided\": false"), std::string::npos) << results;
+  const std::string client = test::read_file(dir / "natnet-client.log");
+  EXPECT_NE(client.find("server clock synced"), std::string::npos) << client;
+  EXPECT_NE(client.find("refused 0"), std::string::npos) << client;
+  EXPECT_EQ(test::read_file(dir / "safety.log").find("policy -> hold"), std::string::npos);
+
+  const auto file = recording::read_mcap((dir / "flight.mcap").string());
+  std::map<int64_t, Eigen::Vector3d> truth;
+  std::vector<std::pair<int64_t, Eigen::Vector3d>> poses;
+  for (const auto& m : file.messages) {
+    const auto& topic = file.channels.at(m.channel_id).topic;
+    if (topic == "/drone0/sim/ground_truth") {
+      nav_msgs::msg::Odometry o;
+      ASSERT_EQ(transport::deserialize(m.data, o), "");
+      const auto& p = o.pose().pose().position();
+      truth[time::to_ns(o.header().stamp())] = {p.x(), p.y(), p.z()};
+    } else if (topic == "/drone0/mocap/pose") {
+      geometry_msgs::msg::PoseStamped ps;
+      ASSERT_EQ(transport::deserialize(m.data, ps), "");
+      const auto& p = ps.pose().position();
+      poses.push_back({time::to_ns(ps.header().stamp()), {p.x(), p.y(), p.z()}});
+    }
+  }
+  ASSERT_GT(poses.size(), 2000u);  // 120 Hz over the flight
+  auto truth_at = [&](int64_t t) -> std::optional<Eigen::Vector3d> {
+    auto after = truth.lower_bound(t);
+    if (after == truth.end() || after == truth.begin()) return std::nullopt;
+    auto before = std::prev(after);
+    const double a = static_cast<double>(t - before->first) / static_cast<double>(after->first - before->first);
+    return before->second + a * (after->second - before->second);
+  };
+  // Only where the vehicle moves does a stamp error show as a position error.
+  auto moving = [&](int64_t t) {
+    const auto a = truth_at(t - 50'000'000), b = truth_at(t + 50'000'000);
+    return a && b && (*b - *a).norm() / 0.1 > 0.3;
+  };
+  double best_shift_ms = 0, best_rms = 1e9;
+  for (int shift_ms = -20; shift_ms <= 20; ++shift_ms) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& [t, p] : poses) {
+      if (!moving(t)) continue;
+      const auto g = truth_at(t + int64_t{shift_ms} * 1'000'000);
+      if (!g) continue;
+      sum += (p - *g).squaredNorm();
+      ++n;
+    }
+    ASSERT_GT(n, 200) << "too little motion to judge the stamps";
+    const double rms = std::sqrt(sum / n);
+    if (rms < best_rms) best_rms = rms, best_shift_ms = shift_ms;
+  }
+  EXPECT_LE(std::abs(best_shift_ms), 2.0) << "pose stamps vs. ground truth (ms); rms " << best_rms;
+  EXPECT_LT(best_rms, 0.003) << "m";
 }
 
 }  // namespace

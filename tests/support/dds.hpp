@@ -46,6 +46,8 @@ enum Domain : uint32_t {
   kTopicRemap = 168,
   kNatNetMulticast = 169,
   kNatNetUnicast = 190,
+  kMissionNatNet = 191,
+  kEstimatorNoImu = 192,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

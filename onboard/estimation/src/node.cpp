@@ -1,6 +1,7 @@
 #include "aeroact/estimation/node.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/log/log.hpp"
@@ -58,6 +59,12 @@ void EstimatorNode::on_imu(const sensor_msgs::msg::Imu& msg) {
   const auto& f = msg.linear_acceleration();
   const auto& w = msg.angular_velocity();
   estimator_.add_imu({t, Vec3(f.x(), f.y(), f.z()), Vec3(w.x(), w.y(), w.z())});
+  ++imu_samples_;
+  last_imu_wall_ = std::chrono::steady_clock::now();
+  if (warned_no_imu_) {
+    log::info(kLog, "IMU samples on imu/data again");
+    warned_no_imu_ = false;
+  }
   last_sensor_t_ = std::max(last_sensor_t_, t);
   last_sensor_wall_ = std::chrono::steady_clock::now();
   if (estimator_.settings().mode == EstimatorSettings::Mode::ImuMocap && estimator_.initialized() &&
@@ -83,12 +90,38 @@ void EstimatorNode::on_pose(const geometry_msgs::msg::PoseStamped& msg) {
   last_sensor_wall_ = std::chrono::steady_clock::now();
   // Without an IMU the poses drive the output (at the mocap rate).
   if (estimator_.settings().mode == EstimatorSettings::Mode::MocapOnly && estimator_.initialized()) publish(t, false);
+  // imu_mocap with poses and no IMU would publish nothing at all: say why instead, at 10 Hz.
+  if (const auto why = missing_imu(); !why.empty()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!warned_no_imu_) log::warn(kLog, why);
+    warned_no_imu_ = true;
+    if (now - last_no_imu_status_ >= std::chrono::milliseconds(100)) {
+      last_no_imu_status_ = now;
+      publish(t, true, why);
+    }
+  }
 }
 
-void EstimatorNode::publish(double t, bool status_only) {
+std::string EstimatorNode::missing_imu() {
+  if (estimator_.settings().mode != EstimatorSettings::Mode::ImuMocap) return "";
+  const auto now = std::chrono::steady_clock::now();
+  if (!first_pose_wall_) first_pose_wall_ = now;
+  // The IMU may start a little after the mocap: no complaint before lost_imu_age_s of poses.
+  const auto since = imu_samples_ == 0 ? *first_pose_wall_ : last_imu_wall_;
+  const double age = std::chrono::duration<double>(now - since).count();
+  if (age < estimator_.settings().health.lost_imu_age_s) return "";
+  if (imu_samples_ == 0) return "no IMU on imu/data: use estimator.mode=mocap_only or an FC bridge's IMU";
+  if (age < estimator_.settings().health.lost_imu_age_s) return "";
+  std::ostringstream why;
+  why << "the IMU on imu/data is silent for " << age << " s (an FC bridge down?)";
+  return why.str();
+}
+
+void EstimatorNode::publish(double t, bool status_only, const std::string& without_imu) {
   const Estimate e = estimator_.estimate(t);
   std::string detail;
-  const Health health = estimator_.health(e, t, &detail);
+  Health health = estimator_.health(e, t, &detail);
+  if (!without_imu.empty()) health = Health::Lost, detail = without_imu;
   const auto stamp = time::from_ns(time::from_seconds(e.t));
   if (!status_only && e.initialized && health != Health::Uninitialized) {
     nav_msgs::msg::Odometry odom;

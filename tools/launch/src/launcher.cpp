@@ -94,7 +94,7 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
     if (!p.IsMap()) throw LaunchError(where + ": expected a mapping");
     allow(p,
           {"name", "group", "program", "args", "implementation", "config", "on_exit", "max_restarts", "ready_text",
-           "ready_timeout_s", "start_delay_s"},
+           "ready_timeout_s", "start_delay_s", "enabled"},
           where);
     ProcessSpec s;
     s.name = req(p, "name", where);
@@ -141,6 +141,12 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
       throw LaunchError(where + ": max_restarts / ready_timeout_s / start_delay_s must be numbers");
     }
     if (p["ready_text"]) s.ready_text = p["ready_text"].as<std::string>();
+    // enabled: "${var}" leaves a process out of a variant (checked like the others first).
+    if (p["enabled"]) {
+      const auto v = substitute(p["enabled"].as<std::string>(), vars, where + ".enabled");
+      if (v != "true" && v != "false") throw LaunchError(where + ".enabled: '" + v + "' is not true | false");
+      if (v == "false") continue;
+    }
     f.processes.push_back(std::move(s));
   }
   return f;

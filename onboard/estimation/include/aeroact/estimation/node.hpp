@@ -5,6 +5,8 @@
 #include <atomic>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "aeroact/estimation/estimator.hpp"
@@ -25,7 +27,9 @@ class EstimatorNode {
  private:
   void on_imu(const sensor_msgs::msg::Imu& msg);
   void on_pose(const geometry_msgs::msg::PoseStamped& msg);
-  void publish(double t, bool status_only);
+  // `without_imu`: imu_mocap with poses but no IMU: only a LOST status that says so.
+  void publish(double t, bool status_only, const std::string& without_imu = "");
+  std::string missing_imu();  // why the IMU is missing, or "" when it is not
   void watchdog();
 
   Estimator estimator_;
@@ -35,6 +39,10 @@ class EstimatorNode {
   double last_sensor_t_ = -1;                               // newest stamp seen
   std::chrono::steady_clock::time_point last_sensor_wall_;  // when it arrived
   std::string last_verdict_;
+  uint64_t imu_samples_ = 0;
+  std::chrono::steady_clock::time_point last_imu_wall_, last_no_imu_status_;
+  std::optional<std::chrono::steady_clock::time_point> first_pose_wall_;
+  bool warned_no_imu_ = false;
   std::shared_ptr<transport::Publisher<nav_msgs::msg::Odometry>> odom_pub_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::StateSnapshot>> state_pub_;
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::EstimatorStatus>> status_pub_;
