@@ -254,3 +254,17 @@ target_compile_definitions(mocap_process_tests PRIVATE AEROACT_NATNET_CLIENT_BIN
   AEROACT_NATNET_SERVER_BIN="$<TARGET_FILE:aeroact-natnet-server>")
 add_dependencies(mocap_process_tests aeroact-mocap-natnet aeroact-natnet-server)
 gtest_discover_tests(mocap_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Flight-controller bridges: the MSP codec, thrust and rate maps, the command guard; the MSP
+# bridge process over a pty and TCP to the fake Betaflight process.
+add_executable(fc_tests fc/msp_test.cpp)
+target_link_libraries(fc_tests PRIVATE aeroact_fc aeroact_time aeroact_test_support aeroact_warnings)
+gtest_discover_tests(fc_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(fc_process_tests fc/msp_bridge_process_test.cpp)
+target_link_libraries(fc_process_tests PRIVATE aeroact_fc aeroact_transport aeroact_messages aeroact_time
+  aeroact_process aeroact_test_support aeroact_warnings)
+target_compile_definitions(fc_process_tests PRIVATE AEROACT_FC_MSP_BIN="$<TARGET_FILE:aeroact-fc-msp>"
+  AEROACT_FAKE_BETAFLIGHT_BIN="$<TARGET_FILE:aeroact-fake-betaflight>")
+add_dependencies(fc_process_tests aeroact-fc-msp aeroact-fake-betaflight)
+gtest_discover_tests(fc_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -150,6 +150,14 @@ control:
   # scripted pilot): PD on position/velocity, P on attitude error, flatness feedforward.
   geometric: !params onboard/control/include/aeroact/control/geometric.params
 
+fc:
+  # The flight-controller bridges (aeroact-fc-msp; the README's "Real aircraft" section).
+  # Collective thrust to the FC's throttle, from one hover calibration.
+  thrust: !params onboard/fc/include/aeroact/fc/thrust_map.params
+  # Betaflight over MSP; rc: fc/command as RC channels (the Betaflight settings it assumes).
+  msp: !params onboard/fc/include/aeroact/fc/msp_bridge.params
+    rc: !params onboard/fc/include/aeroact/fc/betaflight.params
+
 mocap:
   # The motion-capture clients (aeroact-mocap-natnet, aeroact-mocap-vrpn) publish one
   # geometry_msgs/PoseStamped per rigid body listed here, on <namespace>/mocap/pose, z-up, stamped

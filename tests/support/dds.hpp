@@ -48,6 +48,8 @@ enum Domain : uint32_t {
   kNatNetUnicast = 190,
   kMissionNatNet = 191,
   kEstimatorNoImu = 192,
+  kMspBridgePty = 193,
+  kMspBridgeTcp = 194,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

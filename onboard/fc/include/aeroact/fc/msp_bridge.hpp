@@ -1,0 +1,75 @@
+#pragma once
+// aeroact-fc-msp's body: fc/command (the safety monitor's) to a Betaflight flight controller as
+// MSP_SET_RAW_RC, and its telemetry back: MSP_RAW_IMU + MSP_ATTITUDE as sensor_msgs/Imu on
+// imu/data, MSP_ANALOG as sensor_msgs/BatteryState on battery. A stale fc/command (the safety
+// monitor's fc_failsafe, or a dead link) or a command with arm=false (kill, disarm) sends
+// throttle-cut + disarm frames, and so does stopping: Betaflight would otherwise hold the last
+// sticks for its failsafe delay (150 ms + 1.5 s by default) before acting on its own.
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "aeroact/fc/betaflight.hpp"
+#include "aeroact/fc/command_guard.hpp"
+#include "aeroact/fc/msp.hpp"
+#include "aeroact/fc/thrust_map.hpp"
+#include "aeroact/link/stream.hpp"
+#include "aeroact/msg/sensor_msgs.hpp"
+#include "aeroact/transport/node.hpp"
+
+namespace aeroact::fc {
+
+struct MspBridgeSettings {
+#define AEROACT_PARAM(type, name, def, bound, unit, doc) type name = type def;
+#include "aeroact/fc/msp_bridge.params"
+#undef AEROACT_PARAM
+  static MspBridgeSettings from_config(const config::Config& cfg);  // fc.msp
+};
+
+class MspBridge {
+ public:
+  MspBridge(MspBridgeSettings settings, BetaflightRc rc, ThrustMap thrust, std::unique_ptr<link::ByteStream> stream,
+            transport::Node& node);
+  ~MspBridge();  // sends the shutdown disarm frames
+
+  std::string summary() const;
+  uint64_t rc_frames() const { return rc_frames_.load(); }
+
+ private:
+  void writer();
+  void reader();
+  void send(const msp::Frame& f);
+  void on_reply(const msp::Frame& f);
+
+  MspBridgeSettings settings_;
+  BetaflightRc rc_;
+  ThrustMap thrust_;
+  std::unique_ptr<link::ByteStream> stream_;
+  transport::Node& node_;
+  msp::Version version_;
+  mutable std::mutex mutex_;  // guard_, battery_v_, attitude_, latencies_, counters
+  std::condition_variable wake_;
+  CommandGuard guard_;
+  bool new_command_ = false;
+  uint64_t last_sent_sequence_ = 0;
+  std::vector<int64_t> latencies_ns_;  // fc/command arrival -> its RC frame written
+  double battery_v_ = 0;
+  bool have_attitude_ = false;
+  double attitude_[3] = {0, 0, 0};  // roll, pitch, yaw (rad, Betaflight's)
+  bool failsafe_ = true;            // what the last frame was
+  CommandGuard::Clock::time_point arming_until_{};
+  uint64_t failsafe_episodes_ = 0, imu_published_ = 0, battery_published_ = 0, error_replies_ = 0;
+  std::atomic<uint64_t> rc_frames_{0};
+  msp::Parser parser_;
+  std::unique_ptr<transport::Subscription<aeroact_msgs::msg::ControlCommand>> command_sub_;
+  std::unique_ptr<transport::Publisher<sensor_msgs::msg::Imu>> imu_pub_;
+  std::unique_ptr<transport::Publisher<sensor_msgs::msg::BatteryState>> battery_pub_;
+  std::mutex write_mutex_;
+  std::atomic<bool> stop_writer_{false}, stop_reader_{false};
+  std::thread writer_, reader_;
+};
+
+}  // namespace aeroact::fc

@@ -1,0 +1,283 @@
+#include "aeroact/fc/msp_bridge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Geometry>
+
+#include "aeroact/config/params.hpp"
+#include "aeroact/log/log.hpp"
+#include "aeroact/time/time.hpp"
+#include "aeroact/topics/topics.hpp"
+
+namespace aeroact::fc {
+namespace {
+
+constexpr const char* kLog = "fc-msp";
+constexpr size_t kLatencySamples = 1 << 16;
+
+}  // namespace
+
+MspBridgeSettings MspBridgeSettings::from_config(const config::Config& cfg) {
+  MspBridgeSettings out;
+  const std::string prefix = "fc.msp.";
+#define AEROACT_PARAM(...) AEROACT_PARAM_READ(__VA_ARGS__)
+#include "aeroact/fc/msp_bridge.params"
+#undef AEROACT_PARAM
+  if (out.msp_version != "v1" && out.msp_version != "v2")
+    throw config::ConfigError("config key 'fc.msp.msp_version': '" + out.msp_version + "', expected v1 or v2");
+  if (out.device.rfind("tcp:", 0) != 0 && !link::is_supported_baud(out.baud))
+    throw config::ConfigError("config key 'fc.msp.baud': " + std::to_string(out.baud) +
+                              " is not a standard rate (115200, 230400, 460800, 921600, 1000000, ...)");
+  return out;
+}
+
+MspBridge::MspBridge(MspBridgeSettings settings, BetaflightRc rc, ThrustMap thrust,
+                     std::unique_ptr<link::ByteStream> stream, transport::Node& node)
+    : settings_(std::move(settings)),
+      rc_(std::move(rc)),
+      thrust_(std::move(thrust)),
+      stream_(std::move(stream)),
+      node_(node),
+      version_(settings_.msp_version == "v1" ? msp::Version::V1 : msp::Version::V2),
+      guard_(node.vehicle_id(), settings_.command_timeout_s, settings_.max_command_age_s,
+             settings_.max_command_future_s),
+      parser_([this](const msp::Frame& f) { on_reply(f); }) {
+  imu_pub_ = node.create_publisher(topics::kImu);
+  battery_pub_ = node.create_publisher(topics::kBattery);
+  command_sub_ = node.create_subscription(
+      topics::kFcCommand, [this](const aeroact_msgs::msg::ControlCommand& m, const transport::SampleInfo&) {
+        const auto arrival = CommandGuard::Clock::now();
+        std::lock_guard lock(mutex_);
+        if (const auto why = guard_.offer(m, node_.clock().now_ns(), arrival)) {
+          const auto& r = guard_.refused();
+          const uint64_t n = r[static_cast<size_t>(*why)];
+          if (n <= 3 || n % 100 == 0)
+            log::warn(kLog, "fc/command ", m.sequence_number(), " refused: ", to_string(*why), " (", n, " so far)");
+          return;
+        }
+        new_command_ = true;
+        wake_.notify_one();
+      });
+  writer_ = std::thread([this] { writer(); });
+  reader_ = std::thread([this] { reader(); });
+}
+
+MspBridge::~MspBridge() {
+  command_sub_.reset();
+  stop_writer_ = true;
+  wake_.notify_all();
+  if (writer_.joinable()) writer_.join();
+  // Never just go silent: Betaflight would hold the last sticks until its own failsafe.
+  const auto frame = msp::Frame{version_, '<', msp::kSetRawRc, 0, {}};
+  for (int i = 0; i < settings_.shutdown_frames; ++i) {
+    auto f = frame;
+    for (uint16_t v : rc_.disarmed()) msp::put_u16(f.payload, v);
+    try {
+      send(f);
+    } catch (const link::LinkError& e) {
+      log::error(kLog, "shutdown disarm frames: ", e.what());
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // Read the FC's last replies before closing: unread data would reset a TCP link and drop
+  // the frames just sent.
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  stop_reader_ = true;
+  if (reader_.joinable()) reader_.join();
+}
+
+void MspBridge::send(const msp::Frame& f) {
+  const auto bytes = msp::encode(f);
+  std::lock_guard lock(write_mutex_);
+  stream_->write(bytes);
+}
+
+void MspBridge::writer() {
+  const auto period = std::chrono::duration<double>(1.0 / settings_.rc_rate_hz);
+  const auto imu_period = settings_.imu_rate_hz > 0 ? std::chrono::duration<double>(1.0 / settings_.imu_rate_hz)
+                                                    : std::chrono::duration<double>(1e9);
+  const auto battery_period = settings_.battery_rate_hz > 0
+                                  ? std::chrono::duration<double>(1.0 / settings_.battery_rate_hz)
+                                  : std::chrono::duration<double>(1e9);
+  auto next_imu = CommandGuard::Clock::now(), next_battery = next_imu;
+  while (!stop_writer_) {
+    std::vector<uint16_t> channels;
+    std::optional<std::pair<uint64_t, CommandGuard::Clock::time_point>> carried;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_for(lock, period, [&] { return new_command_ || stop_writer_.load(); });
+      if (stop_writer_) break;
+      new_command_ = false;
+      const auto now = CommandGuard::Clock::now();
+      const auto cmd = guard_.current(now);
+      const bool fly = cmd && cmd->arm;
+      if (fly && failsafe_)
+        arming_until_ = now + std::chrono::duration_cast<CommandGuard::Clock::duration>(
+                                  std::chrono::duration<double>(settings_.arm_settle_s));
+      if (fly && now < arming_until_) {
+        channels = rc_.fly(Vec3::Zero(), 0.0);  // the switch on, throttle at minimum
+      } else if (fly) {
+        channels = rc_.fly(Vec3(cmd->rate[0], cmd->rate[1], cmd->rate[2]), thrust_.throttle(cmd->thrust_n, battery_v_));
+        if (cmd->sequence != last_sent_sequence_) carried = {cmd->sequence, guard_.last_arrival()};
+      } else {
+        channels = rc_.disarmed();
+      }
+      if (fly == failsafe_) {  // a change of what goes out
+        if (!fly) {
+          ++failsafe_episodes_;
+          log::warn(kLog, cmd ? "fc/command says disarm: throttle cut and disarm frames"
+                              : "no fresh fc/command: throttle cut and disarm frames");
+        } else {
+          log::info(kLog, "flying fc/command ", cmd->sequence);
+        }
+        failsafe_ = !fly;
+      }
+    }
+    msp::Frame f{version_, '<', msp::kSetRawRc, 0, {}};
+    for (uint16_t v : channels) msp::put_u16(f.payload, v);
+    try {
+      send(f);
+      ++rc_frames_;
+      const auto now = CommandGuard::Clock::now();
+      if (carried) {
+        std::lock_guard lock(mutex_);
+        last_sent_sequence_ = carried->first;
+        if (latencies_ns_.size() < kLatencySamples)
+          latencies_ns_.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(now - carried->second).count());
+      }
+      if (now >= next_imu) {
+        next_imu = now + std::chrono::duration_cast<CommandGuard::Clock::duration>(imu_period);
+        send({version_, '<', msp::kAttitude, 0, {}});
+        send({version_, '<', msp::kRawImu, 0, {}});
+      }
+      if (now >= next_battery) {
+        next_battery = now + std::chrono::duration_cast<CommandGuard::Clock::duration>(battery_period);
+        send({version_, '<', msp::kAnalog, 0, {}});
+      }
+    } catch (const link::LinkError& e) {
+      log::error(kLog, "writing to ", stream_->describe(), ": ", e.what());
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+}
+
+void MspBridge::reader() {
+  std::vector<uint8_t> buffer(512);
+  while (!stop_reader_) {
+    try {
+      const size_t n = stream_->read(buffer, std::chrono::milliseconds(20));
+      if (n > 0) parser_.feed(std::span<const uint8_t>(buffer.data(), n));
+    } catch (const link::LinkError& e) {
+      log::error(kLog, "reading from ", stream_->describe(), ": ", e.what());
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  }
+}
+
+void MspBridge::on_reply(const msp::Frame& f) {
+  if (f.direction == '!') {
+    std::lock_guard lock(mutex_);
+    if (++error_replies_ <= 3) log::warn(kLog, "the FC refused MSP command ", f.command);
+    return;
+  }
+  if (f.direction != '>') return;
+  const int64_t arrival = node_.clock().now_ns();
+  try {
+    switch (f.command) {
+      case msp::kAttitude: {
+        std::lock_guard lock(mutex_);
+        const auto& s = settings_.gyro_signs;
+        attitude_[0] = s.x() * msp::get_i16(f.payload, 0) * 0.1 * M_PI / 180;
+        attitude_[1] = s.y() * msp::get_i16(f.payload, 2) * 0.1 * M_PI / 180;
+        attitude_[2] = s.z() * msp::get_i16(f.payload, 4) * M_PI / 180;
+        have_attitude_ = true;
+        return;
+      }
+      case msp::kRawImu: {
+        sensor_msgs::msg::Imu imu;
+        imu.header().stamp(time::from_ns(arrival - time::from_seconds(settings_.imu_latency_s)));
+        imu.header().frame_id("base_link");
+        const double g = 9.80665 / settings_.acc_1g;
+        const double dps = M_PI / 180;
+        const auto& a = settings_.acc_signs;
+        const auto& w = settings_.gyro_signs;
+        imu.linear_acceleration().x(a.x() * g * msp::get_i16(f.payload, 0));
+        imu.linear_acceleration().y(a.y() * g * msp::get_i16(f.payload, 2));
+        imu.linear_acceleration().z(a.z() * g * msp::get_i16(f.payload, 4));
+        imu.angular_velocity().x(w.x() * dps * msp::get_i16(f.payload, 6));
+        imu.angular_velocity().y(w.y() * dps * msp::get_i16(f.payload, 8));
+        imu.angular_velocity().z(w.z() * dps * msp::get_i16(f.payload, 10));
+        {
+          std::lock_guard lock(mutex_);
+          if (have_attitude_) {
+            // The FC's own attitude; its yaw is the FC's heading, not the mocap world's.
+            const Eigen::Quaterniond q = Eigen::AngleAxisd(attitude_[2], Eigen::Vector3d::UnitZ()) *
+                                         Eigen::AngleAxisd(attitude_[1], Eigen::Vector3d::UnitY()) *
+                                         Eigen::AngleAxisd(attitude_[0], Eigen::Vector3d::UnitX());
+            imu.orientation().x(q.x()), imu.orientation().y(q.y()), imu.orientation().z(q.z()),
+                imu.orientation().w(q.w());
+            imu.orientation_covariance()[0] = imu.orientation_covariance()[4] = 0.01;
+            imu.orientation_covariance()[8] = 1e6;
+          } else {
+            imu.orientation_covariance()[0] = -1;  // ROS: no orientation
+          }
+          ++imu_published_;
+        }
+        imu_pub_->publish(imu);
+        return;
+      }
+      case msp::kAnalog: {
+        // vbat (0.1 V) u8, mAh drawn u16, rssi u16, amperage (0.01 A) i16, then (Betaflight 4+)
+        // vbat (0.01 V) u16.
+        if (f.payload.size() < 7) return;
+        const double volts = f.payload.size() >= 9 ? msp::get_u16(f.payload, 7) * 0.01 : f.payload[0] * 0.1;
+        sensor_msgs::msg::BatteryState b;
+        b.header().stamp(time::from_ns(arrival));
+        b.voltage(static_cast<float>(volts));
+        b.current(static_cast<float>(-msp::get_i16(f.payload, 5) * 0.01));
+        b.charge(static_cast<float>(-msp::get_u16(f.payload, 1) * 1e-3));
+        b.temperature(NAN), b.capacity(NAN), b.design_capacity(NAN), b.percentage(NAN);
+        b.power_supply_status(sensor_msgs::msg::BatteryState_Constants::POWER_SUPPLY_STATUS_DISCHARGING);
+        b.power_supply_technology(sensor_msgs::msg::BatteryState_Constants::POWER_SUPPLY_TECHNOLOGY_LIPO);
+        b.present(volts > 0.5);
+        b.location("flight battery");
+        {
+          std::lock_guard lock(mutex_);
+          battery_v_ = volts;
+          ++battery_published_;
+        }
+        battery_pub_->publish(b);
+        return;
+      }
+      default:
+        return;  // SET_RAW_RC's empty ack, and what we did not ask for
+    }
+  } catch (const std::out_of_range&) {
+    std::lock_guard lock(mutex_);
+    ++error_replies_;  // a reply too short for its command
+  }
+}
+
+std::string MspBridge::summary() const {
+  std::lock_guard lock(mutex_);
+  std::ostringstream out;
+  const auto& p = parser_.stats();
+  out << rc_frames_.load() << " RC frames to " << stream_->describe() << ", fc/command accepted " << guard_.accepted()
+      << ", refused: " << guard_.describe_refusals() << ", failsafe episodes " << failsafe_episodes_
+      << "\n  telemetry: imu " << imu_published_ << ", battery " << battery_published_ << " (" << battery_v_
+      << " V), MSP replies " << p.frames << ", bad checksums " << p.bad_checksum << ", garbage bytes "
+      << p.garbage_bytes << ", error replies " << error_replies_;
+  if (!latencies_ns_.empty()) {
+    auto sorted = latencies_ns_;
+    std::sort(sorted.begin(), sorted.end());
+    const auto at = [&](double q) { return sorted[static_cast<size_t>(q * static_cast<double>(sorted.size() - 1))]; };
+    out << "\n  fc/command in -> RC frame out: p50 " << at(0.5) / 1000.0 << " us, p99 " << at(0.99) / 1000.0
+        << " us over " << sorted.size() << " commands";
+  }
+  return out.str();
+}
+
+}  // namespace aeroact::fc

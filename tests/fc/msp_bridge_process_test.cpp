@@ -1,0 +1,198 @@
+// aeroact-fc-msp as a process, over a pseudo-terminal (and over TCP) to the fake Betaflight
+// process: fc/command becomes the RC channels of the formulas, armed; when fc/command stops,
+// throttle-cut + disarm frames follow within 50 ms; stopping the bridge sends disarm frames;
+// refused commands (NaN, replay) are counted and never reach the FC; telemetry comes back as
+// imu/data and battery.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <regex>
+#include <sstream>
+
+#include "aeroact/fc/betaflight.hpp"
+#include "aeroact/fc/thrust_map.hpp"
+#include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/msg/sensor_msgs.hpp"
+#include "aeroact/process/child_process.hpp"
+#include "aeroact/time/time.hpp"
+#include "support/dds.hpp"
+#include "support/test_files.hpp"
+
+namespace {
+
+using namespace aeroact;
+namespace fs = std::filesystem;
+
+struct RcLine {
+  int64_t t_ns;
+  std::vector<uint16_t> ch;
+};
+
+std::vector<RcLine> read_rc_log(const fs::path& path) {
+  std::vector<RcLine> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    std::stringstream s(line);
+    RcLine r;
+    char comma = 0;
+    s >> r.t_ns;
+    for (int v; s >> comma >> v;) r.ch.push_back(static_cast<uint16_t>(v));
+    if (!r.ch.empty()) out.push_back(r);
+  }
+  return out;
+}
+
+class Commander {
+ public:
+  explicit Commander(uint32_t domain) {
+    auto opts = test::loopback_options("safety", transport::Implementation::CycloneDds, domain);
+    opts.ns = "drone0";
+    node_ = std::make_unique<transport::Node>(opts);
+    pub_ = node_->create_publisher<aeroact_msgs::msg::ControlCommand>("fc/command", transport::Qos::control(10));
+    imu_ = node_->create_subscription<sensor_msgs::msg::Imu>(
+        "imu/data", transport::Qos::sensor(50), [this](const sensor_msgs::msg::Imu& m, const transport::SampleInfo&) {
+          std::lock_guard lock(mutex_);
+          ++imu_count_;
+          last_az_ = m.linear_acceleration().z();
+        });
+    battery_ = node_->create_subscription<sensor_msgs::msg::BatteryState>(
+        "battery", transport::Qos::sensor(5),
+        [this](const sensor_msgs::msg::BatteryState& m, const transport::SampleInfo&) {
+          std::lock_guard lock(mutex_);
+          volts_ = m.voltage();
+        });
+  }
+  void send(uint64_t seq, double thrust, double wx, double wy, double wz, bool arm = true) {
+    aeroact_msgs::msg::ControlCommand c;
+    c.header().stamp(time::from_ns(time::SystemClock().now_ns()));
+    c.sequence_number(seq);
+    c.collective_thrust_n(thrust);
+    c.body_rates().x(wx), c.body_rates().y(wy), c.body_rates().z(wz);
+    c.arm(arm);
+    pub_->publish(c);
+  }
+  bool matched() { return pub_->status().matched > 0; }
+  int imu_count() {
+    std::lock_guard lock(mutex_);
+    return imu_count_;
+  }
+  double last_az() {
+    std::lock_guard lock(mutex_);
+    return last_az_;
+  }
+  double volts() {
+    std::lock_guard lock(mutex_);
+    return volts_;
+  }
+
+ private:
+  std::unique_ptr<transport::Node> node_;
+  std::unique_ptr<transport::Publisher<aeroact_msgs::msg::ControlCommand>> pub_;
+  std::unique_ptr<transport::Subscription<sensor_msgs::msg::Imu>> imu_;
+  std::unique_ptr<transport::Subscription<sensor_msgs::msg::BatteryState>> battery_;
+  std::mutex mutex_;
+  int imu_count_ = 0;
+  double last_az_ = 0, volts_ = 0;
+};
+
+uint64_t summary_number(const std::string& log, const std::string& pattern) {
+  std::smatch m;
+  return std::regex_search(log, m, std::regex(pattern)) ? std::stoull(m[1]) : 0;
+}
+
+// Flies 100 commands at 100 Hz through the bridge on `device`, then stops commanding; the
+// fake FC's log says what reached it.
+void fly_and_stop(const fs::path& dir, uint32_t domain, const std::string& device, const fs::path& rc_log,
+                  process::ChildProcess& fake_fc) {
+  Commander commander(domain);
+  process::ChildProcess bridge(
+      {AEROACT_FC_MSP_BIN, "--network", "loopback", "--domain", std::to_string(domain), "--device", device}, {},
+      (dir / "bridge.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "bridge.log").string(), "ready", std::chrono::seconds(10)))
+      << test::read_file(dir / "bridge.log");
+  ASSERT_TRUE(test::eventually([&] { return commander.matched(); }));
+  // The formulas' channels for this command (the defaults: hover throttle 0.35 at 0.6 kg).
+  const double thrust = 7.0, wx = 2.0, wy = -1.0, wz = 0.5;
+  const fc::BetaflightRc rc{fc::BetaflightRcSettings{}};
+  const fc::ThrustMap map(fc::ThrustMapSettings{}, 0.6 * 9.81);
+  uint64_t seq = 10;
+  commander.send(seq++, NAN, 0, 0, 0);  // refused: non-finite
+  for (int i = 0; i < 100; ++i) {
+    commander.send(seq++, thrust, wx, wy, wz);
+    if (i == 50) commander.send(seq - 3, thrust, 0, 0, 0);  // refused: a replay
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const int64_t last_command_ns = time::SystemClock().now_ns();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(bridge.stop(), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(fake_fc.stop(), 0);
+
+  const std::string log = test::read_file(dir / "bridge.log");
+  const std::string fc_log = test::read_file(dir / "fake_fc.log");
+  EXPECT_EQ(summary_number(log, R"(accepted (\d+))"), 100u) << log;
+  EXPECT_NE(log.find("non-finite 1"), std::string::npos) << log;
+  EXPECT_NE(log.find("sequence not increasing 1"), std::string::npos) << log;
+  EXPECT_NE(fc_log.find("1 arms"), std::string::npos) << "Betaflight's arming rule refused\n" << fc_log;
+  EXPECT_EQ(fc_log.find("RC lost"), std::string::npos) << "the bridge went silent:\n" << fc_log;
+  EXPECT_NE(fc_log.find("armed at exit no"), std::string::npos) << fc_log;
+  EXPECT_NE(fc_log.find("bad checksums 0"), std::string::npos) << fc_log;
+
+  const auto lines = read_rc_log(rc_log);
+  ASSERT_GT(lines.size(), 100u);
+  // Before the FC's battery report the throttle is uncompensated; after it, at 16.0 V against
+  // the 16.4 V calibration, (16.4 / 16.0) times higher.
+  const auto flying = rc.fly({wx, wy, wz}, map.throttle(thrust, 16.0));
+  const auto flying_uncompensated = rc.fly({wx, wy, wz}, map.throttle(thrust));
+  const auto arming = rc.fly({0, 0, 0}, 0.0);  // the switch on at minimum throttle: Betaflight arms
+  int flown = 0, armed_frames = 0;
+  int64_t first_cut_after_last = -1;
+  for (const auto& l : lines) {
+    flown += l.ch == flying;
+    armed_frames += l.ch == arming && flown == 0;
+    const bool cut = l.ch == rc.disarmed();
+    if (cut && l.t_ns > last_command_ns - 20'000'000 && first_cut_after_last < 0 && flown > 0)
+      first_cut_after_last = l.t_ns;
+    // Nothing in between: every frame is the command's, the arming's or the failsafe's.
+    EXPECT_TRUE(l.ch == flying || l.ch == flying_uncompensated || l.ch == arming || cut)
+        << "unexpected channels at " << l.t_ns;
+  }
+  EXPECT_GE(armed_frames, 5);  // arm_settle_s 0.1 s at 100 Hz, before the first command's frame
+  EXPECT_GE(flown, 80);        // 100 commands less the arming and the first ones before the battery
+  ASSERT_GT(first_cut_after_last, 0) << "no throttle cut after the commands stopped";
+  EXPECT_LT(time::to_seconds(first_cut_after_last - last_command_ns), 0.05) << "throttle cut + disarm later than 50 ms";
+  // The log ends in disarm frames: 300 ms of stale ones, then the 20 sent on stopping.
+  size_t trailing = 0;
+  while (trailing < lines.size() && lines[lines.size() - 1 - trailing].ch == rc.disarmed()) ++trailing;
+  EXPECT_GE(trailing, 40u);
+  EXPECT_GT(commander.imu_count(), 20) << log;
+  EXPECT_NEAR(commander.last_az(), 9.80665, 1e-6);  // the fake FC's 512 units = 1 g
+  EXPECT_NEAR(commander.volts(), 16.0, 1e-3);
+  // The bridge's added latency is in its summary (the closing note quotes it).
+  EXPECT_NE(log.find("fc/command in -> RC frame out"), std::string::npos) << log;
+}
+
+TEST(MspBridgeProcess, OverAPtyToTheFakeBetaflight) {
+  const fs::path dir = test::temp_dir("msp-pty");
+  const fs::path rc_log = dir / "rc.csv", pty_file = dir / "pty.txt";
+  process::ChildProcess fake_fc({AEROACT_FAKE_BETAFLIGHT_BIN, "--pty", pty_file.string(), "--log", rc_log.string()}, {},
+                                (dir / "fake_fc.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "ready", std::chrono::seconds(10)));
+  std::string device = test::read_file(pty_file);
+  device.erase(device.find_last_not_of(" \n") + 1);
+  fly_and_stop(dir, test::kMspBridgePty, device, rc_log, fake_fc);
+}
+
+TEST(MspBridgeProcess, OverTcpAsBetaflightSitl) {
+  const fs::path dir = test::temp_dir("msp-tcp");
+  const fs::path rc_log = dir / "rc.csv";
+  process::ChildProcess fake_fc({AEROACT_FAKE_BETAFLIGHT_BIN, "--tcp", "45761", "--log", rc_log.string()}, {},
+                                (dir / "fake_fc.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "ready", std::chrono::seconds(10)));
+  fly_and_stop(dir, test::kMspBridgeTcp, "tcp:127.0.0.1:45761", rc_log, fake_fc);
+}
+
+}  // namespace
