@@ -240,19 +240,20 @@ set_tests_properties(FaultMatrix.secured_baseline PROPERTIES FIXTURES_REQUIRED f
   TIMEOUT 150)
 add_subdirectory(fuzz)
 
-# Motion capture: the NatNet codec against real Motive packets, the clock and axis mappings, and
-# the client process against the fake Motive over loopback.
-add_executable(mocap_tests mocap/natnet_codec_test.cpp mocap/server_clock_axes_test.cpp)
-target_link_libraries(mocap_tests PRIVATE aeroact_mocap aeroact_test_support aeroact_warnings)
+# Motion capture: the NatNet codec against real Motive packets, the VRPN codec, the clock, stamp
+# and axis mappings; the client processes against the fake Motive and VRPN servers over loopback.
+add_executable(mocap_tests mocap/natnet_codec_test.cpp mocap/server_clock_axes_test.cpp mocap/vrpn_codec_test.cpp)
+target_link_libraries(mocap_tests PRIVATE aeroact_mocap aeroact_mocap_node aeroact_test_support aeroact_warnings)
 target_compile_definitions(mocap_tests PRIVATE AEROACT_NATNET_DATA="${CMAKE_CURRENT_SOURCE_DIR}/mocap/data/natnet-v3/test_data")
 gtest_discover_tests(mocap_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(mocap_process_tests mocap/natnet_process_test.cpp)
+add_executable(mocap_process_tests mocap/natnet_process_test.cpp mocap/vrpn_process_test.cpp)
 target_link_libraries(mocap_process_tests PRIVATE aeroact_natnet_server aeroact_transport aeroact_messages aeroact_time
   aeroact_process aeroact_test_support aeroact_warnings)
 target_compile_definitions(mocap_process_tests PRIVATE AEROACT_NATNET_CLIENT_BIN="$<TARGET_FILE:aeroact-mocap-natnet>"
-  AEROACT_NATNET_SERVER_BIN="$<TARGET_FILE:aeroact-natnet-server>")
-add_dependencies(mocap_process_tests aeroact-mocap-natnet aeroact-natnet-server)
+  AEROACT_NATNET_SERVER_BIN="$<TARGET_FILE:aeroact-natnet-server>" AEROACT_VRPN_CLIENT_BIN="$<TARGET_FILE:aeroact-mocap-vrpn>"
+  AEROACT_VRPN_SERVER_BIN="$<TARGET_FILE:aeroact-vrpn-server>")
+add_dependencies(mocap_process_tests aeroact-mocap-natnet aeroact-natnet-server aeroact-mocap-vrpn aeroact-vrpn-server)
 gtest_discover_tests(mocap_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # Flight-controller bridges: the MSP codec, thrust and rate maps, the command guard; the MSP

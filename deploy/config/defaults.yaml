@@ -165,6 +165,7 @@ mocap:
   # {id: 2, namespace: drone1} (its streaming id); namespace omitted: the client's own.
   rigid_bodies: []
   natnet: !params onboard/mocap/include/aeroact/mocap/natnet.params
+  vrpn: !params onboard/mocap/include/aeroact/mocap/vrpn.params
 
 estimator:
   # imu_mocap: error-state Kalman filter on SO(3), IMU propagation, mocap correction at the

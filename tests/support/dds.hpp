@@ -50,6 +50,7 @@ enum Domain : uint32_t {
   kEstimatorNoImu = 192,
   kMspBridgePty = 193,
   kMspBridgeTcp = 194,
+  kVrpnProcess = 195,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

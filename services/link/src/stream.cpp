@@ -95,7 +95,8 @@ class FdStream final : public ByteStream {
   std::string what_;
 };
 
-std::unique_ptr<ByteStream> connect_tcp(const std::string& host, const std::string& port) {
+std::unique_ptr<ByteStream> connect_tcp(const std::string& host, const std::string& port,
+                                        std::chrono::milliseconds timeout) {
   addrinfo hints{};
   hints.ai_family = AF_INET;
   hints.ai_socktype = SOCK_STREAM;
@@ -107,8 +108,24 @@ std::unique_ptr<ByteStream> connect_tcp(const std::string& host, const std::stri
     freeaddrinfo(found);
     fail("socket");
   }
-  const int r = ::connect(fd, found->ai_addr, found->ai_addrlen);
+  // Non-blocking, so an unreachable host costs the timeout, not the kernel's two minutes.
+  fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK);
+  int r = ::connect(fd, found->ai_addr, found->ai_addrlen);
   freeaddrinfo(found);
+  if (r != 0 && errno == EINPROGRESS) {
+    pollfd p{fd, POLLOUT, 0};
+    r = ::poll(&p, 1, static_cast<int>(timeout.count()));
+    if (r == 0) {
+      ::close(fd);
+      errno = ETIMEDOUT;
+      fail("connect tcp:" + host + ":" + port);
+    }
+    int error = 0;
+    socklen_t len = sizeof error;
+    getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len);
+    errno = error;
+    r = error == 0 ? 0 : -1;
+  }
   if (r != 0) {
     const int e = errno;
     ::close(fd);
@@ -126,11 +143,11 @@ bool is_supported_baud(int baud) {
   return baud_rates().contains(baud);
 }
 
-std::unique_ptr<ByteStream> open_stream(const std::string& spec, int baud) {
+std::unique_ptr<ByteStream> open_stream(const std::string& spec, int baud, std::chrono::milliseconds connect_timeout) {
   if (spec.rfind("tcp:", 0) == 0) {
     const auto colon = spec.rfind(':');
     if (colon <= 4) throw LinkError("'" + spec + "': expected tcp:HOST:PORT");
-    return connect_tcp(spec.substr(4, colon - 4), spec.substr(colon + 1));
+    return connect_tcp(spec.substr(4, colon - 4), spec.substr(colon + 1), connect_timeout);
   }
   const auto rate = baud_rates().find(baud);
   if (rate == baud_rates().end()) throw LinkError("unsupported baud rate " + std::to_string(baud) + " for " + spec);

@@ -24,7 +24,8 @@ class ByteStream {
 };
 
 // "tcp:HOST:PORT" or a device path ("/dev/ttyACM0"); `baud` is ignored for TCP.
-std::unique_ptr<ByteStream> open_stream(const std::string& spec, int baud);
+std::unique_ptr<ByteStream> open_stream(const std::string& spec, int baud,
+                                        std::chrono::milliseconds connect_timeout = std::chrono::seconds(3));
 bool is_supported_baud(int baud);
 
 // A fresh pseudo-terminal pair: the master as a stream (raw) and the slave's path.
