@@ -158,8 +158,11 @@ add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-saf
 # Two whole stacks at once on two cores would judge the machine, not the stack: one at a time.
 gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200 RESOURCE_LOCK full_stack)
 
-add_executable(launch_tests launch/launcher_test.cpp)
-target_link_libraries(launch_tests PRIVATE aeroact_launch aeroact_test_support aeroact_warnings)
+add_executable(launch_tests launch/launcher_test.cpp launch/onboard_launch_test.cpp)
+target_link_libraries(launch_tests PRIVATE aeroact_launch aeroact_process aeroact_test_support aeroact_warnings)
+target_compile_definitions(launch_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}")
+add_dependencies(launch_tests aeroact-mocap-natnet aeroact-mocap-vrpn aeroact-fc-msp aeroact-estimator aeroact-safety
+  aeroact-tracker aeroact-clocksync)
 gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 add_executable(mission_eval_tests mission/eval_test.cpp)

@@ -52,6 +52,7 @@ class Commander {
     opts.ns = "drone0";
     node_ = std::make_unique<transport::Node>(opts);
     pub_ = node_->create_publisher<aeroact_msgs::msg::ControlCommand>("fc/command", transport::Qos::control(10));
+    safety_ = node_->create_publisher<aeroact_msgs::msg::SafetyStatus>("safety/status", transport::Qos::control(10));
     imu_ = node_->create_subscription<sensor_msgs::msg::Imu>(
         "imu/data", transport::Qos::sensor(50), [this](const sensor_msgs::msg::Imu& m, const transport::SampleInfo&) {
           std::lock_guard lock(mutex_);
@@ -75,6 +76,13 @@ class Commander {
     pub_->publish(c);
   }
   bool matched() { return pub_->status().matched > 0; }
+  void say_fc_failsafe() {
+    aeroact_msgs::msg::SafetyStatus st;
+    st.header().stamp(time::from_ns(time::SystemClock().now_ns()));
+    st.mode(aeroact_msgs::msg::FlightMode_Constants::LAND);
+    st.action(aeroact_msgs::msg::SafetyStatus_Constants::ACTION_FC_FAILSAFE);
+    safety_->publish(st);
+  }
   int imu_count() {
     std::lock_guard lock(mutex_);
     return imu_count_;
@@ -91,6 +99,7 @@ class Commander {
  private:
   std::unique_ptr<transport::Node> node_;
   std::unique_ptr<transport::Publisher<aeroact_msgs::msg::ControlCommand>> pub_;
+  std::unique_ptr<transport::Publisher<aeroact_msgs::msg::SafetyStatus>> safety_;
   std::unique_ptr<transport::Subscription<sensor_msgs::msg::Imu>> imu_;
   std::unique_ptr<transport::Subscription<sensor_msgs::msg::BatteryState>> battery_;
   std::mutex mutex_;
@@ -193,6 +202,55 @@ TEST(MspBridgeProcess, OverTcpAsBetaflightSitl) {
                                 (dir / "fake_fc.log").string());
   ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "ready", std::chrono::seconds(10)));
   fly_and_stop(dir, test::kMspBridgeTcp, "tcp:127.0.0.1:45761", rc_log, fake_fc);
+}
+
+// The safety monitor's fc_failsafe (mocap lost): commands stop and its status says so. With a
+// FAILSAFE switch configured the bridge raises it, still armed, so Betaflight's own failsafe
+// procedure flies; once the status stops saying so, throttle cut and disarm.
+TEST(MspBridgeProcess, FcFailsafeRaisesBetaflightsFailsafeSwitch) {
+  const fs::path dir = test::temp_dir("msp-fs");
+  const fs::path rc_log = dir / "rc.csv", pty_file = dir / "pty.txt";
+  process::ChildProcess fake_fc(
+      {AEROACT_FAKE_BETAFLIGHT_BIN, "--pty", pty_file.string(), "--log", rc_log.string(), "--failsafe-channel", "6"},
+      {}, (dir / "fake_fc.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "ready", std::chrono::seconds(10)));
+  std::string device = test::read_file(pty_file);
+  device.erase(device.find_last_not_of(" \n") + 1);
+  const uint32_t domain = test::kMspBridgeFailsafe;
+  Commander commander(domain);
+  process::ChildProcess bridge({AEROACT_FC_MSP_BIN, "--network", "loopback", "--domain", std::to_string(domain),
+                                "--device", device, "--set", "fc.msp.rc.failsafe_channel=6"},
+                               {}, (dir / "bridge.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "bridge.log").string(), "ready", std::chrono::seconds(10)));
+  ASSERT_TRUE(test::eventually([&] { return commander.matched(); }));
+  for (uint64_t seq = 1; seq <= 40; ++seq) {
+    commander.send(seq, 6.0, 0, 0, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  for (int i = 0; i < 5; ++i) {  // 0.5 s of fc_failsafe in the status, no commands
+    commander.say_fc_failsafe();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the status goes quiet
+  EXPECT_EQ(bridge.stop(), 0);
+  EXPECT_EQ(fake_fc.stop(), 0);
+  const std::string fc_log = test::read_file(dir / "fake_fc.log");
+  EXPECT_NE(fc_log.find("FAILSAFE switch on (armed)"), std::string::npos) << fc_log;
+  EXPECT_NE(fc_log.find("armed at exit no"), std::string::npos) << fc_log;
+  const fc::BetaflightRcSettings s = [] {
+    fc::BetaflightRcSettings x;
+    x.failsafe_channel = 6;
+    return x;
+  }();
+  const fc::BetaflightRc rc(s);
+  int failsafe_frames = 0;
+  bool disarmed_after = false;
+  for (const auto& l : read_rc_log(rc_log)) {
+    if (l.ch == rc.failsafe()) ++failsafe_frames;
+    if (failsafe_frames > 0 && l.ch == rc.disarmed()) disarmed_after = true;
+  }
+  EXPECT_GE(failsafe_frames, 30) << test::read_file(dir / "bridge.log");
+  EXPECT_TRUE(disarmed_after);
 }
 
 }  // namespace

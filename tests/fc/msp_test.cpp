@@ -142,6 +142,17 @@ TEST(BetaflightRc, OtherChannelMapsAndBadOnes) {
   s.channel_map = "AETR";
   s.arm_channel = 9;  // beyond 8 channels
   EXPECT_THROW(BetaflightRc{s}, std::invalid_argument);
+  s.arm_channel = 5;
+  EXPECT_EQ(BetaflightRc(s).failsafe(), BetaflightRc(s).disarmed());  // no FAILSAFE switch: disarm
+  s.failsafe_channel = 6;
+  const auto fs = BetaflightRc(s).failsafe();
+  EXPECT_EQ(fs[5], 1900);      // the switch on
+  EXPECT_EQ(fs[4], 1900);      // still armed
+  EXPECT_EQ(fs[2], 1000);      // throttle low: Betaflight's procedure sets its own
+  for (int bad : {3, 5, 9}) {  // a stick channel, the arm switch, beyond the channels
+    s.failsafe_channel = bad;
+    EXPECT_THROW(BetaflightRc{s}, std::invalid_argument) << bad;
+  }
 }
 
 aeroact_msgs::msg::ControlCommand command(uint64_t seq, int64_t stamp_ns, double thrust = 5.0, uint32_t vehicle = 0) {

@@ -51,6 +51,7 @@ enum Domain : uint32_t {
   kMspBridgePty = 193,
   kMspBridgeTcp = 194,
   kVrpnProcess = 195,
+  kMspBridgeFailsafe = 196,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -33,6 +33,9 @@ BetaflightRc::BetaflightRc(BetaflightRcSettings settings) : s_(std::move(setting
     index_[axis] = static_cast<int>(at);
   }
   if (s_.arm_channel > s_.channels) throw std::invalid_argument("arm_channel beyond channels");
+  if (s_.failsafe_channel > s_.channels) throw std::invalid_argument("failsafe_channel beyond channels");
+  if (s_.failsafe_channel > 0 && (s_.failsafe_channel < 5 || s_.failsafe_channel == s_.arm_channel))
+    throw std::invalid_argument("failsafe_channel must be an AUX channel (5+) other than the arm switch");
 }
 
 uint16_t BetaflightRc::stick(double x) const {
@@ -57,6 +60,13 @@ std::vector<uint16_t> BetaflightRc::fly(const Vec3& w, double throttle) const {
 std::vector<uint16_t> BetaflightRc::disarmed() const {
   auto ch = fly(Vec3::Zero(), 0.0);
   ch[static_cast<size_t>(s_.arm_channel - 1)] = static_cast<uint16_t>(s_.disarm_us);
+  return ch;
+}
+
+std::vector<uint16_t> BetaflightRc::failsafe() const {
+  if (!has_failsafe_switch()) return disarmed();
+  auto ch = fly(Vec3::Zero(), 0.0);
+  ch[static_cast<size_t>(s_.failsafe_channel - 1)] = static_cast<uint16_t>(s_.failsafe_us);
   return ch;
 }
 

@@ -60,12 +60,19 @@ MspBridge::MspBridge(MspBridgeSettings settings, BetaflightRc rc, ThrustMap thru
         new_command_ = true;
         wake_.notify_one();
       });
+  safety_sub_ = node.create_subscription(
+      topics::kSafetyStatus, [this](const aeroact_msgs::msg::SafetyStatus& m, const transport::SampleInfo&) {
+        if (m.action() != aeroact_msgs::msg::SafetyStatus_Constants::ACTION_FC_FAILSAFE) return;
+        std::lock_guard lock(mutex_);
+        fc_failsafe_said_ = CommandGuard::Clock::now();
+      });
   writer_ = std::thread([this] { writer(); });
   reader_ = std::thread([this] { reader(); });
 }
 
 MspBridge::~MspBridge() {
   command_sub_.reset();
+  safety_sub_.reset();
   stop_writer_ = true;
   wake_.notify_all();
   if (writer_.joinable()) writer_.join();
@@ -114,26 +121,36 @@ void MspBridge::writer() {
       const auto now = CommandGuard::Clock::now();
       const auto cmd = guard_.current(now);
       const bool fly = cmd && cmd->arm;
-      if (fly && failsafe_)
+      // Arming only from a frame whose arm switch was off (never a throttle dip in the air).
+      if (fly && output_ == Output::Disarmed)
         arming_until_ = now + std::chrono::duration_cast<CommandGuard::Clock::duration>(
                                   std::chrono::duration<double>(settings_.arm_settle_s));
+      Output out = Output::Disarmed;
       if (fly && now < arming_until_) {
+        out = Output::Arming;
         channels = rc_.fly(Vec3::Zero(), 0.0);  // the switch on, throttle at minimum
       } else if (fly) {
+        out = Output::Fly;
         channels = rc_.fly(Vec3(cmd->rate[0], cmd->rate[1], cmd->rate[2]), thrust_.throttle(cmd->thrust_n, battery_v_));
         if (cmd->sequence != last_sent_sequence_) carried = {cmd->sequence, guard_.last_arrival()};
+      } else if (!cmd && rc_.has_failsafe_switch() && now - fc_failsafe_said_ < std::chrono::milliseconds(500)) {
+        out = Output::FcFailsafe;
+        channels = rc_.failsafe();  // the safety monitor's fc_failsafe: Betaflight's own procedure
+        ++fc_failsafe_frames_;
       } else {
         channels = rc_.disarmed();
       }
-      if (fly == failsafe_) {  // a change of what goes out
-        if (!fly) {
+      if (out != output_) {  // a change of what goes out
+        if (out == Output::Disarmed) {
           ++failsafe_episodes_;
           log::warn(kLog, cmd ? "fc/command says disarm: throttle cut and disarm frames"
                               : "no fresh fc/command: throttle cut and disarm frames");
-        } else {
+        } else if (out == Output::FcFailsafe) {
+          log::warn(kLog, "the safety monitor's fc_failsafe: Betaflight's FAILSAFE switch on");
+        } else if (out == Output::Fly) {
           log::info(kLog, "flying fc/command ", cmd->sequence);
         }
-        failsafe_ = !fly;
+        output_ = out;
       }
     }
     msp::Frame f{version_, '<', msp::kSetRawRc, 0, {}};
@@ -267,9 +284,9 @@ std::string MspBridge::summary() const {
   const auto& p = parser_.stats();
   out << rc_frames_.load() << " RC frames to " << stream_->describe() << ", fc/command accepted " << guard_.accepted()
       << ", refused: " << guard_.describe_refusals() << ", failsafe episodes " << failsafe_episodes_
-      << "\n  telemetry: imu " << imu_published_ << ", battery " << battery_published_ << " (" << battery_v_
-      << " V), MSP replies " << p.frames << ", bad checksums " << p.bad_checksum << ", garbage bytes "
-      << p.garbage_bytes << ", error replies " << error_replies_;
+      << ", FAILSAFE-switch frames " << fc_failsafe_frames_ << "\n  telemetry: imu " << imu_published_ << ", battery "
+      << battery_published_ << " (" << battery_v_ << " V), MSP replies " << p.frames << ", bad checksums "
+      << p.bad_checksum << ", garbage bytes " << p.garbage_bytes << ", error replies " << error_replies_;
   if (!latencies_ns_.empty()) {
     auto sorted = latencies_ns_;
     std::sort(sorted.begin(), sorted.end());

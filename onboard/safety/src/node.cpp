@@ -49,8 +49,9 @@ uint8_t action_code(Action a) {
     case Action::Hold:
       return C::ACTION_HOLD;
     case Action::Land:
-    case Action::FcFailsafe:
       return C::ACTION_LAND;
+    case Action::FcFailsafe:
+      return C::ACTION_FC_FAILSAFE;
     case Action::Kill:
       return C::ACTION_KILL;
     case Action::None:

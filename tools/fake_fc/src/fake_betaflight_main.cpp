@@ -32,6 +32,7 @@ const char* kUsage = R"(usage: aeroact-fake-betaflight (--pty FILE | --tcp PORT)
   --log CSV         every RC frame received: receive time (system ns), channels (us)
   --arm-channel N   the arm switch's channel, 1-based (default 5), on above 1700 us
   --throttle-channel N   default 3 (AETR)
+  --failsafe-channel N   Betaflight's FAILSAFE mode switch (default none), on above 1700 us
   --voltage V       the battery voltage reported (default 16.0)
   --duration S      stop after S seconds (default: until SIGINT/SIGTERM)
 
@@ -53,7 +54,7 @@ int64_t now_ns() {
 
 int main(int argc, char** argv) {
   std::string pty_file, log_path;
-  int tcp_port = -1, arm_channel = 5, throttle_channel = 3;
+  int tcp_port = -1, arm_channel = 5, throttle_channel = 3, failsafe_channel = 0;
   double voltage = 16.0, duration = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -79,6 +80,8 @@ int main(int argc, char** argv) {
         arm_channel = std::stoi(value());
       else if (a == "--throttle-channel")
         throttle_channel = std::stoi(value());
+      else if (a == "--failsafe-channel")
+        failsafe_channel = std::stoi(value());
       else if (a == "--voltage")
         voltage = std::stod(value());
       else if (a == "--duration")
@@ -111,7 +114,7 @@ int main(int argc, char** argv) {
       listener = std::make_unique<link::TcpListener>(static_cast<uint16_t>(tcp_port));
       std::cout << "aeroact-fake-betaflight ready: tcp 127.0.0.1:" << listener->port() << std::endl;
     }
-    bool armed = false, failsafe = false;
+    bool armed = false, failsafe = false, failsafe_switch = false;
     int64_t last_rc = 0;
     uint64_t rc_frames = 0, arms = 0, failsafes = 0;
     std::vector<uint16_t> last;
@@ -148,6 +151,13 @@ int main(int argc, char** argv) {
             armed = false;
             std::cout << "disarmed by the switch" << std::endl;
           }
+          // The FAILSAFE mode switch (failsafe_switch_mode = STAGE2): Betaflight's procedure flies.
+          const bool fs_on = failsafe_channel > 0 && last.size() >= static_cast<size_t>(failsafe_channel) &&
+                             last[failsafe_channel - 1] > 1700;
+          if (fs_on != failsafe_switch)
+            std::cout << (fs_on ? "FAILSAFE switch on" : "FAILSAFE switch off") << (armed ? " (armed)" : "")
+                      << std::endl;
+          failsafe_switch = fs_on;
           failsafe = false;
           reply(msp::kSetRawRc, {});
           break;

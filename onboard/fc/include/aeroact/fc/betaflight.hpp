@@ -32,6 +32,11 @@ class BetaflightRc {
   // Throttle cut, sticks centred, the arm switch off: what goes out when commands are stale,
   // on a kill and at shutdown (Betaflight disarms on the switch at once).
   std::vector<uint16_t> disarmed() const;
+  // The safety monitor's fc_failsafe: still armed, sticks centred, throttle low, Betaflight's
+  // FAILSAFE switch on, so its own failsafe procedure (failsafe_switch_mode = STAGE2) flies.
+  // Without a failsafe channel, disarmed().
+  std::vector<uint16_t> failsafe() const;
+  bool has_failsafe_switch() const { return s_.failsafe_channel > 0; }
   // The inverse of fly() for one channel set: {rates (rad/s, FLU), throttle, armed}.
   struct Decoded {
     Vec3 body_rates;

@@ -4,7 +4,9 @@
 // imu/data, MSP_ANALOG as sensor_msgs/BatteryState on battery. A stale fc/command (the safety
 // monitor's fc_failsafe, or a dead link) or a command with arm=false (kill, disarm) sends
 // throttle-cut + disarm frames, and so does stopping: Betaflight would otherwise hold the last
-// sticks for its failsafe delay (150 ms + 1.5 s by default) before acting on its own.
+// sticks for its failsafe delay (150 ms + 1.5 s by default) before acting on its own. When the
+// safety monitor's status says fc_failsafe and a FAILSAFE switch is configured, the frames raise
+// it instead (Betaflight's own failsafe procedure lands).
 #include <atomic>
 #include <condition_variable>
 #include <memory>
@@ -59,12 +61,16 @@ class MspBridge {
   double battery_v_ = 0;
   bool have_attitude_ = false;
   double attitude_[3] = {0, 0, 0};  // roll, pitch, yaw (rad, Betaflight's)
-  bool failsafe_ = true;            // what the last frame was
+  enum class Output { Disarmed, Arming, Fly, FcFailsafe };
+  Output output_ = Output::Disarmed;  // what the last frame was
   CommandGuard::Clock::time_point arming_until_{};
-  uint64_t failsafe_episodes_ = 0, imu_published_ = 0, battery_published_ = 0, error_replies_ = 0;
+  uint64_t fc_failsafe_frames_ = 0, failsafe_episodes_ = 0, imu_published_ = 0, battery_published_ = 0,
+           error_replies_ = 0;
   std::atomic<uint64_t> rc_frames_{0};
   msp::Parser parser_;
   std::unique_ptr<transport::Subscription<aeroact_msgs::msg::ControlCommand>> command_sub_;
+  std::unique_ptr<transport::Subscription<aeroact_msgs::msg::SafetyStatus>> safety_sub_;
+  CommandGuard::Clock::time_point fc_failsafe_said_{};  // the last SafetyStatus saying fc_failsafe
   std::unique_ptr<transport::Publisher<sensor_msgs::msg::Imu>> imu_pub_;
   std::unique_ptr<transport::Publisher<sensor_msgs::msg::BatteryState>> battery_pub_;
   std::mutex write_mutex_;
