@@ -155,8 +155,9 @@ target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${C
 add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference-sitl
   aeroact-operator aeroact-record aeroact-mcap-info aeroact-latency aeroact-clocksync aeroact-natnet-server
   aeroact-mocap-natnet)
-# Two whole stacks at once on two cores would judge the machine, not the stack: one at a time.
-gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200 RESOURCE_LOCK full_stack)
+# A whole stack (twelve processes) beside other process tests on two cores would judge the
+# machine, not the stack (the simulator falls behind real time): alone, as the fault matrix.
+gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200 RUN_SERIAL TRUE)
 
 add_executable(launch_tests launch/launcher_test.cpp launch/onboard_launch_test.cpp)
 target_link_libraries(launch_tests PRIVATE aeroact_launch aeroact_process aeroact_test_support aeroact_warnings)

@@ -27,6 +27,7 @@ struct Rig {
   bool tracker = false;               // a stand-in tracker: hover commands on ground truth
   double tracker_thrust_override = -1;
   double reference_age = 0.1;
+  double mocap_stamp_lag = 0;  // poses stamped this much earlier (a simulator behind real time)
   long commands_sent = 0, silent_steps = 0;
 
   explicit Rig(const std::vector<std::string>& sets = {}, bool airborne = false) {
@@ -59,7 +60,7 @@ struct Rig {
   void tick() {
     const double now = t();
     for (const auto& m : sim->mocap().release(now))
-      if (feed_mocap) monitor->on_mocap({m.capture_t, m.position, m.orientation});
+      if (feed_mocap) monitor->on_mocap({m.capture_t - mocap_stamp_lag, m.position, m.orientation});
     for (const auto& m : sim->imu().release())
       if (feed_imu) monitor->on_imu(m.t, m.angular_velocity, m.specific_force);
     if (feed_estimator) monitor->on_estimator_status(now, estimator_lost);
@@ -116,6 +117,26 @@ TEST(Safety, FullFlightCycleTakeoffHoverHoldLand) {
   EXPECT_FALSE(rig.sim->events().collided);
   rig.run(0.1);
   EXPECT_EQ(rig.sim->fc().state(), sim::FlightController::State::Disarmed);
+}
+
+// Poses that reach the monitor 0.2 s after their stamps (a SITL simulator behind real time under
+// load; a slow mocap link) must still let it see the touchdown: the landed check judges the last
+// measured state, not one extrapolated 0.2 s (whose velocity noise never stays under 0.15 m/s).
+TEST(Safety, LandsAndDisarmsOnPosesTwoTenthsOfASecondOld) {
+  Rig rig;
+  rig.fly_to_hover();
+  // The lag grows as a simulator falling behind does (5 % here, so the stamps still advance).
+  while (rig.mocap_stamp_lag < 0.2) {
+    rig.mocap_stamp_lag += 0.05 * 0.01;
+    rig.tick();
+  }
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hover);
+  EXPECT_TRUE(rig.op(OperatorRequest::Land).accepted);
+  const double took = rig.until([&] { return rig.monitor->mode() == Mode::Disarmed; }, 15);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed) << rig.monitor->reason();
+  EXPECT_EQ(rig.monitor->reason(), "landed");
+  EXPECT_LT(took, 6.0);  // 1.2 m at 0.4 m/s, then landed_time_s
+  EXPECT_FALSE(rig.sim->events().collided);
 }
 
 TEST(Safety, IllegalTransitionsAreRefusedWithAReason) {

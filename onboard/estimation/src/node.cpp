@@ -106,10 +106,11 @@ std::string EstimatorNode::missing_imu() {
   if (estimator_.settings().mode != EstimatorSettings::Mode::ImuMocap) return "";
   const auto now = std::chrono::steady_clock::now();
   if (!first_pose_wall_) first_pose_wall_ = now;
-  // The IMU may start a little after the mocap: no complaint before lost_imu_age_s of poses.
+  // The IMU may start a little after the mocap (discovery): a grace before the first sample.
+  const auto& h = estimator_.settings().health;
   const auto since = imu_samples_ == 0 ? *first_pose_wall_ : last_imu_wall_;
   const double age = std::chrono::duration<double>(now - since).count();
-  if (age < estimator_.settings().health.lost_imu_age_s) return "";
+  if (age < (imu_samples_ == 0 ? h.no_imu_grace_s : h.lost_imu_age_s)) return "";
   if (imu_samples_ == 0) return "no IMU on imu/data: use estimator.mode=mocap_only or an FC bridge's IMU";
   if (age < estimator_.settings().health.lost_imu_age_s) return "";
   std::ostringstream why;

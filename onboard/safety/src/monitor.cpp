@@ -474,6 +474,10 @@ StepResult SafetyMonitor::step(double t) {
   }
   const Mode before = mode_;
   const auto s = view_.estimate(t);
+  // Mode decisions (take-off altitude reached, landed) judge the last measured state: the view
+  // extrapolated over late poses (a SITL simulator behind real time, a slow mocap link) has a
+  // velocity too noisy to ever look still. The guard flies on the extrapolation.
+  const auto measured = s.initialized ? view_.estimate(s.last_mocap_t) : s;
   check_triggers(t, s);
   trajectory::FlatOutput ref;
   ref.yaw = yaw_;
@@ -502,7 +506,7 @@ StepResult SafetyMonitor::step(double t) {
       ref.p = k.p, ref.v = k.v, ref.a = k.a, ref.j = k.j;
       out.command = guard(t, s, ref);
       if (mode_ == Mode::Takeoff && t - segment_t0_ >= segment_duration_ &&
-          std::abs(s.p.z() - segment_.sample(segment_duration_).p.z()) < 0.1 && s.v.norm() < 0.3)
+          std::abs(measured.p.z() - segment_.sample(segment_duration_).p.z()) < 0.1 && measured.v.norm() < 0.3)
         transition(t, Mode::Hover, "take-off altitude reached");
       break;
     }
@@ -530,7 +534,7 @@ StepResult SafetyMonitor::step(double t) {
       ref.p = Vec3(land_xy_.x(), land_xy_.y(), std::max(z, -0.3));
       ref.v = Vec3(0, 0, z > -0.3 ? -settings_.land_descent_rate : 0);
       out.command = guard(t, s, ref);
-      if (s.p.z() < settings_.landed_height && std::abs(s.v.z()) < 0.15) {
+      if (measured.p.z() < settings_.landed_height && std::abs(measured.v.z()) < 0.15) {
         if (landed_since_ < 0) landed_since_ = t;
         if (t - landed_since_ >= settings_.landed_time_s) {
           transition(t, Mode::Disarmed, "landed");

@@ -258,6 +258,16 @@ SimRunStats SimNode::run(const std::atomic<bool>& stop) {
         std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(sim_.time()));
         apply_pending_command();
       }
+      // A saturated CPU makes the world run slow: every stamp is then late by as much, which the
+      // onboard processes see as old measurements. Said, not hidden.
+      const double behind =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() - sim_.time();
+      if (behind > stats_.max_behind_s) stats_.max_behind_s = behind;
+      if (behind > 0.05 && sim_.time() - last_behind_warning_t_ >= 5.0) {
+        last_behind_warning_t_ = sim_.time();
+        log::warn(kLog, "running ", static_cast<int>(behind * 1000), " ms behind real time at t=", sim_.time(),
+                  " s (the CPU cannot keep up): sensor stamps are that late");
+      }
     }
     ++stats_.ticks;
   }

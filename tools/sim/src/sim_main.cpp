@@ -86,7 +86,7 @@ void report(const SimProcess& p, const std::string& results_file) {
   std::cout << "episode done: t=" << simulator.time() << " s, wall " << p.stats.wall_s << " s (real-time factor "
             << simulator.time() / std::max(p.stats.wall_s, 1e-9) << "), " << p.stats.commands << " commands, "
             << p.stats.commands_refused << " refused, " << p.stats.frames << " frames, " << p.stats.lockstep_timeouts
-            << " lockstep timeouts\n";
+            << " lockstep timeouts, at most " << p.stats.max_behind_s * 1000 << " ms behind real time\n";
   if (simulator.events().collided)
     std::cout << "collision with '" << simulator.events().collision_with << "' at t=" << simulator.events().collision_t
               << " s\n";

@@ -46,6 +46,7 @@ struct SimRunStats {
   long commands_refused = 0;
   long frames = 0;
   double wall_s = 0;
+  double max_behind_s = 0;  // realtime: how far the simulation fell behind the wall clock
 };
 
 class SimNode {
@@ -57,6 +58,7 @@ class SimNode {
   SimRunStats run(const std::atomic<bool>& stop);
 
  private:
+  double last_behind_warning_t_ = -1e9;
   void publish_outputs(int64_t stamp_ns);  // everything due at this tick
   void publish_sensors();                  // mocap and IMU samples released by now
   void apply_pending_command();            // the newest accepted command, to the FC
