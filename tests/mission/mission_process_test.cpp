@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <optional>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
@@ -167,6 +168,8 @@ TEST(MissionProcess, MocapThroughNatNetFliesWithCaptureStamps) {
     const double rms = std::sqrt(sum / n);
     if (rms < best_rms) best_rms = rms, best_shift_ms = shift_ms;
   }
+  std::cout << "NatNet pose stamps: the best-fitting shift against ground truth " << best_shift_ms << " ms, rms "
+            << best_rms * 1000 << " mm over the moving poses\n";
   EXPECT_LE(std::abs(best_shift_ms), 2.0) << "pose stamps vs. ground truth (ms); rms " << best_rms;
   EXPECT_LT(best_rms, 0.003) << "m";
 }

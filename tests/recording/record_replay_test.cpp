@@ -187,11 +187,17 @@ TEST_F(RecordReplay, ReplayRepublishesInTheRecordedOrderWithTheOriginalTimingOrF
     ASSERT_EQ(a.sequences.size(), 60u);
     EXPECT_EQ(a.heartbeats, 20u);
     for (size_t i = 0; i < 60; ++i) EXPECT_EQ(a.sequences[i], i + 1);  // the recorded order
-    // Each arrival against the schedule: (recorded log time since the first) / rate.
+    // Each arrival against the schedule: (recorded log time since the first) / rate, anchored on
+    // the median offset, not on the first arrival alone (its own delivery delay would shift every
+    // other one by as much).
     const double scale = 1.0 / std::stod(rate);
+    std::vector<double> offset;
+    for (size_t i = 0; i < 60; ++i) offset.push_back((a.at_s[i] - a.at_s[0]) - (recorded[i] - recorded[0]) * scale);
+    std::vector<double> sorted = offset;
+    std::sort(sorted.begin(), sorted.end());
+    const double anchor = sorted[sorted.size() / 2];
     std::vector<double> err;
-    for (size_t i = 1; i < 60; ++i)
-      err.push_back(std::abs((a.at_s[i] - a.at_s[0]) - (recorded[i] - recorded[0]) * scale));
+    for (double d : offset) err.push_back(std::abs(d - anchor));
     std::sort(err.begin(), err.end());
     std::cout << "replay at rate " << rate << ": timing error median " << err[err.size() / 2] * 1e3 << " ms, worst "
               << err.back() * 1e3 << " ms\n";
