@@ -42,7 +42,7 @@ processes:
     implementation: cyclonedds
     config: ["${vehicle}"]
     args: [--device, "${fc_device}"]
-    on_exit: stop_all            # no flight without the flight controller's link
+    on_exit: restart             # its link went away (exit 4): reopen it (a replugged USB)
     ready_text: ready
   - name: estimator
     group: onboard

@@ -253,4 +253,24 @@ TEST(MspBridgeProcess, FcFailsafeRaisesBetaflightsFailsafeSwitch) {
   EXPECT_TRUE(disarmed_after);
 }
 
+// The flight controller goes away (unplugged, its TCP port closed): the bridge does not linger
+// as a process that flies nothing; it exits with 4 and its launcher decides (restart reopens).
+TEST(MspBridgeProcess, ExitsWithFourWhenTheFlightControllerGoesAway) {
+  const fs::path dir = test::temp_dir("msp-gone");
+  process::ChildProcess fake_fc({AEROACT_FAKE_BETAFLIGHT_BIN, "--tcp", "45762", "--log", (dir / "rc.csv").string()}, {},
+                                (dir / "fake_fc.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "ready", std::chrono::seconds(10)));
+  process::ChildProcess bridge({AEROACT_FC_MSP_BIN, "--network", "loopback", "--domain",
+                                std::to_string(test::kMspBridgeGone), "--device", "tcp:127.0.0.1:45762"},
+                               {}, (dir / "bridge.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "bridge.log").string(), "ready", std::chrono::seconds(10)));
+  ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "client connected", std::chrono::seconds(5)));
+  EXPECT_EQ(fake_fc.stop(), 0);
+  const auto code = bridge.wait(std::chrono::seconds(10));
+  ASSERT_TRUE(code.has_value()) << "still running without its flight controller\n"
+                                << test::read_file(dir / "bridge.log");
+  EXPECT_EQ(*code, 4) << test::read_file(dir / "bridge.log");
+  EXPECT_NE(test::read_file(dir / "bridge.log").find("the flight controller's link is gone"), std::string::npos);
+}
+
 }  // namespace

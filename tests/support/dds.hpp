@@ -52,6 +52,7 @@ enum Domain : uint32_t {
   kMspBridgeTcp = 194,
   kVrpnProcess = 195,
   kMspBridgeFailsafe = 196,
+  kMspBridgeGone = 197,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -77,8 +77,12 @@ MspBridge::~MspBridge() {
   wake_.notify_all();
   if (writer_.joinable()) writer_.join();
   // Never just go silent: Betaflight would hold the last sticks until its own failsafe.
+  const bool gone = [&] {
+    std::lock_guard lock(mutex_);
+    return !link_lost_.empty();
+  }();
   const auto frame = msp::Frame{version_, '<', msp::kSetRawRc, 0, {}};
-  for (int i = 0; i < settings_.shutdown_frames; ++i) {
+  for (int i = 0; i < (gone ? 0 : settings_.shutdown_frames); ++i) {
     auto f = frame;
     for (uint16_t v : rc_.disarmed()) msp::put_u16(f.payload, v);
     try {
@@ -94,6 +98,20 @@ MspBridge::~MspBridge() {
   std::this_thread::sleep_for(std::chrono::milliseconds(30));
   stop_reader_ = true;
   if (reader_.joinable()) reader_.join();
+}
+
+void MspBridge::lose_link(const std::string& why) {
+  std::lock_guard lock(mutex_);
+  if (link_lost_.empty())
+    log::error(kLog, "the flight controller's link is gone (", why, "): exiting, its own failsafe flies");
+  link_lost_ = why;
+  lost_.notify_all();
+}
+
+bool MspBridge::wait_link_lost(const std::atomic<bool>& stop) {
+  std::unique_lock lock(mutex_);
+  while (!stop && link_lost_.empty()) lost_.wait_for(lock, std::chrono::milliseconds(50));
+  return !link_lost_.empty();
 }
 
 void MspBridge::send(const msp::Frame& f) {
@@ -175,8 +193,8 @@ void MspBridge::writer() {
         send({version_, '<', msp::kAnalog, 0, {}});
       }
     } catch (const link::LinkError& e) {
-      log::error(kLog, "writing to ", stream_->describe(), ": ", e.what());
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      lose_link("writing to " + stream_->describe() + ": " + e.what());
+      return;
     }
   }
 }
@@ -188,8 +206,8 @@ void MspBridge::reader() {
       const size_t n = stream_->read(buffer, std::chrono::milliseconds(20));
       if (n > 0) parser_.feed(std::span<const uint8_t>(buffer.data(), n));
     } catch (const link::LinkError& e) {
-      log::error(kLog, "reading from ", stream_->describe(), ": ", e.what());
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      lose_link("reading from " + stream_->describe() + ": " + e.what());
+      return;
     }
   }
 }

@@ -41,7 +41,12 @@ runner::Running start(const config::Config& cfg, transport::Node& node) {
   auto stream = link::open_stream(settings.device, settings.baud);
   auto bridge = std::make_shared<fc::MspBridge>(settings, fc::BetaflightRc(fc::BetaflightRcSettings::from_config(cfg)),
                                                 thrust, std::move(stream), node);
-  return {.keep = bridge, .ready = settings.device, .summary = [bridge] { return bridge->summary(); }};
+  auto lost = std::make_shared<std::atomic<bool>>(false);
+  return {.keep = bridge,
+          .ready = settings.device,
+          .run = [bridge, lost](const std::atomic<bool>& stop) { *lost = bridge->wait_link_lost(stop); },
+          .summary = [bridge] { return bridge->summary(); },
+          .exit_code = [lost] { return *lost ? 4 : 0; }};
 }
 
 }  // namespace

@@ -39,12 +39,16 @@ class MspBridge {
 
   std::string summary() const;
   uint64_t rc_frames() const { return rc_frames_.load(); }
+  // Blocks until `stop` or until the device link fails (unplugged, closed): true for the
+  // latter. The process then exits (code 4) and its launcher's policy decides (restart reopens).
+  bool wait_link_lost(const std::atomic<bool>& stop);
 
  private:
   void writer();
   void reader();
   void send(const msp::Frame& f);
   void on_reply(const msp::Frame& f);
+  void lose_link(const std::string& why);
 
   MspBridgeSettings settings_;
   BetaflightRc rc_;
@@ -53,7 +57,8 @@ class MspBridge {
   transport::Node& node_;
   msp::Version version_;
   mutable std::mutex mutex_;  // guard_, battery_v_, attitude_, latencies_, counters
-  std::condition_variable wake_;
+  std::condition_variable wake_, lost_;
+  std::string link_lost_;  // why, once the device link failed
   CommandGuard guard_;
   bool new_command_ = false;
   uint64_t last_sent_sequence_ = 0;
