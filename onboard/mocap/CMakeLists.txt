@@ -4,7 +4,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 add_library(aeroact_mocap STATIC src/natnet_codec.cpp src/server_clock.cpp src/axes.cpp src/natnet_client.cpp
   src/vrpn_codec.cpp)
 target_include_directories(aeroact_mocap PUBLIC include)
-target_link_libraries(aeroact_mocap PUBLIC Eigen3::Eigen PRIVATE aeroact_link aeroact_config aeroact_log aeroact_warnings)
+target_link_libraries(aeroact_mocap PUBLIC Eigen3::Eigen PRIVATE aeroact_link aeroact_config aeroact_log aeroact_time aeroact_warnings)
 
 add_library(aeroact_mocap_node STATIC src/pose_output.cpp src/natnet_node.cpp src/vrpn_client.cpp)
 target_link_libraries(aeroact_mocap_node PUBLIC aeroact_mocap aeroact_transport aeroact_messages

@@ -2,4 +2,4 @@
 # (termios) and pseudo-terminals. The mocap clients and the flight-controller bridges use them.
 add_library(aeroact_link STATIC src/udp.cpp src/stream.cpp)
 target_include_directories(aeroact_link PUBLIC include)
-target_link_libraries(aeroact_link PRIVATE aeroact_warnings)
+target_link_libraries(aeroact_link PRIVATE aeroact_time aeroact_warnings)

@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <regex>
 #include <sstream>
 
 #include "aeroact/fc/betaflight.hpp"
@@ -107,11 +106,6 @@ class Commander {
   double last_az_ = 0, volts_ = 0;
 };
 
-uint64_t summary_number(const std::string& log, const std::string& pattern) {
-  std::smatch m;
-  return std::regex_search(log, m, std::regex(pattern)) ? std::stoull(m[1]) : 0;
-}
-
 // Flies 100 commands at 100 Hz through the bridge on `device`, then stops commanding; the
 // fake FC's log says what reached it.
 void fly_and_stop(const fs::path& dir, uint32_t domain, const std::string& device, const fs::path& rc_log,
@@ -142,7 +136,7 @@ void fly_and_stop(const fs::path& dir, uint32_t domain, const std::string& devic
 
   const std::string log = test::read_file(dir / "bridge.log");
   const std::string fc_log = test::read_file(dir / "fake_fc.log");
-  EXPECT_EQ(summary_number(log, R"(accepted (\d+))"), 100u) << log;
+  EXPECT_EQ(test::number_in(log, R"(accepted (\d+))"), 100u) << log;
   EXPECT_NE(log.find("non-finite 1"), std::string::npos) << log;
   EXPECT_NE(log.find("sequence not increasing 1"), std::string::npos) << log;
   EXPECT_NE(fc_log.find("1 arms"), std::string::npos) << "Betaflight's arming rule refused\n" << fc_log;

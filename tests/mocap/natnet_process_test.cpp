@@ -8,7 +8,6 @@
 #include <cmath>
 #include <filesystem>
 #include <mutex>
-#include <regex>
 
 #include "aeroact/mocap_sim/natnet_server.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
@@ -115,12 +114,6 @@ std::vector<std::string> server_args(uint32_t domain, int port, std::vector<std:
   return a;
 }
 
-uint64_t summary_number(const std::string& log, const std::string& pattern) {
-  std::smatch m;
-  if (!std::regex_search(log, m, std::regex(pattern))) return 0;
-  return std::stoull(m[1]);
-}
-
 TEST(NatNetProcess, MulticastPosesAt120HzWithCaptureStampsAndMalformedFramesCounted) {
   const fs::path dir = test::temp_dir("natnet-mc");
   const uint32_t domain = test::kNatNetMulticast;
@@ -148,13 +141,13 @@ TEST(NatNetProcess, MulticastPosesAt120HzWithCaptureStampsAndMalformedFramesCoun
   EXPECT_LT(dq, 0.0015) << "rotation vs. the stamp's pose (rad)";
 
   // Every malformed frame refused, by its reason, and the process kept publishing.
-  const uint64_t frames = summary_number(log, R"(frames (\d+))");
-  const uint64_t refused = summary_number(log, R"(refused (\d+))");
+  const uint64_t frames = test::number_in(log, R"(frames (\d+))");
+  const uint64_t refused = test::number_in(log, R"(refused (\d+))");
   EXPECT_GE(frames, 360u) << log;
   EXPECT_GE(refused, frames / 10 - 2) << log;
   EXPECT_LE(refused, frames / 9 + 2) << log;
   for (const char* reason : {"truncated", "bad count", "non-finite value"})
-    EXPECT_GT(summary_number(log, std::string(R"(\[)") + reason + R"( (\d+)\])"), 0u) << reason << "\n" << log;
+    EXPECT_GT(test::number_in(log, std::string(R"(\[)") + reason + R"( (\d+)\])"), 0u) << reason << "\n" << log;
   EXPECT_NE(log.find("server clock synced"), std::string::npos) << log;
 }
 
@@ -184,7 +177,7 @@ TEST(NatNetProcess, UnicastNatNet41ReconnectsToARestartedServer) {
   EXPECT_EQ(client.stop(), 0);
   EXPECT_EQ(server.stop(), 0);
   const std::string log = test::read_file(dir / "client.log");
-  EXPECT_EQ(summary_number(log, R"((\d+) handshakes)"), 2u) << log;
+  EXPECT_EQ(test::number_in(log, R"((\d+) handshakes)"), 2u) << log;
   EXPECT_NE(log.find("NatNet 4.1.0.0"), std::string::npos) << log;
   // After the restart, once the new clock is synced, the stamps again carry the capture time.
   auto poses = observer.poses();

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <filesystem>
 #include <mutex>
-#include <regex>
 
 #include "aeroact/mocap_sim/natnet_server.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
@@ -21,11 +20,6 @@ namespace {
 
 using namespace aeroact;
 namespace fs = std::filesystem;
-
-uint64_t summary_number(const std::string& log, const std::string& pattern) {
-  std::smatch m;
-  return std::regex_search(log, m, std::regex(pattern)) ? std::stoull(m[1]) : 0;
-}
 
 TEST(VrpnProcess, StreamsTheAnnouncedTrackerWithCaptureStampsAndReconnects) {
   const fs::path dir = test::temp_dir("vrpn");
@@ -70,11 +64,11 @@ TEST(VrpnProcess, StreamsTheAnnouncedTrackerWithCaptureStampsAndReconnects) {
   const std::string server_log = test::read_file(dir / "server1.log");
 
   // Only RaceQuad was asked for: the server streamed one tracker (Wand never announced back).
-  const uint64_t served = summary_number(server_log, R"((\d+) reports)");
-  const uint64_t faults = summary_number(server_log, R"(\((\d+) malformed\))");
+  const uint64_t served = test::number_in(server_log, R"((\d+) reports)");
+  const uint64_t faults = test::number_in(server_log, R"(\((\d+) malformed\))");
   EXPECT_GT(faults, 0u);
-  EXPECT_EQ(summary_number(log, R"(over (\d+) connections)"), 2u) << log;
-  EXPECT_GE(summary_number(log, R"(refused (\d+))"), faults) << log;
+  EXPECT_EQ(test::number_in(log, R"(over (\d+) connections)"), 2u) << log;
+  EXPECT_GE(test::number_in(log, R"(refused (\d+))"), faults) << log;
 
   std::lock_guard lock(mutex);
   std::vector<std::pair<int64_t, geometry_msgs::msg::Pose>> first(poses.begin(), poses.begin() + 200);

@@ -81,12 +81,10 @@ MspBridge::~MspBridge() {
     std::lock_guard lock(mutex_);
     return !link_lost_.empty();
   }();
-  const auto frame = msp::Frame{version_, '<', msp::kSetRawRc, 0, {}};
+  const msp::Frame disarm = rc_frame(rc_.disarmed());
   for (int i = 0; i < (gone ? 0 : settings_.shutdown_frames); ++i) {
-    auto f = frame;
-    for (uint16_t v : rc_.disarmed()) msp::put_u16(f.payload, v);
     try {
-      send(f);
+      send(disarm);
     } catch (const link::LinkError& e) {
       log::error(kLog, "shutdown disarm frames: ", e.what());
       break;
@@ -112,6 +110,12 @@ bool MspBridge::wait_link_lost(const std::atomic<bool>& stop) {
   std::unique_lock lock(mutex_);
   while (!stop && link_lost_.empty()) lost_.wait_for(lock, std::chrono::milliseconds(50));
   return !link_lost_.empty();
+}
+
+msp::Frame MspBridge::rc_frame(const std::vector<uint16_t>& channels) const {
+  msp::Frame f{version_, '<', msp::kSetRawRc, 0, {}};
+  for (uint16_t v : channels) msp::put_u16(f.payload, v);
+  return f;
 }
 
 void MspBridge::send(const msp::Frame& f) {
@@ -171,10 +175,8 @@ void MspBridge::writer() {
         output_ = out;
       }
     }
-    msp::Frame f{version_, '<', msp::kSetRawRc, 0, {}};
-    for (uint16_t v : channels) msp::put_u16(f.payload, v);
     try {
-      send(f);
+      send(rc_frame(channels));
       ++rc_frames_;
       const auto now = CommandGuard::Clock::now();
       if (carried) {

@@ -1,22 +1,16 @@
 #include "aeroact/mocap/natnet_client.hpp"
 
-#include <ctime>
 #include <numeric>
 
 #include "aeroact/config/params.hpp"
 #include "aeroact/link/udp.hpp"
 #include "aeroact/log/log.hpp"
+#include "aeroact/time/time.hpp"
 
 namespace aeroact::mocap {
 namespace {
 
 constexpr const char* kLog = "natnet";
-
-int64_t system_now_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
-  return int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
 
 int64_t seconds_ns(double s) {
   return static_cast<int64_t>(s * 1e9);
@@ -101,7 +95,7 @@ void NatNetClient::run(const std::atomic<bool>& stop) {
             settings_.data_port, ")");
   const link::UdpSocket* both[] = {&sockets_->command, &sockets_->data};
   while (!stop) {
-    maintain(system_now_ns());
+    maintain(time::system_now_ns());
     const unsigned ready = link::wait_readable(both, std::chrono::milliseconds(20));
     for (int i = 0; i < 2; ++i) {
       if ((ready & (1u << i)) == 0) continue;
@@ -131,7 +125,7 @@ void NatNetClient::maintain(int64_t now) {
   }
   if (now - last_echo_ns_ >= seconds_ns(settings_.echo_interval_s)) {
     last_echo_ns_ = now;
-    sockets_->send(natnet::encode_echo_request(static_cast<uint64_t>(system_now_ns())));
+    sockets_->send(natnet::encode_echo_request(static_cast<uint64_t>(time::system_now_ns())));
   }
   if (settings_.transmission == "unicast" && now - last_keepalive_ns_ >= seconds_ns(settings_.keepalive_interval_s)) {
     last_keepalive_ns_ = now;
@@ -249,7 +243,7 @@ void NatNetClient::handle(const std::vector<uint8_t>& bytes, int64_t arrival_ns)
         for (const auto& b : f.rigid_bodies) unknown |= !stats_.rigid_bodies.contains(b.id);
         if ((f.params & 0x02) != 0 || unknown) {
           // The models changed (or an id nobody named): ask again, at most once a retry period.
-          const int64_t now = system_now_ns();
+          const int64_t now = time::system_now_ns();
           if (now - last_modeldef_request_ns_ >= seconds_ns(settings_.connect_retry_s)) {
             last_modeldef_request_ns_ = now;
             sockets_->send(natnet::encode_request(natnet::kRequestModelDef));

@@ -191,7 +191,8 @@ void close_section(const Reader& r, const Section& s, const char* what) {
                                                 " bytes, its content took " + std::to_string(r.offset() - s.start));
 }
 
-// Writes a section's count (and, from 4.1, its size) around `body`.
+// Writes a section's count (and, from 4.1, its size) around `body`; model descriptions put their
+// type where a section puts its count.
 template <class Body>
 void write_section(Writer& w, const Version& v, int32_t count, Body&& body) {
   w.put(count);
@@ -502,20 +503,13 @@ std::vector<uint8_t> encode_server_info(const ServerInfo& info) {
 std::vector<uint8_t> encode_model_definitions(const ModelDefinitions& defs, const Version& v) {
   Writer w;
   w.put(static_cast<int32_t>(defs.rigid_bodies.size() + defs.marker_sets.size()));
-  auto description = [&](int32_t type, auto&& body) {
-    w.put(type);
-    size_t at = 0;
-    if (sized_sections(v)) at = w.placeholder();
-    const size_t start = w.size();
-    body();
-    if (sized_sections(v)) w.fill(at, static_cast<int32_t>(w.size() - start));
-  };
+  // A description is laid out as a section: its type, then (4.1+) its size, then its content.
   for (const auto& name : defs.marker_sets)
-    description(0, [&] {
+    write_section(w, v, 0, [&] {
       w.string(name);
       w.put(int32_t{0});
     });
-  for (const auto& d : defs.rigid_bodies) description(1, [&] { write_rigid_body_description(w, d, v); });
+  for (const auto& d : defs.rigid_bodies) write_section(w, v, 1, [&] { write_rigid_body_description(w, d, v); });
   return w.packet(kModelDef);
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <sstream>
 
 #include "aeroact/config/config.hpp"
@@ -15,12 +14,6 @@ namespace {
 constexpr size_t kLatencySamples = 1 << 16;
 
 }  // namespace
-
-int64_t system_now_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
-  return int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
 
 std::vector<RigidBodyRoute> rigid_body_routes_from_config(const config::Config& cfg) {
   const auto list = cfg.get<YAML::Node>("mocap.rigid_bodies");
@@ -83,7 +76,7 @@ bool PoseOutput::publish(const BodyPose& body) {
       out.orientation().z(pose.orientation.z()), out.orientation().w(pose.orientation.w());
   route->publisher->publish(msg);
   ++route->counts.published;
-  if (latencies_ns_.size() < kLatencySamples) latencies_ns_.push_back(system_now_ns() - body.arrival_ns);
+  if (latencies_ns_.size() < kLatencySamples) latencies_ns_.push_back(time::system_now_ns() - body.arrival_ns);
   return true;
 }
 

@@ -6,7 +6,7 @@
 #include "aeroact/config/params.hpp"
 #include "aeroact/link/stream.hpp"
 #include "aeroact/log/log.hpp"
-#include "aeroact/mocap/pose_output.hpp"
+#include "aeroact/time/time.hpp"
 
 namespace aeroact::mocap {
 namespace {
@@ -109,7 +109,7 @@ void VrpnClient::session(const std::atomic<bool>& stop) {
   int32_t pos_quat = INT32_MIN;
   vrpn::StreamReader reader;
   auto on_message = [&](const vrpn::Message& m) {
-    const int64_t arrival = system_now_ns();
+    const int64_t arrival = time::system_now_ns();
     switch (m.header.type) {
       case vrpn::kSenderDescription: {
         const auto name = vrpn::decode_description(m.payload);

@@ -1,5 +1,7 @@
 #include "aeroact/link/udp.hpp"
 
+#include "aeroact/time/time.hpp"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -8,7 +10,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <ctime>
 
 namespace aeroact::link {
 namespace {
@@ -106,9 +107,7 @@ std::optional<Datagram> UdpSocket::receive(std::chrono::milliseconds timeout, si
     if (errno == EINTR || errno == EAGAIN) return std::nullopt;
     fail("recvfrom");
   }
-  timespec now{};
-  clock_gettime(CLOCK_REALTIME, &now);
-  d.arrival_ns = int64_t{now.tv_sec} * 1'000'000'000 + now.tv_nsec;
+  d.arrival_ns = time::system_now_ns();
   d.bytes.resize(static_cast<size_t>(n));
   d.from = endpoint_of(from);
   return d;

@@ -17,10 +17,14 @@ Stamp from_ns(int64_t ns) {
   return s;
 }
 
-int64_t SystemClock::now_ns() const {
+int64_t system_now_ns() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+int64_t SystemClock::now_ns() const {
+  return system_now_ns();
 }
 
 bool SystemClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) {

@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
-#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -18,6 +17,7 @@
 
 #include "aeroact/fc/msp.hpp"
 #include "aeroact/link/stream.hpp"
+#include "aeroact/time/time.hpp"
 
 namespace {
 
@@ -42,12 +42,6 @@ exit codes: 0 stopped, 2 usage, 3 device error
 std::atomic<bool> g_stop{false};
 void on_signal(int) {
   g_stop = true;
-}
-
-int64_t now_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
-  return int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
 }
 
 }  // namespace
@@ -128,7 +122,7 @@ int main(int argc, char** argv) {
       reply_version = f.version;  // Betaflight answers in the version it was asked in
       switch (f.command) {
         case msp::kSetRawRc: {
-          const int64_t t = now_ns();
+          const int64_t t = time::system_now_ns();
           last.clear();
           log << t;
           for (size_t k = 0; k + 1 < f.payload.size(); k += 2) {
@@ -211,7 +205,7 @@ int main(int argc, char** argv) {
       }
       if (n > 0) parser.feed(std::span<const uint8_t>(buffer.data(), n));
       // Betaflight's RC-loss failsafe: no RC for 150 ms (then stage 2 after 1.5 s; here: one stage).
-      if (armed && last_rc > 0 && now_ns() - last_rc > 150'000'000 && !failsafe) {
+      if (armed && last_rc > 0 && time::system_now_ns() - last_rc > 150'000'000 && !failsafe) {
         failsafe = true;
         ++failsafes;
         std::cout << "RC lost: failsafe" << std::endl;

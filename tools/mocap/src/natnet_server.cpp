@@ -1,21 +1,15 @@
 #include "aeroact/mocap_sim/natnet_server.hpp"
 
 #include <cmath>
-#include <ctime>
 
 #include "aeroact/log/log.hpp"
+#include "aeroact/time/time.hpp"
 
 namespace aeroact::mocap_sim {
 namespace natnet = mocap::natnet;
 namespace {
 
 constexpr const char* kLog = "natnet-server";
-
-int64_t system_now_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
-  return int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
 
 }  // namespace
 
@@ -79,7 +73,8 @@ void NatNetServer::serve_commands() {
           break;
         }
         case natnet::kEchoRequest:
-          reply = natnet::encode_echo_response({natnet::decode_echo_request(d->bytes), ticks_at(system_now_ns())});
+          reply =
+              natnet::encode_echo_response({natnet::decode_echo_request(d->bytes), ticks_at(time::system_now_ns())});
           break;
         case natnet::kDisconnect: {
           std::lock_guard lock(mutex_);
@@ -119,7 +114,7 @@ void NatNetServer::send_frame(std::vector<natnet::RigidBody> bodies, int64_t cap
   f.mid_exposure_ticks = mid;
   // Motive's own pipeline: camera data arrives ~4.5 ms after mid-exposure (../shared/mocap).
   f.data_received_ticks = mid + settings_.tick_hz * 45 / 10000;
-  const int64_t now = system_now_ns();
+  const int64_t now = time::system_now_ns();
   f.transmit_ticks = std::max(ticks_at(now), f.data_received_ticks);
   f.latency_s = static_cast<float>(static_cast<double>(now - capture_ns) * 1e-9);
   send_raw(natnet::encode_frame(f, settings_.version));

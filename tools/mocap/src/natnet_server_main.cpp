@@ -1,7 +1,6 @@
 // aeroact-natnet-server: a stand-in for OptiTrack Motive's NatNet streaming (tests, SITL).
 #include <cmath>
 #include <cstring>
-#include <ctime>
 #include <iostream>
 #include <thread>
 
@@ -53,12 +52,6 @@ struct Flags {
   int fault_every = 0;
 };
 Flags g_flags;
-
-int64_t system_now_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_REALTIME, &t);
-  return int64_t{t.tv_sec} * 1'000'000'000 + t.tv_nsec;
-}
 
 bool flag(cli::Args& args, const std::string& a) {
   auto& f = g_flags;
@@ -205,7 +198,7 @@ runner::Running start(const config::Config&, transport::Node& node) {
       while (!over(stop)) {
         next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
         std::this_thread::sleep_until(next);
-        const int64_t capture = system_now_ns() - 5'000'000;  // exposure ~5 ms before sending
+        const int64_t capture = time::system_now_ns() - 5'000'000;  // exposure ~5 ms before sending
         std::vector<natnet::RigidBody> frame;
         for (size_t i = 0; i < g_flags.bodies.size(); ++i) {
           const auto s = mocap_sim::synthetic_pose_z_up(static_cast<int>(i), capture);

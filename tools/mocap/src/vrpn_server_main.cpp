@@ -12,9 +12,9 @@
 #include <thread>
 
 #include "aeroact/link/stream.hpp"
-#include "aeroact/mocap/pose_output.hpp"
 #include "aeroact/mocap/vrpn_codec.hpp"
 #include "aeroact/mocap_sim/natnet_server.hpp"
+#include "aeroact/time/time.hpp"
 
 namespace {
 
@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
         client->write(vrpn::cookie(7, 35));
         // Our ids: sender 0 the control sender, 1.. the trackers; a few types besides Pos_Quat.
         const std::vector<std::string> types = {"vrpn_Tracker Velocity", vrpn::kPosQuatType, "vrpn_Base ping"};
-        auto now = [&] { return mocap::system_now_ns() + offset_ns; };
+        auto now = [&] { return time::system_now_ns() + offset_ns; };
         client->write(
             vrpn::encode_message(0, vrpn::kSenderDescription, now(), vrpn::encode_description(vrpn::kControlSender)));
         for (size_t i = 0; i < trackers.size(); ++i)
@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
           if (std::chrono::steady_clock::now() < next) continue;
           next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
           if (cookie_in.size() < vrpn::kCookieSize || !wanted_types.contains(vrpn::kPosQuatType)) continue;
-          const int64_t t = mocap::system_now_ns();
+          const int64_t t = time::system_now_ns();
           for (size_t i = 0; i < trackers.size(); ++i) {
             if (!wanted_senders.contains(trackers[i])) continue;
             const auto s = mocap_sim::synthetic_pose_z_up(static_cast<int>(i), t);

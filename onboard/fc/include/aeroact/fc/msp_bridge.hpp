@@ -46,6 +46,7 @@ class MspBridge {
  private:
   void writer();
   void reader();
+  msp::Frame rc_frame(const std::vector<uint16_t>& channels) const;  // MSP_SET_RAW_RC
   void send(const msp::Frame& f);
   void on_reply(const msp::Frame& f);
   void lose_link(const std::string& why);

@@ -68,6 +68,4 @@ class PoseOutput {
   std::vector<int64_t> latencies_ns_;
 };
 
-int64_t system_now_ns();
-
 }  // namespace aeroact::mocap

@@ -27,6 +27,9 @@ inline int64_t from_seconds(double s) {
   return static_cast<int64_t>(s * 1e9 + (s >= 0 ? 0.5 : -0.5));
 }
 
+// CLOCK_REALTIME now, ns: system time (what SystemClock reads; sockets stamp arrivals with it).
+int64_t system_now_ns();
+
 class Clock {
  public:
   virtual ~Clock() = default;
