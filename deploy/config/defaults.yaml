@@ -151,12 +151,14 @@ control:
   geometric: !params onboard/control/include/aeroact/control/geometric.params
 
 fc:
-  # The flight-controller bridges (aeroact-fc-msp; the README's "Real aircraft" section).
+  # The flight-controller bridges (aeroact-fc-msp, aeroact-fc-px4; the README's "Real aircraft").
   # Collective thrust to the FC's throttle, from one hover calibration.
   thrust: !params onboard/fc/include/aeroact/fc/thrust_map.params
   # Betaflight over MSP; rc: fc/command as RC channels (the Betaflight settings it assumes).
   msp: !params onboard/fc/include/aeroact/fc/msp_bridge.params
     rc: !params onboard/fc/include/aeroact/fc/betaflight.params
+  # PX4 over DDS, to its uXRCE-DDS agent.
+  px4: !params onboard/fc/include/aeroact/fc/px4_bridge.params
 
 mocap:
   # The motion-capture clients (aeroact-mocap-natnet, aeroact-mocap-vrpn) publish one

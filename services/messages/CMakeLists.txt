@@ -53,3 +53,29 @@ add_library(aeroact_messages_testing STATIC ${msg_out}/aeroact/msg/random_fill.c
 set_source_files_properties(${msg_out}/aeroact/msg/random_fill.cpp PROPERTIES COMPILE_OPTIONS "-w")
 target_include_directories(aeroact_messages_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(aeroact_messages_testing PUBLIC aeroact_messages)
+
+# PX4's messages (idl/px4/*.idl), for the PX4 bridge and its tests only: kept out of the
+# stack's own message set (no aliases, no random fillers, not in every process's include path).
+file(GLOB AEROACT_PX4_IDL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/idl/px4/*.idl)
+list(SORT AEROACT_PX4_IDL_FILES)
+set(px4_out ${AEROACT_GENERATED_DIR}/px4)
+set(px4_sources)
+foreach(idl ${AEROACT_PX4_IDL_FILES})
+  get_filename_component(pkg ${idl} NAME_WE)
+  list(APPEND px4_sources ${px4_out}/${pkg}.cxx)
+endforeach()
+add_custom_command(
+  OUTPUT ${px4_sources}
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/cmake/msggen.py --out ${px4_out} --check-only
+          ${AEROACT_PX4_IDL_FILES}
+  COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${FASTDDSGEN} -DOUT=${px4_out}
+          -DINCLUDE=${CMAKE_SOURCE_DIR}/idl/px4 "-DIDL=${AEROACT_PX4_IDL_FILES}"
+          -P ${CMAKE_SOURCE_DIR}/cmake/run_fastddsgen.cmake
+  DEPENDS ${AEROACT_PX4_IDL_FILES} ${CMAKE_SOURCE_DIR}/cmake/run_fastddsgen.cmake ${CMAKE_SOURCE_DIR}/cmake/msggen.py
+  COMMENT "fastddsgen: idl/px4/*.idl"
+  VERBATIM)
+add_library(aeroact_px4_messages STATIC ${px4_sources})
+set_source_files_properties(${px4_sources} PROPERTIES COMPILE_OPTIONS "-w")
+target_include_directories(aeroact_px4_messages SYSTEM PUBLIC ${px4_out})
+target_link_libraries(aeroact_px4_messages PUBLIC fastcdr)
+target_include_directories(aeroact_px4_messages SYSTEM PUBLIC $<TARGET_PROPERTY:fastrtps,INTERFACE_INCLUDE_DIRECTORIES>)

@@ -1,4 +1,4 @@
-// The real aircraft's launch file in each of its variants (NatNet, VRPN): it parses, and every
+// The real aircraft's launch files (Betaflight, PX4) in each of their variants (NatNet, VRPN): each parses, and every
 // process accepts its arguments and configuration files (each program runs with them and
 // --print-config, which checks every key and flag, and exits).
 #include <gtest/gtest.h>
@@ -20,9 +20,10 @@ fs::path find_program(const std::string& name) {
   return {};
 }
 
-void check_variant(const std::map<std::string, std::string>& vars, const std::string& expect_mocap) {
+void check_variant(const std::map<std::string, std::string>& vars, const std::string& expect_mocap,
+                   const std::string& launch_file = "onboard_betaflight.yaml") {
   const fs::path dir = test::temp_dir("onboard-launch");
-  const auto file = launch::LaunchFile::load(AEROACT_SOURCE_DIR "/deploy/launch/onboard_betaflight.yaml", vars);
+  const auto file = launch::LaunchFile::load(AEROACT_SOURCE_DIR "/deploy/launch/" + launch_file, vars);
   bool has_mocap = false;
   for (const auto& p : file.processes) {
     has_mocap |= p.program == expect_mocap;
@@ -51,3 +52,16 @@ TEST(OnboardLaunch, BetaflightWithVrpnAcceptsEveryArgument) {
 }
 
 }  // namespace
+
+TEST(OnboardLaunch, Px4WithNatNetAcceptsEveryArgument) {
+  check_variant({}, "aeroact-mocap-natnet", "onboard_px4.yaml");
+}
+
+TEST(OnboardLaunch, Px4WithVrpnRelease115InANamespaceAcceptsEveryArgument) {
+  check_variant({{"natnet", "false"},
+                 {"vrpn", "true"},
+                 {"px4_release", "1.15"},
+                 {"px4_namespace", "px4_1"},
+                 {"thrust_model", "linear"}},
+                "aeroact-mocap-vrpn", "onboard_px4.yaml");
+}

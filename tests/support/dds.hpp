@@ -53,6 +53,8 @@ enum Domain : uint32_t {
   kVrpnProcess = 195,
   kMspBridgeFailsafe = 196,
   kMspBridgeGone = 197,
+  kPx4BridgeCyclone = 198,
+  kPx4BridgeFastDds = 199,  // the last of the tests' range
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

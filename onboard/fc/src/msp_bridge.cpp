@@ -15,7 +15,6 @@ namespace aeroact::fc {
 namespace {
 
 constexpr const char* kLog = "fc-msp";
-constexpr size_t kLatencySamples = 1 << 16;
 
 }  // namespace
 
@@ -182,8 +181,7 @@ void MspBridge::writer() {
       if (carried) {
         std::lock_guard lock(mutex_);
         last_sent_sequence_ = carried->first;
-        if (latencies_ns_.size() < kLatencySamples)
-          latencies_ns_.push_back(std::chrono::duration_cast<std::chrono::nanoseconds>(now - carried->second).count());
+        latencies_.add(std::chrono::duration_cast<std::chrono::nanoseconds>(now - carried->second).count());
       }
       if (now >= next_imu) {
         next_imu = now + std::chrono::duration_cast<CommandGuard::Clock::duration>(imu_period);
@@ -307,13 +305,7 @@ std::string MspBridge::summary() const {
       << ", FAILSAFE-switch frames " << fc_failsafe_frames_ << "\n  telemetry: imu " << imu_published_ << ", battery "
       << battery_published_ << " (" << battery_v_ << " V), MSP replies " << p.frames << ", bad checksums "
       << p.bad_checksum << ", garbage bytes " << p.garbage_bytes << ", error replies " << error_replies_;
-  if (!latencies_ns_.empty()) {
-    auto sorted = latencies_ns_;
-    std::sort(sorted.begin(), sorted.end());
-    const auto at = [&](double q) { return sorted[static_cast<size_t>(q * static_cast<double>(sorted.size() - 1))]; };
-    out << "\n  fc/command in -> RC frame out: p50 " << at(0.5) / 1000.0 << " us, p99 " << at(0.99) / 1000.0
-        << " us over " << sorted.size() << " commands";
-  }
+  if (const auto l = latencies_.describe("commands"); !l.empty()) out << "\n  fc/command in -> RC frame out: " << l;
   return out.str();
 }
 

@@ -13,11 +13,15 @@ ThrustMapSettings ThrustMapSettings::from_config(const config::Config& cfg) {
 #define AEROACT_PARAM(...) AEROACT_PARAM_READ(__VA_ARGS__)
 #include "aeroact/fc/thrust_map.params"
 #undef AEROACT_PARAM
+  if (out.model != "quadratic" && out.model != "linear")
+    throw config::ConfigError("config key 'fc.thrust.model': '" + out.model + "', expected quadratic or linear");
   return out;
 }
 
 ThrustMap::ThrustMap(ThrustMapSettings settings, double hover_thrust_n)
-    : s_(settings), k_(hover_thrust_n / (settings.hover_throttle * settings.hover_throttle)) {}
+    : s_(settings),
+      linear_(settings.model == "linear"),
+      k_(hover_thrust_n / (linear_ ? settings.hover_throttle : settings.hover_throttle * settings.hover_throttle)) {}
 
 double ThrustMap::voltage_factor(double battery_v) const {
   if (!s_.voltage_compensation || !(battery_v > 0)) return 1.0;
@@ -27,12 +31,13 @@ double ThrustMap::voltage_factor(double battery_v) const {
 
 double ThrustMap::throttle(double thrust_n, double battery_v) const {
   if (!(thrust_n > 0)) return 0.0;  // NaN too: no thrust
-  const double u = std::sqrt(thrust_n / (k_ * voltage_factor(battery_v)));
+  const double ratio = thrust_n / (k_ * voltage_factor(battery_v));
+  const double u = linear_ ? ratio : std::sqrt(ratio);
   return std::min(u, s_.max_throttle);
 }
 
 double ThrustMap::thrust(double throttle, double battery_v) const {
-  return k_ * voltage_factor(battery_v) * throttle * throttle;
+  return k_ * voltage_factor(battery_v) * (linear_ ? throttle : throttle * throttle);
 }
 
 }  // namespace aeroact::fc

@@ -9,11 +9,6 @@
 #include "aeroact/topics/topics.hpp"
 
 namespace aeroact::mocap {
-namespace {
-
-constexpr size_t kLatencySamples = 1 << 16;
-
-}  // namespace
 
 std::vector<RigidBodyRoute> rigid_body_routes_from_config(const config::Config& cfg) {
   const auto list = cfg.get<YAML::Node>("mocap.rigid_bodies");
@@ -76,7 +71,7 @@ bool PoseOutput::publish(const BodyPose& body) {
       out.orientation().z(pose.orientation.z()), out.orientation().w(pose.orientation.w());
   route->publisher->publish(msg);
   ++route->counts.published;
-  if (latencies_ns_.size() < kLatencySamples) latencies_ns_.push_back(time::system_now_ns() - body.arrival_ns);
+  latencies_.add(time::system_now_ns() - body.arrival_ns);
   return true;
 }
 
@@ -89,7 +84,7 @@ std::vector<RouteCounts> PoseOutput::counts() const {
 
 std::vector<int64_t> PoseOutput::latencies_ns() const {
   std::lock_guard lock(mutex_);
-  return latencies_ns_;
+  return latencies_.values();
 }
 
 std::string PoseOutput::summary() const {
@@ -100,13 +95,7 @@ std::string PoseOutput::summary() const {
         << (r.config.vehicle_namespace.empty() ? "(own namespace)" : r.config.vehicle_namespace) << ": published "
         << r.counts.published << ", untracked " << r.counts.untracked << ", mean error over limit "
         << r.counts.high_error;
-  if (!latencies_ns_.empty()) {
-    auto sorted = latencies_ns_;
-    std::sort(sorted.begin(), sorted.end());
-    const auto at = [&](double q) { return sorted[static_cast<size_t>(q * static_cast<double>(sorted.size() - 1))]; };
-    out << "\n  packet in -> PoseStamped out: p50 " << at(0.5) / 1000.0 << " us, p99 " << at(0.99) / 1000.0
-        << " us over " << sorted.size() << " poses";
-  }
+  if (const auto l = latencies_.describe("poses"); !l.empty()) out << "\n  packet in -> PoseStamped out: " << l;
   return out.str();
 }
 

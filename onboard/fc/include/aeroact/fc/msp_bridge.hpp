@@ -20,6 +20,7 @@
 #include "aeroact/fc/thrust_map.hpp"
 #include "aeroact/link/stream.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
+#include "aeroact/time/latency_samples.hpp"
 #include "aeroact/transport/node.hpp"
 
 namespace aeroact::fc {
@@ -63,7 +64,7 @@ class MspBridge {
   CommandGuard guard_;
   bool new_command_ = false;
   uint64_t last_sent_sequence_ = 0;
-  std::vector<int64_t> latencies_ns_;  // fc/command arrival -> its RC frame written
+  time::LatencySamples latencies_;  // fc/command arrival -> its RC frame written
   double battery_v_ = 0;
   bool have_attitude_ = false;
   double attitude_[3] = {0, 0, 0};  // roll, pitch, yaw (rad, Betaflight's)

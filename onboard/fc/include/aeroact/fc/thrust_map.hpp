@@ -29,7 +29,8 @@ class ThrustMap {
  private:
   double voltage_factor(double battery_v) const;  // (V / V_ref)^2, or 1
   ThrustMapSettings s_;
-  double k_;  // N per throttle^2 at the reference voltage
+  bool linear_;
+  double k_;  // N per throttle^2 (quadratic) or per throttle (linear) at the reference voltage
 };
 
 }  // namespace aeroact::fc

@@ -13,6 +13,7 @@
 
 #include "aeroact/mocap/axes.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
+#include "aeroact/time/latency_samples.hpp"
 #include "aeroact/transport/node.hpp"
 
 namespace aeroact::config {
@@ -65,7 +66,7 @@ class PoseOutput {
   double max_mean_error_m_;
   mutable std::mutex mutex_;
   std::vector<Route> routes_;
-  std::vector<int64_t> latencies_ns_;
+  time::LatencySamples latencies_;
 };
 
 }  // namespace aeroact::mocap

@@ -97,4 +97,14 @@ const TypeSupport& type_support() {
   return support;
 }
 
+// A generated class under another DDS type name: one of several per-release copies of a foreign
+// type whose layouts differ (px4_msgs_v1_15::msg::dds_::VehicleStatus_ goes on the wire as
+// px4_msgs::msg::dds_::VehicleStatus_, as PX4 1.15 names it).
+template <class T>
+TypeSupport type_support_as(std::string wire_name) {
+  TypeSupport support = type_support<T>();
+  support.name = std::move(wire_name);
+  return support;
+}
+
 }  // namespace aeroact::transport

@@ -244,7 +244,11 @@ class Node {
 
   template <class T>
   std::unique_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& qos) {
-    const TypeSupport& type = type_support<T>();
+    return create_publisher<T>(topic, qos, type_support<T>());
+  }
+  // With the DDS type named by `type` (type_support_as: a foreign type's per-release copy).
+  template <class T>
+  std::unique_ptr<Publisher<T>> create_publisher(const std::string& topic, const Qos& qos, const TypeSupport& type) {
     auto monitor = make_monitor(topic, type, qos, false);
     auto writer = backend_->create_writer(monitor->topic(), type, qos, monitor->events());
     return std::make_unique<Publisher<T>>(std::move(monitor), std::move(writer));
@@ -253,7 +257,12 @@ class Node {
   template <class T>
   std::unique_ptr<Subscription<T>> create_subscription(const std::string& topic, const Qos& qos,
                                                        typename Subscription<T>::Callback callback = {}) {
-    const TypeSupport& type = type_support<T>();
+    return create_subscription<T>(topic, qos, type_support<T>(), std::move(callback));
+  }
+  template <class T>
+  std::unique_ptr<Subscription<T>> create_subscription(const std::string& topic, const Qos& qos,
+                                                       const TypeSupport& type,
+                                                       typename Subscription<T>::Callback callback) {
     auto sub = std::make_unique<Subscription<T>>(make_monitor(topic, type, qos, true), std::move(callback));
     Subscription<T>* raw = sub.get();
     sub->attach(backend_->create_reader(raw->topic(), type, qos, raw->monitor().events([raw] { raw->on_data(); })));
