@@ -260,17 +260,17 @@ target_compile_definitions(mocap_process_tests PRIVATE AEROACT_NATNET_CLIENT_BIN
 add_dependencies(mocap_process_tests aeroact-mocap-natnet aeroact-natnet-server aeroact-mocap-vrpn aeroact-vrpn-server)
 gtest_discover_tests(mocap_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
-# Flight-controller bridges: the MSP codec, thrust and rate maps, the command guard, PX4's frames,
+# Flight-controller bridges: the MSP and CRSF codecs, thrust and rate maps, the command guard, PX4's frames,
 # CDR layouts and topic names; the MSP bridge process over a pty and TCP to the fake Betaflight
 # process; the PX4 bridge process over DDS to the fake PX4 (tests/fc/fake_px4.hpp).
-add_executable(fc_tests fc/msp_test.cpp fc/px4_test.cpp)
+add_executable(fc_tests fc/msp_test.cpp fc/crsf_test.cpp fc/px4_test.cpp)
 target_link_libraries(fc_tests PRIVATE aeroact_fc aeroact_px4_messages aeroact_transport aeroact_time
   aeroact_test_support aeroact_warnings)
 gtest_discover_tests(fc_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(fc_process_tests fc/msp_bridge_process_test.cpp fc/px4_bridge_process_test.cpp fc/fake_px4.cpp)
-target_link_libraries(fc_process_tests PRIVATE aeroact_fc aeroact_px4_messages aeroact_transport aeroact_messages
-  aeroact_time aeroact_process aeroact_test_support aeroact_warnings)
+target_link_libraries(fc_process_tests PRIVATE aeroact_fc aeroact_px4_messages aeroact_link aeroact_transport
+  aeroact_messages aeroact_time aeroact_process aeroact_test_support aeroact_warnings)
 target_compile_definitions(fc_process_tests PRIVATE AEROACT_FC_MSP_BIN="$<TARGET_FILE:aeroact-fc-msp>"
   AEROACT_FAKE_BETAFLIGHT_BIN="$<TARGET_FILE:aeroact-fake-betaflight>" AEROACT_FC_PX4_BIN="$<TARGET_FILE:aeroact-fc-px4>")
 add_dependencies(fc_process_tests aeroact-fc-msp aeroact-fake-betaflight aeroact-fc-px4)

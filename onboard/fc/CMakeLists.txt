@@ -2,7 +2,7 @@
 # Betaflight RC mapping, the thrust map, the command guard, the ENU/NED frames and PX4's topic
 # names the bridges share; the MSP bridge; the PX4 bridge (DDS, idl/px4).
 find_package(Eigen3 REQUIRED NO_MODULE)
-add_library(aeroact_fc STATIC src/msp.cpp src/thrust_map.cpp src/betaflight.cpp src/command_guard.cpp
+add_library(aeroact_fc STATIC src/msp.cpp src/crsf.cpp src/thrust_map.cpp src/betaflight.cpp src/command_guard.cpp
   src/px4_frames.cpp src/px4_topics.cpp)
 target_include_directories(aeroact_fc PUBLIC include)
 target_link_libraries(aeroact_fc PUBLIC Eigen3::Eigen aeroact_messages PRIVATE aeroact_config aeroact_time aeroact_warnings)

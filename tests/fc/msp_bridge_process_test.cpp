@@ -1,8 +1,7 @@
 // aeroact-fc-msp as a process, over a pseudo-terminal (and over TCP) to the fake Betaflight
-// process: fc/command becomes the RC channels of the formulas, armed; when fc/command stops,
-// throttle-cut + disarm frames follow within 50 ms; stopping the bridge sends disarm frames;
-// refused commands (NaN, replay) are counted and never reach the FC; telemetry comes back as
-// imu/data and battery.
+// process (and with RC as CRSF on a second pty): fc/command becomes the RC channels of the formulas, armed; when
+// fc/command stops, throttle-cut + disarm frames follow within 50 ms; stopping the bridge sends disarm frames; refused
+// commands (NaN, replay) are counted and never reach the FC; telemetry comes back as imu/data and battery.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,9 +9,12 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "aeroact/fc/betaflight.hpp"
+#include "aeroact/fc/crsf.hpp"
 #include "aeroact/fc/thrust_map.hpp"
+#include "aeroact/link/stream.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
@@ -196,6 +198,97 @@ TEST(MspBridgeProcess, OverTcpAsBetaflightSitl) {
                                 (dir / "fake_fc.log").string());
   ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "ready", std::chrono::seconds(10)));
   fly_and_stop(dir, test::kMspBridgeTcp, "tcp:127.0.0.1:45761", rc_log, fake_fc);
+}
+
+// RC as CRSF to the FC's receiver input (a pty standing in for it, 420000 baud set through
+// termios2), telemetry still over MSP: the frames carry the formulas' channels, and when
+// fc/command stops, throttle-cut + disarm frames follow within 50 ms, in CRSF too.
+TEST(MspBridgeProcess, CrsfRcFramesToTheReceiverInput) {
+  const fs::path dir = test::temp_dir("msp-crsf");
+  const fs::path pty_file = dir / "pty.txt";
+  process::ChildProcess fake_fc(
+      {AEROACT_FAKE_BETAFLIGHT_BIN, "--pty", pty_file.string(), "--log", (dir / "rc.csv").string()}, {},
+      (dir / "fake_fc.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "fake_fc.log").string(), "ready", std::chrono::seconds(10)));
+  std::string device = test::read_file(pty_file);
+  device.erase(device.find_last_not_of(" \n") + 1);
+  auto receiver = link::open_pty();  // the FC's receiver UART
+  struct Seen {
+    int64_t t_ns;
+    std::vector<uint16_t> us;
+  };
+  std::mutex seen_mutex;
+  std::vector<Seen> seen;
+  fc::crsf::Parser parser([&](const fc::crsf::Frame& f) {
+    const auto ch = fc::crsf::rc_channels(f);
+    if (!ch) return;
+    Seen s{time::system_now_ns(), {}};
+    for (uint16_t t : *ch) s.us.push_back(static_cast<uint16_t>(std::lround(fc::crsf::us_from_ticks(t))));
+    std::lock_guard lock(seen_mutex);
+    seen.push_back(std::move(s));
+  });
+  std::atomic<bool> stop_reading{false};
+  std::thread reader([&] {
+    std::vector<uint8_t> buf(256);
+    while (!stop_reading) {
+      try {
+        const size_t n = receiver.master->read(buf, std::chrono::milliseconds(5));
+        if (n > 0) parser.feed(std::span<const uint8_t>(buf.data(), n));
+      } catch (const link::LinkError&) {  // EIO while no one has the slave open
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }
+  });
+  const uint32_t domain = test::kMspBridgeCrsf;
+  Commander commander(domain);
+  process::ChildProcess bridge({AEROACT_FC_MSP_BIN, "--network", "loopback", "--domain", std::to_string(domain),
+                                "--device", device, "--crsf-device", receiver.slave_path},
+                               {}, (dir / "bridge.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "bridge.log").string(), "ready", std::chrono::seconds(10)))
+      << test::read_file(dir / "bridge.log");
+  ASSERT_TRUE(test::eventually([&] { return commander.matched(); }));
+  const double thrust = 7.0, wx = 2.0, wy = -1.0, wz = 0.5;
+  for (uint64_t seq = 1; seq <= 60; ++seq) {
+    commander.send(seq, thrust, wx, wy, wz);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const int64_t last_command_ns = time::system_now_ns();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(bridge.stop(), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  stop_reading = true;
+  reader.join();
+  EXPECT_EQ(fake_fc.stop(), 0);
+
+  const fc::BetaflightRc rc{fc::BetaflightRcSettings{}};
+  const fc::ThrustMap map(fc::ThrustMapSettings{}, 0.6 * 9.81);
+  // Channels past the 8 Betaflight's map sends go at 1500 us.
+  const auto padded = [](std::vector<uint16_t> ch) {
+    ch.resize(fc::crsf::kChannels, 1500);
+    return ch;
+  };
+  const auto flying = padded(rc.fly({wx, wy, wz}, map.throttle(thrust, 16.0)));
+  const auto flying_uncompensated = padded(rc.fly({wx, wy, wz}, map.throttle(thrust)));
+  const auto arming = padded(rc.fly({0, 0, 0}, 0.0));
+  const auto disarmed = padded(rc.disarmed());
+  std::lock_guard lock(seen_mutex);
+  ASSERT_GT(seen.size(), 60u) << test::read_file(dir / "bridge.log");
+  int flown = 0;
+  int64_t first_cut = -1;
+  for (const auto& s : seen) {
+    flown += s.us == flying || s.us == flying_uncompensated;
+    EXPECT_TRUE(s.us == flying || s.us == flying_uncompensated || s.us == arming || s.us == disarmed)
+        << "unexpected CRSF channels at " << s.t_ns;
+    if (s.us == disarmed && flown > 0 && first_cut < 0) first_cut = s.t_ns;
+  }
+  EXPECT_GE(flown, 40);
+  ASSERT_GT(first_cut, 0) << "no throttle cut after the commands stopped";
+  EXPECT_LT(time::to_seconds(first_cut - last_command_ns), 0.05);
+  EXPECT_EQ(seen.back().us, disarmed);
+  EXPECT_EQ(parser.bad_crc(), 0u);
+  const std::string log = test::read_file(dir / "bridge.log");
+  EXPECT_NE(log.find("(CRSF)"), std::string::npos) << log;
+  EXPECT_GT(commander.imu_count(), 10) << "MSP telemetry stopped: " << log;
 }
 
 // The safety monitor's fc_failsafe (mocap lost): commands stop and its status says so. With a

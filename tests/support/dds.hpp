@@ -9,10 +9,10 @@
 namespace aeroact::test {
 
 // Every test that touches DDS uses its own domain id, listed here so that no two collide when
-// ctest runs them in parallel. Range 100..199 is reserved for tests. Parametrized tests over
-// backend pairings use four consecutive ids from base * 4 - 300 (base 101..108 -> 104..135),
-// so the plain ids below start at 140. 170..189: the fault matrix's missions (tests/CMakeLists.txt);
-// 190 on: after them.
+// ctest runs them in parallel. Range 100..230 is reserved for tests (232 is the highest id the
+// vendors' port mapping allows). Parametrized tests over backend pairings use four consecutive
+// ids from base * 4 - 300 (base 101..108 -> 104..135), so the plain ids below start at 140.
+// 170..189: the fault matrix's missions (tests/CMakeLists.txt); 190 on: after them.
 enum Domain : uint32_t {
   kLoopbackAllTypes = 101,
   kKeyedInstances = 104,
@@ -54,7 +54,8 @@ enum Domain : uint32_t {
   kMspBridgeFailsafe = 196,
   kMspBridgeGone = 197,
   kPx4BridgeCyclone = 198,
-  kPx4BridgeFastDds = 199,  // the last of the tests' range
+  kPx4BridgeFastDds = 199,
+  kMspBridgeCrsf = 200,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

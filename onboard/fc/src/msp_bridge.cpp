@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "aeroact/config/params.hpp"
+#include "aeroact/fc/crsf.hpp"
 #include "aeroact/log/log.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/topics/topics.hpp"
@@ -33,11 +34,13 @@ MspBridgeSettings MspBridgeSettings::from_config(const config::Config& cfg) {
 }
 
 MspBridge::MspBridge(MspBridgeSettings settings, BetaflightRc rc, ThrustMap thrust,
-                     std::unique_ptr<link::ByteStream> stream, transport::Node& node)
+                     std::unique_ptr<link::ByteStream> stream, transport::Node& node,
+                     std::unique_ptr<link::ByteStream> crsf)
     : settings_(std::move(settings)),
       rc_(std::move(rc)),
       thrust_(std::move(thrust)),
       stream_(std::move(stream)),
+      crsf_(std::move(crsf)),
       node_(node),
       version_(settings_.msp_version == "v1" ? msp::Version::V1 : msp::Version::V2),
       guard_(node.vehicle_id(), settings_.command_timeout_s, settings_.max_command_age_s,
@@ -80,10 +83,10 @@ MspBridge::~MspBridge() {
     std::lock_guard lock(mutex_);
     return !link_lost_.empty();
   }();
-  const msp::Frame disarm = rc_frame(rc_.disarmed());
+  const auto disarm = rc_.disarmed();
   for (int i = 0; i < (gone ? 0 : settings_.shutdown_frames); ++i) {
     try {
-      send(disarm);
+      send_rc(disarm);
     } catch (const link::LinkError& e) {
       log::error(kLog, "shutdown disarm frames: ", e.what());
       break;
@@ -115,6 +118,13 @@ msp::Frame MspBridge::rc_frame(const std::vector<uint16_t>& channels) const {
   msp::Frame f{version_, '<', msp::kSetRawRc, 0, {}};
   for (uint16_t v : channels) msp::put_u16(f.payload, v);
   return f;
+}
+
+void MspBridge::send_rc(const std::vector<uint16_t>& channels) {
+  if (!crsf_) return send(rc_frame(channels));
+  const auto frame = crsf::rc_channels_frame(channels);
+  std::lock_guard lock(write_mutex_);
+  crsf_->write(frame);
 }
 
 void MspBridge::send(const msp::Frame& f) {
@@ -175,7 +185,7 @@ void MspBridge::writer() {
       }
     }
     try {
-      send(rc_frame(channels));
+      send_rc(channels);
       ++rc_frames_;
       const auto now = CommandGuard::Clock::now();
       if (carried) {
@@ -193,7 +203,7 @@ void MspBridge::writer() {
         send({version_, '<', msp::kAnalog, 0, {}});
       }
     } catch (const link::LinkError& e) {
-      lose_link("writing to " + stream_->describe() + ": " + e.what());
+      lose_link("writing to the FC: " + std::string(e.what()));
       return;
     }
   }
@@ -300,11 +310,12 @@ std::string MspBridge::summary() const {
   std::lock_guard lock(mutex_);
   std::ostringstream out;
   const auto& p = parser_.stats();
-  out << rc_frames_.load() << " RC frames to " << stream_->describe() << ", fc/command accepted " << guard_.accepted()
-      << ", refused: " << guard_.describe_refusals() << ", failsafe episodes " << failsafe_episodes_
-      << ", FAILSAFE-switch frames " << fc_failsafe_frames_ << "\n  telemetry: imu " << imu_published_ << ", battery "
-      << battery_published_ << " (" << battery_v_ << " V), MSP replies " << p.frames << ", bad checksums "
-      << p.bad_checksum << ", garbage bytes " << p.garbage_bytes << ", error replies " << error_replies_;
+  out << rc_frames_.load() << " RC frames to " << (crsf_ ? crsf_->describe() + " (CRSF)" : stream_->describe())
+      << ", fc/command accepted " << guard_.accepted() << ", refused: " << guard_.describe_refusals()
+      << ", failsafe episodes " << failsafe_episodes_ << ", FAILSAFE-switch frames " << fc_failsafe_frames_
+      << "\n  telemetry: imu " << imu_published_ << ", battery " << battery_published_ << " (" << battery_v_
+      << " V), MSP replies " << p.frames << ", bad checksums " << p.bad_checksum << ", garbage bytes "
+      << p.garbage_bytes << ", error replies " << error_replies_;
   if (const auto l = latencies_.describe("commands"); !l.empty()) out << "\n  fc/command in -> RC frame out: " << l;
   return out.str();
 }

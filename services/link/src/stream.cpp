@@ -17,7 +17,13 @@
 #include <optional>
 
 namespace aeroact::link {
+namespace detail {
+int set_custom_baud(int fd, int baud);  // custom_baud.cpp; 0 or errno
+}
+
 namespace {
+
+constexpr int kMinCustomBaud = 1200, kMaxCustomBaud = 4000000;
 
 [[noreturn]] void fail(const std::string& what) {
   throw LinkError(what + ": " + std::strerror(errno));
@@ -47,13 +53,16 @@ void make_raw(int fd, std::optional<speed_t> speed) {
 // One file descriptor: a serial port, a pty master or a TCP socket.
 class FdStream final : public ByteStream {
  public:
-  FdStream(int fd, std::string what) : fd_(fd), what_(std::move(what)) {}
+  FdStream(int fd, std::string what, bool socket = false) : fd_(fd), what_(std::move(what)), socket_(socket) {}
   ~FdStream() override { ::close(fd_); }
 
   void write(std::span<const uint8_t> bytes) override {
     size_t done = 0;
     while (done < bytes.size()) {
-      const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+      // A socket whose peer closed would raise SIGPIPE on write(), killing the process: send()
+      // with MSG_NOSIGNAL reports EPIPE instead.
+      const ssize_t n = socket_ ? ::send(fd_, bytes.data() + done, bytes.size() - done, MSG_NOSIGNAL)
+                                : ::write(fd_, bytes.data() + done, bytes.size() - done);
       if (n < 0) {
         if (errno == EINTR) continue;
         if (errno == EAGAIN) {
@@ -93,6 +102,7 @@ class FdStream final : public ByteStream {
  private:
   int fd_;
   std::string what_;
+  bool socket_;
 };
 
 std::unique_ptr<ByteStream> connect_tcp(const std::string& host, const std::string& port,
@@ -134,7 +144,7 @@ std::unique_ptr<ByteStream> connect_tcp(const std::string& host, const std::stri
   }
   const int one = 1;  // small frames at 100 Hz: no Nagle delay
   setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  return std::make_unique<FdStream>(fd, "tcp:" + host + ":" + port);
+  return std::make_unique<FdStream>(fd, "tcp:" + host + ":" + port, true);
 }
 
 }  // namespace
@@ -150,11 +160,18 @@ std::unique_ptr<ByteStream> open_stream(const std::string& spec, int baud, std::
     return connect_tcp(spec.substr(4, colon - 4), spec.substr(colon + 1), connect_timeout);
   }
   const auto rate = baud_rates().find(baud);
-  if (rate == baud_rates().end()) throw LinkError("unsupported baud rate " + std::to_string(baud) + " for " + spec);
+  if (rate == baud_rates().end() && (baud < kMinCustomBaud || baud > kMaxCustomBaud))
+    throw LinkError("unsupported baud rate " + std::to_string(baud) + " for " + spec);
   const int fd = ::open(spec.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) fail("open " + spec);
   try {
-    make_raw(fd, rate->second);
+    make_raw(fd, rate != baud_rates().end() ? std::optional<speed_t>(rate->second) : std::nullopt);
+    if (rate == baud_rates().end()) {
+      if (const int err = detail::set_custom_baud(fd, baud); err != 0) {
+        errno = err;
+        fail("baud rate " + std::to_string(baud) + " on " + spec);
+      }
+    }
   } catch (...) {
     ::close(fd);
     throw;
@@ -210,7 +227,7 @@ std::unique_ptr<ByteStream> TcpListener::accept(std::chrono::milliseconds timeou
   if (fd < 0) return nullptr;
   const int one = 1;
   setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  return std::make_unique<FdStream>(fd, "tcp client on port " + std::to_string(port_));
+  return std::make_unique<FdStream>(fd, "tcp client on port " + std::to_string(port_), true);
 }
 
 }  // namespace aeroact::link

@@ -1,7 +1,7 @@
 #pragma once
 // aeroact-fc-msp's body: fc/command (the safety monitor's) to a Betaflight flight controller as
-// MSP_SET_RAW_RC, and its telemetry back: MSP_RAW_IMU + MSP_ATTITUDE as sensor_msgs/Imu on
-// imu/data, MSP_ANALOG as sensor_msgs/BatteryState on battery. A stale fc/command (the safety
+// MSP_SET_RAW_RC (or as CRSF RC frames to its receiver input), and its telemetry back: MSP_RAW_IMU + MSP_ATTITUDE as
+// sensor_msgs/Imu on imu/data, MSP_ANALOG as sensor_msgs/BatteryState on battery. A stale fc/command (the safety
 // monitor's fc_failsafe, or a dead link) or a command with arm=false (kill, disarm) sends
 // throttle-cut + disarm frames, and so does stopping: Betaflight would otherwise hold the last
 // sticks for its failsafe delay (150 ms + 1.5 s by default) before acting on its own. When the
@@ -34,8 +34,9 @@ struct MspBridgeSettings {
 
 class MspBridge {
  public:
+  // `crsf`: where the RC frames go as CRSF (fc.msp.crsf_device), or null: MSP_SET_RAW_RC on `stream`.
   MspBridge(MspBridgeSettings settings, BetaflightRc rc, ThrustMap thrust, std::unique_ptr<link::ByteStream> stream,
-            transport::Node& node);
+            transport::Node& node, std::unique_ptr<link::ByteStream> crsf = nullptr);
   ~MspBridge();  // sends the shutdown disarm frames
 
   std::string summary() const;
@@ -48,6 +49,7 @@ class MspBridge {
   void writer();
   void reader();
   msp::Frame rc_frame(const std::vector<uint16_t>& channels) const;  // MSP_SET_RAW_RC
+  void send_rc(const std::vector<uint16_t>& channels);               // MSP, or CRSF when configured
   void send(const msp::Frame& f);
   void on_reply(const msp::Frame& f);
   void lose_link(const std::string& why);
@@ -56,6 +58,7 @@ class MspBridge {
   BetaflightRc rc_;
   ThrustMap thrust_;
   std::unique_ptr<link::ByteStream> stream_;
+  std::unique_ptr<link::ByteStream> crsf_;  // null: RC over MSP
   transport::Node& node_;
   msp::Version version_;
   mutable std::mutex mutex_;  // guard_, battery_v_, attitude_, latencies_, counters

@@ -23,10 +23,11 @@ class ByteStream {
   virtual std::string describe() const = 0;
 };
 
-// "tcp:HOST:PORT" or a device path ("/dev/ttyACM0"); `baud` is ignored for TCP.
+// "tcp:HOST:PORT" or a device path ("/dev/ttyACM0"); `baud` is ignored for TCP. Any rate from
+// 1200 to 4000000 baud: the standard ones through termios, others (CRSF's 420000) termios2.
 std::unique_ptr<ByteStream> open_stream(const std::string& spec, int baud,
                                         std::chrono::milliseconds connect_timeout = std::chrono::seconds(3));
-bool is_supported_baud(int baud);
+bool is_supported_baud(int baud);  // a standard rate (termios has a constant for it)
 
 // A fresh pseudo-terminal pair: the master as a stream (raw) and the slave's path.
 struct Pty {
