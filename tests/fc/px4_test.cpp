@@ -161,6 +161,56 @@ TEST(Px4Cdr, VehicleOdometryBytes) {
   EXPECT_EQ(transport::serialize(m), expected);
 }
 
+// What PX4 sends, decoded from hand-laid bytes.
+TEST(Px4Cdr, VehicleCommandAckFromBytes) {
+  // command 8..12, result 12, result_param1 13, result_param2 (i32) 4-aligned at 16,
+  // target_system 20, target_component (u16) at 22, from_external 24: 25 bytes.
+  const auto bytes = Layout(25)
+                         .at<uint64_t>(0, 77)
+                         .at<uint32_t>(8, 400)
+                         .at<uint8_t>(12, 1)
+                         .at<uint8_t>(13, 9)
+                         .at<int32_t>(16, -2)
+                         .at<uint8_t>(20, 1)
+                         .at<uint16_t>(22, 191)
+                         .at<uint8_t>(24, 1)
+                         .payload();
+  px4::VehicleCommandAck_ m;
+  ASSERT_EQ(transport::deserialize(bytes, m), "");
+  EXPECT_EQ(m.timestamp(), 77u);
+  EXPECT_EQ(m.command(), 400u);
+  EXPECT_EQ(m.result(), 1);
+  EXPECT_EQ(m.result_param1(), 9);
+  EXPECT_EQ(m.result_param2(), -2);
+  EXPECT_EQ(m.target_system(), 1);
+  EXPECT_EQ(m.target_component(), 191);
+  EXPECT_TRUE(m.from_external());
+  EXPECT_EQ(transport::serialize(m), bytes);
+}
+
+TEST(Px4Cdr, SensorCombinedFromBytes) {
+  // gyro 8..20, gyro_integral_dt 20..24, accelerometer_timestamp_relative 24..28, accel 28..40,
+  // accelerometer_integral_dt 40..44, the four u8 counters 44..48.
+  const auto bytes = Layout(48)
+                         .at<uint64_t>(0, 5)
+                         .at<float>(8, 0.25f)
+                         .at<float>(16, -1.5f)
+                         .at<uint32_t>(20, 4000)
+                         .at<int32_t>(24, -100)
+                         .at<float>(36, -9.75f)
+                         .at<uint32_t>(40, 4000)
+                         .at<uint8_t>(47, 3)
+                         .payload();
+  px4::SensorCombined_ m;
+  ASSERT_EQ(transport::deserialize(bytes, m), "");
+  EXPECT_EQ(m.gyro_rad()[0], 0.25f);
+  EXPECT_EQ(m.gyro_rad()[2], -1.5f);
+  EXPECT_EQ(m.gyro_integral_dt(), 4000u);
+  EXPECT_EQ(m.accelerometer_timestamp_relative(), -100);
+  EXPECT_EQ(m.accelerometer_m_s2()[2], -9.75f);
+  EXPECT_EQ(m.gyro_calibration_count(), 3);
+}
+
 TEST(Px4Cdr, VehicleStatusLayoutsOfTheReleasesRefuseEachOther) {
   px4_msgs_v1_16::msg::dds_::VehicleStatus_ v16;
   v16.arming_state(2), v16.nav_state(14), v16.pre_flight_checks_pass(true);
