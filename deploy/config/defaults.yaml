@@ -202,6 +202,10 @@ safety:
   # (geometric, on its own mocap-only view of the state) flies.
   rate_hz: 100                   # monitor and guard loop (realtime); lockstep: every /clock tick
   initial_mode: disarmed         # disarmed | hover (hover: SITL episodes that start airborne)
+  # Asked to stop (SIGTERM, the launcher stopping everything) while airborne: land and disarm
+  # first, for at most this long (s), then exit; a second signal exits at once. With no mocap
+  # pose for 1 s there is nothing to land with: it exits, and the FC's own failsafe flies.
+  stop_land_timeout_s: 30.0
   takeoff_altitude: 1.2          # m above the take-off point
   climb_rate: 0.5                # m/s, take-off
   land_descent_rate: 0.4         # m/s

@@ -72,6 +72,7 @@ processes:
     config: ["${vehicle}", "${room}"]
     on_exit: stop_all            # no flight without the safety monitor
     ready_text: ready
+    stop_timeout_s: 40           # in the air it lands first (safety.stop_land_timeout_s 30 s)
   - name: tracker
     group: onboard
     program: aeroact-tracker

@@ -160,3 +160,58 @@ TEST(Launcher, ProcessesEnabledByAVariable) {
 }
 
 }  // namespace
+
+// One host's share of a file: --group selects processes by group; an unknown group is refused.
+TEST(Launcher, GroupsSelectOneHostsShare) {
+  const auto f = launch::LaunchFile::parse(
+      "name: t\nprocesses:\n  - {name: sim, group: sim, program: /bin/true}\n"
+      "  - {name: safety, group: onboard, program: /bin/true}\n"
+      "  - {name: tracker, group: onboard, program: /bin/true}\n"
+      "  - {name: inference, group: offboard, program: /bin/true}\n",
+      "t.yaml");
+  const auto onboard = f.only_groups({"onboard"});
+  ASSERT_EQ(onboard.processes.size(), 2u);
+  EXPECT_EQ(onboard.processes[0].name, "safety");
+  EXPECT_EQ(onboard.processes[1].name, "tracker");
+  const auto two = f.only_groups({"offboard", "sim"});
+  ASSERT_EQ(two.processes.size(), 2u);
+  EXPECT_EQ(two.processes[0].name, "sim");  // the file's order, not the flags'
+  EXPECT_EQ(f.only_groups({}).processes.size(), 4u);
+  try {
+    f.only_groups({"ground"});
+    ADD_FAILURE() << "an unknown group was accepted";
+  } catch (const launch::LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find("no process in group 'ground' (its groups: offboard, onboard, sim)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A process that takes a while to stop (the safety monitor landing first) gets its
+// stop_timeout_s before SIGKILL; one without it gets the default 3 s.
+TEST(Launcher, StopTimeoutLetsASlowStopFinish) {
+  const fs::path dir = test::temp_dir("launch_stop_timeout");
+  // Traps SIGTERM, then takes 1.5 s to finish and exits 0 (the default 3 s would be enough too:
+  // the short one shows the SIGKILL).
+  const std::string slow = R"([-c, "trap 'sleep 1.5; exit 0' TERM; while true; do sleep 0.05; done"])";
+  launch::Launcher l(file_with(dir, "  - {name: patient, program: /bin/sh, args: " + slow +
+                                        ", stop_timeout_s: 4}\n"
+                                        "  - {name: hasty, program: /bin/sh, args: " +
+                                        slow +
+                                        ", stop_timeout_s: 0.5}\n"
+                                        "  - {name: ender, program: /bin/sh, args: [-c, 'sleep 0.5']}\n"),
+                     {});
+  std::atomic<bool> stop{false};
+  const auto r = l.run(stop);
+  EXPECT_NE(r.reason.find("ender"), std::string::npos) << r.reason;
+  const auto st = l.status();
+  ASSERT_TRUE(st[0].exit_code.has_value());
+  EXPECT_EQ(*st[0].exit_code, 0) << "the patient one was not given its stop_timeout_s";
+  ASSERT_TRUE(st[1].exit_code.has_value());
+  EXPECT_EQ(*st[1].exit_code, 128 + SIGKILL) << "the hasty one outlived its 0.5 s";
+  EXPECT_FALSE(alive(st[0].pid));
+  EXPECT_FALSE(alive(st[1].pid));
+  EXPECT_THROW(launch::LaunchFile::parse("name: t\nprocesses:\n  - {name: a, program: /bin/true, stop_timeout_s: 0}\n",
+                                         "t.yaml"),
+               launch::LaunchError);
+}

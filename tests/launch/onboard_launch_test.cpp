@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 
 #include "aeroact/launch/launcher.hpp"
 #include "aeroact/process/child_process.hpp"
@@ -64,4 +65,44 @@ TEST(OnboardLaunch, Px4WithVrpnRelease115InANamespaceAcceptsEveryArgument) {
                  {"px4_namespace", "px4_1"},
                  {"thrust_model", "linear"}},
                 "aeroact-mocap-vrpn", "onboard_px4.yaml");
+}
+
+// deploy/systemd/install.sh writes a unit that runs the onboard group of a launch file and gives
+// the launcher (alone: KillMode=mixed) the time its processes' stop timeouts add up to; it checks
+// the launch file before writing, and refuses what it cannot use.
+TEST(OnboardSystemd, InstallWritesAUnitThatStopsTheLauncherAlone) {
+  const fs::path dir = test::temp_dir("systemd");
+  const std::map<std::string, std::string> env = {{"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR}};
+  auto install = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), {"/bin/bash", AEROACT_SOURCE_DIR "/deploy/systemd/install.sh"});
+    process::ChildProcess p(args, env, (dir / "install.log").string());
+    return p.wait(std::chrono::seconds(30)).value_or(-1);
+  };
+  ASSERT_EQ(install({"--fc", "px4", "--unit-dir", dir.string(), "--no-enable", "--domain", "42", "--var",
+                     "mocap_server=10.0.0.2"}),
+            0)
+      << test::read_file(dir / "install.log");
+  const std::string unit = test::read_file(dir / "aeroact-onboard.service");
+  EXPECT_NE(unit.find("/deploy/launch/onboard_px4.yaml\" \"--group\" \"onboard\" \"--var\" \"mocap_server=10.0.0.2\""),
+            std::string::npos)
+      << unit;
+  EXPECT_NE(unit.find("aeroact-launch\""), std::string::npos) << unit;
+  EXPECT_NE(unit.find("Environment=ROS_DOMAIN_ID=42"), std::string::npos);
+  EXPECT_NE(unit.find("Restart=on-failure"), std::string::npos);
+  EXPECT_NE(unit.find("KillMode=mixed"), std::string::npos);
+  // The launcher stops its processes one after the other: the unit must wait for all of them.
+  const auto file =
+      launch::LaunchFile::load(AEROACT_SOURCE_DIR "/deploy/launch/onboard_px4.yaml").only_groups({"onboard"});
+  double stop_s = 0;
+  for (const auto& p : file.processes) stop_s += p.stop_timeout_s;
+  EXPECT_GT(test::number_in(unit, R"(TimeoutStopSec=(\d+))"), static_cast<uint64_t>(stop_s)) << unit;
+
+  if (fs::exists("/usr/bin/systemd-analyze")) {  // systemd's own reading of the unit
+    process::ChildProcess verify({"/usr/bin/systemd-analyze", "verify", (dir / "aeroact-onboard.service").string()}, {},
+                                 (dir / "verify.log").string());
+    EXPECT_EQ(verify.wait(std::chrono::seconds(30)).value_or(-1), 0) << test::read_file(dir / "verify.log");
+  }
+  EXPECT_EQ(install({"--fc", "inav", "--unit-dir", dir.string(), "--no-enable"}), 2);
+  EXPECT_EQ(install({"--unit-dir", dir.string(), "--no-enable", "--var", "no_such_variable=1"}), 3)
+      << test::read_file(dir / "install.log");
 }

@@ -1,11 +1,14 @@
 // The onboard processes together over DDS, against the simulator in real time: the operator
 // CLI flies the safety monitor through arm and take-off (its refusals exit 1 with the reason),
 // and when the estimator process is killed mid-air the monitor, on its own mocap view, lands
-// and disarms.
+// and disarms; asked to stop in the air, it lands first.
 #include <gtest/gtest.h>
 
 #include <csignal>
 #include <filesystem>
+#include <map>
+#include <memory>
+#include <thread>
 
 #include "aeroact/process/child_process.hpp"
 #include "support/dds.hpp"
@@ -67,6 +70,75 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
   sim.stop();
   const std::string sim_log = test::read_file(dir / "sim.log");
   EXPECT_EQ(sim_log.find("collision"), std::string::npos) << sim_log;
+}
+
+// Stopping the monitor (SIGTERM: the launcher stopping everything) while airborne lands and
+// disarms first, then exits 0; a second signal exits at once, leaving the FC to its failsafe.
+TEST(SafetyProcess, AskedToStopInTheAirItLandsFirst) {
+  const fs::path dir = test::temp_dir("safety-stop");
+  const std::vector<std::string> dds = {"--network", "loopback", "--domain", std::to_string(test::kSafetyStop)};
+  auto with_dds = [&](std::vector<std::string> args) {
+    args.insert(args.end(), dds.begin(), dds.end());
+    return args;
+  };
+  int n = 0;
+  auto operator_cli = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), AEROACT_OPERATOR_BIN);
+    const fs::path log = dir / ("operator" + std::to_string(n++) + ".log");
+    process::ChildProcess cli(with_dds(args), {}, log.string());
+    const auto code = cli.wait(std::chrono::seconds(30));
+    return Cli{code.value_or(-1), test::read_file(log)};
+  };
+  process::ChildProcess sim(with_dds({AEROACT_SIM_BIN, "--on-ground", "--no-camera", "--duration", "90"}), {},
+                            (dir / "sim.log").string());
+  process::ChildProcess estimator(with_dds({AEROACT_ESTIMATOR_BIN, "--implementation", "cyclonedds"}), {},
+                                  (dir / "estimator.log").string());
+  auto fly_to_hover = [&](const fs::path& log) {
+    auto monitor = std::make_unique<process::ChildProcess>(with_dds({AEROACT_SAFETY_BIN}),
+                                                           std::map<std::string, std::string>{}, log.string());
+    EXPECT_TRUE(process::wait_for_text(log.string(), "ready", std::chrono::seconds(10)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the view and estimator settle
+    Cli r = operator_cli({"arm"});
+    EXPECT_EQ(r.code, 0) << r.output << test::read_file(log);
+    r = operator_cli({"takeoff"});
+    EXPECT_EQ(r.code, 0) << r.output;
+    r = operator_cli({"wait", "hover", "--timeout", "20"});
+    EXPECT_EQ(r.code, 0) << r.output << test::read_file(log);
+    return monitor;
+  };
+
+  const fs::path first = dir / "safety.log";
+  auto monitor = fly_to_hover(first);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const auto asked = std::chrono::steady_clock::now();
+  ::kill(monitor->pid(), SIGTERM);
+  const auto code = monitor->wait(std::chrono::seconds(35));
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - asked).count();
+  ASSERT_TRUE(code.has_value()) << "still running 35 s after SIGTERM\n" << test::read_file(first);
+  EXPECT_EQ(*code, 0);
+  std::string log = test::read_file(first);
+  EXPECT_NE(log.find("hover -> land: asked to stop while airborne: landing first"), std::string::npos) << log;
+  EXPECT_NE(log.find("land -> disarmed: landed"), std::string::npos) << log;
+  EXPECT_NE(log.find("landed and disarmed: exiting"), std::string::npos) << log;
+  EXPECT_GT(took, 2.0) << "exited before a landing could have happened";  // 1.2 m at 0.4 m/s
+
+  // On the ground again: a new monitor flies it up; two signals and it goes at once.
+  const fs::path second = dir / "safety2.log";
+  monitor = fly_to_hover(second);
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  ::kill(monitor->pid(), SIGTERM);
+  ASSERT_TRUE(process::wait_for_text(second.string(), "landing and disarming first", std::chrono::seconds(2)));
+  const auto again = std::chrono::steady_clock::now();
+  ::kill(monitor->pid(), SIGTERM);
+  const auto code2 = monitor->wait(std::chrono::seconds(5));
+  ASSERT_TRUE(code2.has_value());
+  EXPECT_EQ(*code2, 0);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - again).count(), 1.0);
+  log = test::read_file(second);
+  EXPECT_NE(log.find("a second signal: exiting now, in mode land"), std::string::npos) << log;
+  EXPECT_EQ(log.find("land -> disarmed"), std::string::npos) << log;
+  estimator.stop();
+  sim.stop();
 }
 
 TEST(SafetyProcess, OperatorCliUsageErrors) {

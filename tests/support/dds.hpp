@@ -56,6 +56,7 @@ enum Domain : uint32_t {
   kPx4BridgeCyclone = 198,
   kPx4BridgeFastDds = 199,
   kMspBridgeCrsf = 200,
+  kSafetyStop = 201,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -73,6 +73,7 @@ SafetySettings SafetySettings::from_config(const config::Config& cfg) {
   SafetySettings s;
   auto positive = [&](const std::string& key) { return config::get_number(cfg, key, config::Bound::Positive); };
   s.rate_hz = positive("safety.rate_hz");
+  s.stop_land_timeout_s = positive("safety.stop_land_timeout_s");
   const auto initial = cfg.get<std::string>("safety.initial_mode");
   if (initial == "disarmed")
     s.initial_mode = Mode::Disarmed;
@@ -133,6 +134,13 @@ SafetyMonitor::SafetyMonitor(SafetySettings settings)
       mode_(settings_.initial_mode),
       previous_mode_(settings_.initial_mode) {
   reason_ = std::string("initial mode ") + to_string(mode_);
+}
+
+bool SafetyMonitor::land_before_stopping(double t) {
+  if (mode_ == Mode::Land) return true;
+  if (!airborne()) return false;
+  transition(t, Mode::Land, "asked to stop while airborne: landing first");
+  return true;
 }
 
 bool SafetyMonitor::airborne() const {

@@ -81,6 +81,7 @@ SafetyNode::SafetyNode(SafetySettings settings, transport::Node& node)
         const auto& p = m.pose().position();
         const auto& q = m.pose().orientation();
         std::lock_guard lock(mutex_);
+        last_pose_arrival_ = std::chrono::steady_clock::now();
         monitor_.on_mocap({time::to_seconds(m.header().stamp()), Vec3(p.x(), p.y(), p.z()),
                            Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z())});
       });
@@ -230,14 +231,46 @@ void SafetyNode::step(double t) {
   }
 }
 
-void SafetyNode::run(const std::atomic<bool>& stop) {
+bool SafetyNode::may_exit(const std::atomic<bool>* now_flag) {
+  const auto wall = std::chrono::steady_clock::now();
+  std::lock_guard lock(mutex_);
+  if (now_flag && *now_flag) {
+    if (stopping_since_) log::warn(kLog, "a second signal: exiting now, in mode ", to_string(monitor_.mode()));
+    return true;
+  }
+  const bool poses = wall - last_pose_arrival_ < std::chrono::seconds(1);
+  if (!stopping_since_) {
+    // Never leave an airborne vehicle to the FC's failsafe when it can still be landed.
+    if (!poses || !monitor_.land_before_stopping(now())) return true;
+    stopping_since_ = wall;
+    log::warn(kLog, "asked to stop while airborne: landing and disarming first (a second signal exits now)");
+    publish_mode(now());
+    return false;
+  }
+  if (monitor_.mode() == Mode::Disarmed || monitor_.mode() == Mode::Killed) {
+    log::info(kLog, "landed and ", to_string(monitor_.mode()), ": exiting");
+    return true;
+  }
+  if (!poses) {
+    log::warn(kLog, "no mocap pose for 1 s while landing to stop: exiting, the FC's own failsafe flies");
+    return true;
+  }
+  if (wall - *stopping_since_ > std::chrono::duration<double>(settings_.stop_land_timeout_s)) {
+    log::warn(kLog, "not landed ", settings_.stop_land_timeout_s, " s after the stop request: exiting in mode ",
+              to_string(monitor_.mode()));
+    return true;
+  }
+  return false;
+}
+
+void SafetyNode::run(const std::atomic<bool>& stop, const std::atomic<bool>* now_flag) {
   {
     std::lock_guard lock(mutex_);
     publish_mode(now());
   }
   if (clock_.simulated()) {
     int64_t last = -1;
-    while (!stop) {
+    while (!stop || !may_exit(now_flag)) {
       // One step per simulation tick; the simulator waits for the command stamped with it.
       if (!clock_.wait_until(last + 1, std::chrono::milliseconds(100))) continue;
       const int64_t t = clock_.now_ns();
@@ -249,7 +282,7 @@ void SafetyNode::run(const std::atomic<bool>& stop) {
   }
   const auto period = std::chrono::duration<double>(1.0 / settings_.rate_hz);
   auto next = std::chrono::steady_clock::now();
-  while (!stop) {
+  while (!stop || !may_exit(now_flag)) {
     step(now());
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);

@@ -16,7 +16,8 @@ heartbeat, tracker commands) take their configured actions (safety.triggers); wi
 for good, an IMU touchdown disarms. Arming needs fresh mocap, estimator status and IMU.
 Operator commands arrive on operator/command (see aeroact-operator); modes are published
 latched on flight_mode, status on safety/status. On simulation time it steps once per /clock
-tick.
+tick. Asked to stop (SIGINT/SIGTERM) while airborne it lands and disarms first, then exits
+(safety.stop_land_timeout_s; without mocap poses it exits at once); a second signal exits now.
 
 options:
 )";
@@ -27,7 +28,7 @@ runner::Running start(const config::Config& cfg, transport::Node& node) {
   // Its own loop: a step per control period, or per /clock tick on simulation time.
   return {.keep = monitor,
           .ready = safety::to_string(settings.initial_mode),
-          .run = [monitor](const std::atomic<bool>& stop) { monitor->run(stop); }};
+          .run = [monitor](const std::atomic<bool>& stop) { monitor->run(stop, &runner::second_signal()); }};
 }
 
 }  // namespace

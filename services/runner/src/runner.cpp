@@ -9,8 +9,9 @@
 namespace aeroact::runner {
 namespace {
 
-std::atomic<bool> g_stop{false};
+std::atomic<bool> g_stop{false}, g_stop_now{false};
 void on_signal(int) {
+  if (g_stop) g_stop_now = true;  // the second one
   g_stop = true;
 }
 
@@ -20,6 +21,10 @@ const char* kVehicleFlag = R"(  --vehicle-id N         this vehicle's id (transp
 )";
 
 }  // namespace
+
+const std::atomic<bool>& second_signal() {
+  return g_stop_now;
+}
 
 int run(const Program& program, int argc, char** argv) {
   const std::string help = program.usage + (program.takes_sim_time ? kSimTimeFlag : "") +

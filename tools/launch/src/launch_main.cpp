@@ -13,7 +13,8 @@ void on_signal(int) {
   g_stop = true;
 }
 
-const char* kUsage = R"(usage: aeroact-launch FILE [--var NAME=VALUE]...
+const char* kUsage = R"(usage: aeroact-launch FILE [--var NAME=VALUE]... [--group GROUP]...
+       aeroact-launch --check FILE [--var NAME=VALUE]... [--group GROUP]...
        aeroact-launch --status LOG_DIR
 
 Starts the processes of the launch file FILE in order (each after the previous one printed its
@@ -25,6 +26,8 @@ started first). Bare program names are looked up in the build tree, then in PATH
 Format: deploy/launch/README.md; examples: deploy/launch/*.yaml.
 
   --var NAME=VALUE   override a variable the file declares (${NAME} in its args)
+  --group GROUP      start only the processes of GROUP (repeatable): one host's share of a file
+  --check            parse FILE and find every program, start nothing (exit 0, or 3 naming the problem)
   --status LOG_DIR   print the status table of a launch (running or finished) and exit
 
 exit codes: 0 every process that ended on its own exited 0 (or stopped by a signal),
@@ -37,6 +40,8 @@ int main(int argc, char** argv) {
   using namespace aeroact;
   std::string file, status_dir;
   std::map<std::string, std::string> vars;
+  std::vector<std::string> groups;
+  bool check = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -50,6 +55,10 @@ int main(int argc, char** argv) {
         return 2;
       }
       vars[kv.substr(0, eq)] = kv.substr(eq + 1);
+    } else if (a == "--check") {
+      check = true;
+    } else if (a == "--group" && i + 1 < argc) {
+      groups.push_back(argv[++i]);
     } else if (a == "--status" && i + 1 < argc) {
       status_dir = argv[++i];
     } else if (!a.empty() && a[0] != '-' && file.empty()) {
@@ -75,8 +84,17 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    auto launch = launch::LaunchFile::load(file, vars);
+    auto launch = launch::LaunchFile::load(file, vars).only_groups(groups);
     const auto build_root = std::filesystem::path(process::executable_dir()).parent_path().parent_path();
+    if (check) {
+      std::cout << "aeroact-launch: " << launch.name << ": " << launch.processes.size() << " processes:";
+      for (const auto& p : launch.processes) {
+        (void)launch::find_program(p.program, {build_root.string()});
+        std::cout << " " << p.name << " [" << p.group << "]";
+      }
+      std::cout << "\n";
+      return 0;
+    }
     launch::Launcher launcher(launch, {build_root.string()});
     std::cout << "aeroact-launch: " << launch.name << ", " << launch.processes.size() << " processes, logs in "
               << launch.log_dir << std::endl;

@@ -2,11 +2,13 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -94,7 +96,7 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
     if (!p.IsMap()) throw LaunchError(where + ": expected a mapping");
     allow(p,
           {"name", "group", "program", "args", "implementation", "config", "on_exit", "max_restarts", "ready_text",
-           "ready_timeout_s", "start_delay_s", "enabled"},
+           "ready_timeout_s", "start_delay_s", "stop_timeout_s", "enabled"},
           where);
     ProcessSpec s;
     s.name = req(p, "name", where);
@@ -137,9 +139,11 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
       if (p["max_restarts"]) s.max_restarts = p["max_restarts"].as<int>();
       if (p["ready_timeout_s"]) s.ready_timeout_s = p["ready_timeout_s"].as<double>();
       if (p["start_delay_s"]) s.start_delay_s = p["start_delay_s"].as<double>();
+      if (p["stop_timeout_s"]) s.stop_timeout_s = p["stop_timeout_s"].as<double>();
     } catch (const YAML::Exception&) {
-      throw LaunchError(where + ": max_restarts / ready_timeout_s / start_delay_s must be numbers");
+      throw LaunchError(where + ": max_restarts / ready_timeout_s / start_delay_s / stop_timeout_s must be numbers");
     }
+    if (!(s.stop_timeout_s > 0)) throw LaunchError(where + ".stop_timeout_s: must be above 0");
     if (p["ready_text"]) s.ready_text = p["ready_text"].as<std::string>();
     // enabled: "${var}" leaves a process out of a variant (checked like the others first).
     if (p["enabled"]) {
@@ -150,6 +154,23 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
     f.processes.push_back(std::move(s));
   }
   return f;
+}
+
+LaunchFile LaunchFile::only_groups(const std::vector<std::string>& groups) const {
+  if (groups.empty()) return *this;
+  std::set<std::string> have;
+  for (const auto& p : processes) have.insert(p.group);
+  for (const auto& g : groups)
+    if (!have.count(g)) {
+      std::string list;
+      for (const auto& h : have) list += (list.empty() ? "" : ", ") + h;
+      throw LaunchError(name + ": no process in group '" + g + "' (its groups: " + list + ")");
+    }
+  LaunchFile out = *this;
+  out.processes.clear();
+  for (const auto& p : processes)
+    if (std::find(groups.begin(), groups.end(), p.group) != groups.end()) out.processes.push_back(p);
+  return out;
 }
 
 LaunchFile LaunchFile::load(const std::string& path, const std::map<std::string, std::string>& overrides) {
@@ -187,11 +208,15 @@ Launcher::~Launcher() {
 }
 
 std::string Launcher::resolve(const std::string& program) const {
+  return find_program(program, program_dirs_);
+}
+
+std::string find_program(const std::string& program, const std::vector<std::string>& program_dirs) {
   if (program.find('/') != std::string::npos) {
     if (access(program.c_str(), X_OK) != 0) throw LaunchError("program '" + program + "' is not an executable file");
     return program;
   }
-  for (const auto& dir : program_dirs_) {
+  for (const auto& dir : program_dirs) {
     std::error_code ec;
     for (auto it = fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied, ec);
          it != fs::recursive_directory_iterator(); it.increment(ec)) {
@@ -234,7 +259,7 @@ void Launcher::stop_all(const std::string& why) {
     if (r.child && r.child->running()) {
       if (!any) std::cout << now_text() << " launch: stopping everything (" << why << ")" << std::endl;
       any = true;
-      r.exit_code = r.child->stop(std::chrono::milliseconds(3000));
+      r.exit_code = r.child->stop(std::chrono::milliseconds(static_cast<int64_t>(r.spec.stop_timeout_s * 1000)));
       r.state = "stopped";
     }
   }

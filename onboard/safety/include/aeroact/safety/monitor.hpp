@@ -56,6 +56,7 @@ struct TriggerSettings {
 struct SafetySettings {
   double rate_hz = 100;
   Mode initial_mode = Mode::Disarmed;
+  double stop_land_timeout_s = 30;  // asked to stop while airborne: land first, for at most this long
   double takeoff_altitude = 1.2, climb_rate = 0.5, land_descent_rate = 0.4, hold_brake_time_s = 1.5;
   double landed_height = 0.15, landed_time_s = 0.5;
   double arm_max_height = 0.3, arm_max_tilt_deg = 20;
@@ -125,6 +126,9 @@ class SafetyMonitor {
   void on_tracker_status(double t, double reference_age_s);
   void on_offboard_heartbeat(double t);
   OperatorResult on_operator(double t, OperatorRequest request, const std::string& instruction = "");
+  // The process is asked to stop: an airborne vehicle lands first (true while it is landing);
+  // disarmed, armed on the ground or killed: nothing to land (false).
+  bool land_before_stopping(double t);
 
   StepResult step(double t);
 

@@ -2,9 +2,11 @@
 // The safety monitor as a DDS participant (see monitor.hpp for the logic and
 // deploy/config/defaults.yaml `safety` for every topic and limit).
 #include <atomic>
+#include <chrono>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
@@ -19,11 +21,15 @@ class SafetyNode {
  public:
   SafetyNode(SafetySettings settings, transport::Node& node);
   ~SafetyNode();
-  // Steps at settings.rate_hz on the system clock, or on every /clock tick with use_sim_time.
-  void run(const std::atomic<bool>& stop);
+  // Steps at settings.rate_hz on the system clock, or on every /clock tick with use_sim_time,
+  // until `stop`; asked to stop while airborne it lands and disarms first (at most
+  // stop_land_timeout_s, while mocap poses still come), unless `now` (a second signal) is set.
+  void run(const std::atomic<bool>& stop, const std::atomic<bool>* now = nullptr);
 
  private:
   double now() const;
+  // Under `stop`: true once the process may exit (landed, nothing to land, out of time or poses).
+  bool may_exit(const std::atomic<bool>* now_flag);
   void step(double t);
   void publish_fc(double stamp_s, const FcCommand& command);
   void publish_mode(double t);
@@ -36,6 +42,9 @@ class SafetyNode {
   std::recursive_mutex mutex_;
   uint64_t command_sequence_ = 0;
   long steps_ = 0;
+  // Stopping while airborne: when it began, and the last mocap pose's arrival (wall clock).
+  std::optional<std::chrono::steady_clock::time_point> stopping_since_;
+  std::chrono::steady_clock::time_point last_pose_arrival_{};
   std::map<uint64_t, aeroact_msgs::msg::OperatorAck> answered_;  // re-sent requests get the same answer
 
   std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ControlCommand>> fc_pub_;

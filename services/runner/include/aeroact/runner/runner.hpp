@@ -42,5 +42,8 @@ struct Program {
 };
 
 int run(const Program& program, int argc, char** argv);
+// Set by a second SIGINT/SIGTERM (the first sets run's `stop`): "now", for a process whose
+// stopping takes a while (the safety monitor landing an airborne vehicle first).
+const std::atomic<bool>& second_signal();
 
 }  // namespace aeroact::runner

@@ -37,6 +37,7 @@ struct ProcessSpec {
   std::string ready_text;  // wait for it in the log before starting the next process
   double ready_timeout_s = 15;
   double start_delay_s = 0;
+  double stop_timeout_s = 3;  // after SIGTERM, before SIGKILL (the safety monitor lands first)
 };
 
 struct LaunchFile {
@@ -49,6 +50,9 @@ struct LaunchFile {
   static LaunchFile parse(const std::string& yaml_text, const std::string& origin,
                           const std::map<std::string, std::string>& overrides = {});
   static LaunchFile load(const std::string& path, const std::map<std::string, std::string>& overrides = {});
+  // Only the processes of these groups (one host's share of a file: --group onboard); a group
+  // the file does not have is refused, naming the ones it has. Empty: all.
+  LaunchFile only_groups(const std::vector<std::string>& groups) const;
 };
 
 struct ProcessStatus {
@@ -84,6 +88,10 @@ class Launcher {
   std::vector<std::string> program_dirs_;
   std::vector<std::unique_ptr<Running>> procs_;
 };
+
+// A program's path: as given when it has a '/', else the first executable of that name under
+// `program_dirs` (the build tree), else in PATH; throws LaunchError naming it.
+std::string find_program(const std::string& program, const std::vector<std::string>& program_dirs);
 
 // Formats a status table (as written to status.txt).
 std::string format_status(const std::vector<ProcessStatus>& status);
