@@ -40,7 +40,7 @@ rm -f "$OUT/result.json"
 cd "$ROOT"
 "$BUILD/tools/launch/aeroact-launch" deploy/launch/sitl_mission.yaml --var scenario="$SCENARIO" \
   --var instruction="$INSTRUCTION" --var seed="$SEED" --var duration="$DURATION" --var rate="$RATE" \
-  --var out="$OUT" --var inference_args="$*" "${MOCAP_VARS[@]}" > "$OUT/launch.log" 2>&1 || {
+  --var out="$OUT" --var sim_log="$OUT/sim.log" --var inference_args="$*" "${MOCAP_VARS[@]}" > "$OUT/launch.log" 2>&1 || {
   echo "launch failed:"; tail -20 "$OUT/launch.log"; exit 1; }
 sed 's/^/   /' "$OUT/operator.log" | grep -E "accepted|mode|refused|error" || true
 grep -h "^metrics" "$OUT/sim.log" | sed 's/^/   /' || true

@@ -13,7 +13,9 @@ if [[ $# -ne 2 ]]; then
 fi
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OP="${AEROACT_BUILD_DIR:-$ROOT/build}/tools/operator/aeroact-operator"
-op() { "$OP" --network loopback "$@"; }
+# The launch file's DDS network (AEROACT_OPERATOR_DDS: "--network unicast --set ..."), else loopback.
+read -r -a DDS <<< "${AEROACT_OPERATOR_DDS:---network loopback}"
+op() { "$OP" "${DDS[@]}" "$@"; }
 # Arming waits for the safety monitor's first mocap poses (discovery takes a moment): retried.
 armed=0
 for _ in $(seq 1 30); do op arm && { armed=1; break; }; sleep 0.5; done

@@ -15,14 +15,22 @@ variables:
   natnet_port: "1510"       # its command port; the data port is the next one
   natnet_data_port: "1511"
   sim_args: ""              # extra aeroact-sim arguments (words)
+  # Its DDS network, the same for every process (README, "Two hosts"): loopback on one machine;
+  # unicast with dds_args "--set transport.interface=A --set transport.peers=[B,C]" across
+  # hosts, each host starting its own groups (--group sim --group onboard | --group offboard --group tools).
+  network: loopback
+  dds_args: ""
+  sim_log: build/launch/sitl-mission/sim.log  # where the operator sees the episode end (the sim's host)
 log_dir: ${out}
+environment:
+  AEROACT_OPERATOR_DDS: "--network ${network} ${dds_args}"  # deploy/operator_mission.sh's aeroact-operator
 processes:
   # First in, last out: the recording spans the whole flight (flight.mcap: every stack topic).
   - name: recorder
     group: tools
     program: aeroact-record
     implementation: cyclonedds
-    args: [--network, loopback, --quiet, -o, "${out}/flight.mcap"]
+    args: [--network, "${network}", {split: "${dds_args}"}, --quiet, -o, "${out}/flight.mcap"]
     on_exit: ignore
     ready_text: aeroact-record ready
   - name: natnet-server
@@ -30,7 +38,7 @@ processes:
     program: aeroact-natnet-server
     implementation: fastdds
     enabled: "${natnet}"
-    args: [--network, loopback, --from-dds, --body, "drone0:1:drone0", --topic, sim/mocap_pose,
+    args: [--network, "${network}", {split: "${dds_args}"}, --from-dds, --body, "drone0:1:drone0", --topic, sim/mocap_pose,
            --port, "${natnet_port}", --data-port, "${natnet_data_port}", --clock-offset, "-3600"]
     on_exit: stop_all
     ready_text: aeroact-natnet-server ready
@@ -39,7 +47,7 @@ processes:
     program: aeroact-mocap-natnet
     implementation: cyclonedds
     enabled: "${natnet}"
-    args: [--network, loopback, --set, mocap.natnet.local_address=127.0.0.1,
+    args: [--network, "${network}", {split: "${dds_args}"}, --set, mocap.natnet.local_address=127.0.0.1,
            --set, "mocap.natnet.command_port=${natnet_port}", --set, "mocap.natnet.data_port=${natnet_data_port}",
            --set, "mocap.rigid_bodies=[{name: drone0, namespace: drone0}]"]
     on_exit: stop_all       # no flight without mocap
@@ -48,7 +56,7 @@ processes:
     group: sim
     program: aeroact-sim
     implementation: fastdds
-    args: [--network, loopback, --scenario, "${scenario}", --seed, "${seed}", --duration, "${duration}",
+    args: [--network, "${network}", {split: "${dds_args}"}, --scenario, "${scenario}", --seed, "${seed}", --duration, "${duration}",
            --start-on-mission, --results, "${out}/result.json", {split: "${sim_args}"}]
     on_exit: stop_all       # the episode is over (or the simulator died): the launch ends
     ready_text: aeroact-sim ready
@@ -56,7 +64,7 @@ processes:
     group: onboard
     program: aeroact-estimator
     implementation: cyclonedds
-    args: [--network, loopback]
+    args: [--network, "${network}", {split: "${dds_args}"}]
     on_exit: restart
   - name: safety
     group: onboard
@@ -64,7 +72,7 @@ processes:
     implementation: cyclonedds
     # The simulator's world, not a lab room (the fence of the monitor and the tracker).
     config: [deploy/config/sitl_world.yaml]
-    args: [--network, loopback]
+    args: [--network, "${network}", {split: "${dds_args}"}]
     on_exit: stop_all       # no flight without the safety monitor
     ready_text: ready
     stop_timeout_s: 40           # in the air it lands first (safety.stop_land_timeout_s 30 s)
@@ -73,36 +81,36 @@ processes:
     program: aeroact-tracker
     implementation: cyclonedds
     config: [deploy/config/sitl_world.yaml]
-    args: [--network, loopback]
+    args: [--network, "${network}", {split: "${dds_args}"}]
     on_exit: restart
     ready_text: ready
   - name: clocksync-server
     group: offboard
     program: aeroact-clocksync
     implementation: fastdds
-    args: [--server, --network, loopback]
+    args: [--server, --network, "${network}", {split: "${dds_args}"}]
     on_exit: restart
   - name: clocksync-client
     group: onboard
     program: aeroact-clocksync
     implementation: cyclonedds
-    args: [--client, --network, loopback]
+    args: [--client, --network, "${network}", {split: "${dds_args}"}]
     on_exit: restart
   - name: inference
     group: offboard
     program: aeroact-inference-sitl
     implementation: fastdds
-    args: [--network, loopback, --expert, "${scenario}", --rate, "${rate}", {split: "${inference_args}"}]
+    args: [--network, "${network}", {split: "${dds_args}"}, --expert, "${scenario}", --rate, "${rate}", {split: "${inference_args}"}]
     on_exit: restart
     ready_text: ready
   - name: latency
     group: tools
     program: aeroact-latency
     implementation: fastdds
-    args: [--network, loopback, --plain, --interval, "5", --window, "60"]
+    args: [--network, "${network}", {split: "${dds_args}"}, --plain, --interval, "5", --window, "60"]
     on_exit: ignore
   - name: operator
     group: tools
     program: deploy/operator_mission.sh
-    args: ["${instruction}", "${out}/sim.log"]
+    args: ["${instruction}", "${sim_log}"]
     on_exit: stop_on_failure  # a refused step ends the launch; success: the simulator ends it

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <optional>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
@@ -172,6 +174,67 @@ TEST(MissionProcess, MocapThroughNatNetFliesWithCaptureStamps) {
             << best_rms * 1000 << " mm over the moving poses\n";
   EXPECT_LE(std::abs(best_shift_ms), 2.0) << "pose stamps vs. ground truth (ms); rms " << best_rms;
   EXPECT_LT(best_rms, 0.003) << "m";
+}
+
+// One host's share each, as two hosts would run it: deploy/launch/sitl_mission.yaml started
+// twice, --group sim --group onboard (the vehicle: simulator, estimator, safety, tracker, clock
+// client) and --group offboard --group tools (the ground: inference, clock server, recorder,
+// latency view, operator), every process on unicast discovery to its peers (here both hosts are
+// 127.0.0.1): the mission flies as from one launcher, and the ground's recording holds the
+// vehicle's latency reports.
+TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
+  const fs::path dir = test::temp_dir("mission-split");
+  const std::string dds = "--set transport.interface=127.0.0.1 --set transport.peers=[127.0.0.1]";
+  auto launcher = [&](const std::string& host, const std::vector<std::string>& groups) {
+    // Run from the source tree: the launch file's paths (configs, the operator script) are relative.
+    std::vector<std::string> argv = {"/bin/bash",
+                                     "-c",
+                                     "cd \"$0\" && exec \"$@\"",
+                                     AEROACT_SOURCE_DIR,
+                                     AEROACT_BUILD_DIR "/tools/launch/aeroact-launch",
+                                     "deploy/launch/sitl_mission.yaml",
+                                     "--var",
+                                     "seed=3",
+                                     "--var",
+                                     "duration=20",
+                                     "--var",
+                                     "out=" + (dir / host).string(),
+                                     "--var",
+                                     "sim_log=" + (dir / "vehicle" / "sim.log").string(),
+                                     "--var",
+                                     "network=unicast",
+                                     "--var",
+                                     "dds_args=" + dds};
+    for (const auto& g : groups) argv.insert(argv.end(), {"--group", g});
+    return std::make_unique<process::ChildProcess>(
+        argv,
+        std::map<std::string, std::string>{{"ROS_DOMAIN_ID", std::to_string(test::kMissionSplit)},
+                                           {"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR}},
+        (dir / (host + ".log")).string());
+  };
+  auto ground = launcher("ground", {"offboard", "tools"});
+  auto vehicle = launcher("vehicle", {"sim", "onboard"});
+  // The vehicle's launch ends with its simulator (after the landing); the ground's never would.
+  const auto code = vehicle->wait(std::chrono::seconds(150));
+  ground->stop(std::chrono::seconds(10));
+  ASSERT_TRUE(code.has_value()) << test::read_file(dir / "vehicle.log");
+  EXPECT_EQ(*code, 0) << test::read_file(dir / "vehicle.log");
+  const std::string results = test::read_file(dir / "vehicle" / "result.json");
+  EXPECT_NE(results.find("\"success\": true"), std::string::npos) << results << test::read_file(dir / "ground.log");
+  EXPECT_NE(results.find("\"collided\": false"), std::string::npos) << results;
+  const std::string safety = test::read_file(dir / "vehicle" / "safety.log");
+  EXPECT_NE(safety.find("hover -> policy"), std::string::npos) << safety;
+  EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << "a failsafe interrupted the mission:\n" << safety;
+  EXPECT_NE(safety.find("land -> disarmed"), std::string::npos) << safety;
+  // Each launcher started only its groups.
+  const std::string vehicle_log = test::read_file(dir / "vehicle.log"), ground_log = test::read_file(dir / "ground.log");
+  EXPECT_EQ(vehicle_log.find("started inference"), std::string::npos) << vehicle_log;
+  EXPECT_EQ(ground_log.find("started sim"), std::string::npos) << ground_log;
+  EXPECT_NE(test::read_file(dir / "ground" / "inference.log").find("0 failures"), std::string::npos);
+  const auto file = recording::read_mcap((dir / "ground" / "flight.mcap").string());
+  uint64_t reports = 0;
+  for (const auto& m : file.messages) reports += file.channels.at(m.channel_id).topic == "/drone0/latency/report";
+  EXPECT_GE(reports, 20u);  // 2 Hz over the 20 s episode, from the vehicle's tracker to the ground's recorder
 }
 
 }  // namespace

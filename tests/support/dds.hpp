@@ -57,6 +57,7 @@ enum Domain : uint32_t {
   kPx4BridgeFastDds = 199,
   kMspBridgeCrsf = 200,
   kSafetyStop = 201,
+  kMissionSplit = 202,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,
