@@ -21,6 +21,7 @@
 #include "aeroact/recording/mcap.hpp"
 #include "aeroact/time/time.hpp"
 #include "support/dds.hpp"
+#include "support/netns.hpp"
 #include "support/official_mcap.hpp"
 #include "support/test_files.hpp"
 
@@ -179,41 +180,48 @@ TEST(MissionProcess, MocapThroughNatNetFliesWithCaptureStamps) {
 // One host's share each, as two hosts would run it: deploy/launch/sitl_mission.yaml started
 // twice, --group sim --group onboard (the vehicle: simulator, estimator, safety, tracker, clock
 // client) and --group offboard --group tools (the ground: inference, clock server, recorder,
-// latency view, operator), every process on unicast discovery to its peers (here both hosts are
-// 127.0.0.1): the mission flies as from one launcher, and the ground's recording holds the
-// vehicle's latency reports.
-TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
-  const fs::path dir = test::temp_dir("mission-split");
-  const std::string dds = "--set transport.interface=127.0.0.1 --set transport.peers=[127.0.0.1]";
-  auto launcher = [&](const std::string& host, const std::vector<std::string>& groups) {
+// latency view, operator), every process on unicast discovery to the peers: the mission flies
+// as from one launcher, and the ground's recording holds the vehicle's latency reports.
+// `vehicle_ns` / `ground_ns`: the network namespace each runs in ("" for this one).
+void fly_split_mission(const fs::path& dir, uint32_t domain, const std::string& vehicle_ns,
+                       const std::string& vehicle_address, const std::string& ground_ns,
+                       const std::string& ground_address) {
+  const std::string peers =
+      "[" + vehicle_address + (ground_address != vehicle_address ? "," + ground_address : "") + "]";
+  auto launcher = [&](const std::string& host, const std::string& ns, const std::string& address,
+                      const std::vector<std::string>& groups) {
     // Run from the source tree: the launch file's paths (configs, the operator script) are relative.
-    std::vector<std::string> argv = {"/bin/bash",
-                                     "-c",
-                                     "cd \"$0\" && exec \"$@\"",
-                                     AEROACT_SOURCE_DIR,
-                                     AEROACT_BUILD_DIR "/tools/launch/aeroact-launch",
-                                     "deploy/launch/sitl_mission.yaml",
-                                     "--var",
-                                     "seed=3",
-                                     "--var",
-                                     "duration=20",
-                                     "--var",
-                                     "out=" + (dir / host).string(),
-                                     "--var",
-                                     "sim_log=" + (dir / "vehicle" / "sim.log").string(),
-                                     "--var",
-                                     "network=unicast",
-                                     "--var",
-                                     "dds_args=" + dds};
+    std::vector<std::string> argv;
+    if (!ns.empty()) argv = {"/usr/sbin/ip", "netns", "exec", ns};
+    const std::vector<std::string> launch = {
+        "/bin/bash",
+        "-c",
+        "cd \"$0\" && exec \"$@\"",
+        AEROACT_SOURCE_DIR,
+        AEROACT_BUILD_DIR "/tools/launch/aeroact-launch",
+        "deploy/launch/sitl_mission.yaml",
+        "--var",
+        "seed=3",
+        "--var",
+        "duration=20",
+        "--var",
+        "out=" + (dir / host).string(),
+        "--var",
+        "sim_log=" + (dir / "vehicle" / "sim.log").string(),
+        "--var",
+        "network=unicast",
+        "--var",
+        "dds_args=--set transport.interface=" + address + " --set transport.peers=" + peers};
+    argv.insert(argv.end(), launch.begin(), launch.end());
     for (const auto& g : groups) argv.insert(argv.end(), {"--group", g});
     return std::make_unique<process::ChildProcess>(
         argv,
-        std::map<std::string, std::string>{{"ROS_DOMAIN_ID", std::to_string(test::kMissionSplit)},
+        std::map<std::string, std::string>{{"ROS_DOMAIN_ID", std::to_string(domain)},
                                            {"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR}},
         (dir / (host + ".log")).string());
   };
-  auto ground = launcher("ground", {"offboard", "tools"});
-  auto vehicle = launcher("vehicle", {"sim", "onboard"});
+  auto ground = launcher("ground", ground_ns, ground_address, {"offboard", "tools"});
+  auto vehicle = launcher("vehicle", vehicle_ns, vehicle_address, {"sim", "onboard"});
   // The vehicle's launch ends with its simulator (after the landing); the ground's never would.
   const auto code = vehicle->wait(std::chrono::seconds(150));
   ground->stop(std::chrono::seconds(10));
@@ -227,7 +235,8 @@ TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
   EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << "a failsafe interrupted the mission:\n" << safety;
   EXPECT_NE(safety.find("land -> disarmed"), std::string::npos) << safety;
   // Each launcher started only its groups.
-  const std::string vehicle_log = test::read_file(dir / "vehicle.log"), ground_log = test::read_file(dir / "ground.log");
+  const std::string vehicle_log = test::read_file(dir / "vehicle.log"),
+                    ground_log = test::read_file(dir / "ground.log");
   EXPECT_EQ(vehicle_log.find("started inference"), std::string::npos) << vehicle_log;
   EXPECT_EQ(ground_log.find("started sim"), std::string::npos) << ground_log;
   EXPECT_NE(test::read_file(dir / "ground" / "inference.log").find("0 failures"), std::string::npos);
@@ -235,6 +244,24 @@ TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
   uint64_t reports = 0;
   for (const auto& m : file.messages) reports += file.channels.at(m.channel_id).topic == "/drone0/latency/report";
   EXPECT_GE(reports, 20u);  // 2 Hz over the 20 s episode, from the vehicle's tracker to the ground's recorder
+}
+
+TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
+  fly_split_mission(test::temp_dir("mission-split"), test::kMissionSplit, "", "127.0.0.1", "", "127.0.0.1");
+}
+
+// The two shares in two network namespaces joined by a veth pair with multicast off (two hosts
+// on a WiFi-like link, no impairment yet): the only way between them is that link.
+TEST(MissionProcess, TwoLaunchersInTwoNetworkNamespaces) {
+  test::NamespacePair hosts;
+  if (!hosts.ok()) GTEST_SKIP() << "cannot make network namespaces here (needs root and netns support)";
+  fly_split_mission(test::temp_dir("mission-netns"), test::kMissionNetns, hosts.a().ns, hosts.a().address, hosts.b().ns,
+                    hosts.b().address);
+  // It went over the link: the camera's frames (10 Hz JPEG) to the ground, chunks back.
+  EXPECT_GT(hosts.received_bytes(hosts.b()), 1'000'000u);
+  EXPECT_GT(hosts.received_bytes(hosts.a()), 100'000u);
+  std::cout << "link bytes: to the ground " << hosts.received_bytes(hosts.b()) << ", to the vehicle "
+            << hosts.received_bytes(hosts.a()) << "\n";
 }
 
 }  // namespace

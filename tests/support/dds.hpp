@@ -58,6 +58,7 @@ enum Domain : uint32_t {
   kMspBridgeCrsf = 200,
   kSafetyStop = 201,
   kMissionSplit = 202,
+  kMissionNetns = 203,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,
