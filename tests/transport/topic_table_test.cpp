@@ -52,7 +52,9 @@ TEST(TopicTable, TheNodeAppliesRemapsAndVehicleNamespaces) {
   auto pub = remapping.create_publisher(topics::kState);
   aeroact_msgs::msg::StateSnapshot msg;
   msg.position().x(7.5);
-  ASSERT_TRUE(test::eventually([&] { return pub->status().matched >= 1; }));
+  // Both ends matched: a Cyclone reader that has not yet matched the Fast DDS writer treats what
+  // came before as history a volatile reader never gets (this failed CI once, writer-side only).
+  ASSERT_TRUE(test::eventually([&] { return pub->status().matched >= 1 && on_new->status().matched >= 1; }));
   pub->publish(msg);
   auto got = on_new->wait_for(std::chrono::seconds(5));
   ASSERT_TRUE(got.has_value());
