@@ -24,26 +24,41 @@ struct Cli {
   std::string output;
 };
 
-TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
-  const fs::path dir = test::temp_dir("safety");
-  const std::vector<std::string> dds = {"--network", "loopback", "--domain", std::to_string(test::kSafetyProcess)};
-  auto with_dds = [&](std::vector<std::string> args) {
+// The simulator (on the ground, no camera) and the estimator on a test's own domain, and the
+// operator CLI against them; the test starts the monitor.
+struct Bench {
+  fs::path dir;
+  std::vector<std::string> dds;
+  int operator_runs = 0;
+  std::unique_ptr<process::ChildProcess> sim, estimator;
+
+  Bench(const std::string& name, uint32_t domain, int sim_duration_s)
+      : dir(test::temp_dir(name)), dds{"--network", "loopback", "--domain", std::to_string(domain)} {
+    sim = std::make_unique<process::ChildProcess>(
+        with_dds({AEROACT_SIM_BIN, "--on-ground", "--no-camera", "--duration", std::to_string(sim_duration_s)}),
+        std::map<std::string, std::string>{}, (dir / "sim.log").string());
+    estimator =
+        std::make_unique<process::ChildProcess>(with_dds({AEROACT_ESTIMATOR_BIN, "--implementation", "cyclonedds"}),
+                                                std::map<std::string, std::string>{}, (dir / "estimator.log").string());
+  }
+  std::vector<std::string> with_dds(std::vector<std::string> args) const {
     args.insert(args.end(), dds.begin(), dds.end());
     return args;
-  };
-  int n = 0;
-  auto operator_cli = [&](std::vector<std::string> args) {
+  }
+  Cli operator_cli(std::vector<std::string> args) {
     args.insert(args.begin(), AEROACT_OPERATOR_BIN);
-    const fs::path log = dir / ("operator" + std::to_string(n++) + ".log");
+    const fs::path log = dir / ("operator" + std::to_string(operator_runs++) + ".log");
     process::ChildProcess cli(with_dds(args), {}, log.string());
     const auto code = cli.wait(std::chrono::seconds(30));
     return Cli{code.value_or(-1), test::read_file(log)};
-  };
-  process::ChildProcess sim(with_dds({AEROACT_SIM_BIN, "--on-ground", "--no-camera", "--duration", "60"}), {},
-                            (dir / "sim.log").string());
-  process::ChildProcess estimator(with_dds({AEROACT_ESTIMATOR_BIN, "--implementation", "cyclonedds"}), {},
-                                  (dir / "estimator.log").string());
-  process::ChildProcess monitor(with_dds({AEROACT_SAFETY_BIN}), {}, (dir / "safety.log").string());
+  }
+};
+
+TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
+  Bench bench("safety", test::kSafetyProcess, 60);
+  const fs::path& dir = bench.dir;
+  auto operator_cli = [&](std::vector<std::string> args) { return bench.operator_cli(std::move(args)); };
+  process::ChildProcess monitor(bench.with_dds({AEROACT_SAFETY_BIN}), {}, (dir / "safety.log").string());
   ASSERT_TRUE(process::wait_for_text((dir / "safety.log").string(), "ready", std::chrono::seconds(10)));
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the view and estimator settle
 
@@ -57,7 +72,7 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
   r = operator_cli({"wait", "hover", "--timeout", "20"});
   ASSERT_EQ(r.code, 0) << r.output << test::read_file(dir / "safety.log");
 
-  ::kill(estimator.pid(), SIGKILL);  // the estimator crashes
+  ::kill(bench.estimator->pid(), SIGKILL);  // the estimator crashes
   r = operator_cli({"wait", "disarmed", "--timeout", "30"});
   EXPECT_EQ(r.code, 0) << r.output << test::read_file(dir / "safety.log");
   const std::string log = test::read_file(dir / "safety.log");
@@ -67,7 +82,7 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.output.find("mode disarmed"), std::string::npos) << r.output;
   EXPECT_EQ(monitor.stop(), 0);
-  sim.stop();
+  bench.sim->stop();
   const std::string sim_log = test::read_file(dir / "sim.log");
   EXPECT_EQ(sim_log.find("collision"), std::string::npos) << sim_log;
 }
@@ -75,26 +90,11 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
 // Stopping the monitor (SIGTERM: the launcher stopping everything) while airborne lands and
 // disarms first, then exits 0; a second signal exits at once, leaving the FC to its failsafe.
 TEST(SafetyProcess, AskedToStopInTheAirItLandsFirst) {
-  const fs::path dir = test::temp_dir("safety-stop");
-  const std::vector<std::string> dds = {"--network", "loopback", "--domain", std::to_string(test::kSafetyStop)};
-  auto with_dds = [&](std::vector<std::string> args) {
-    args.insert(args.end(), dds.begin(), dds.end());
-    return args;
-  };
-  int n = 0;
-  auto operator_cli = [&](std::vector<std::string> args) {
-    args.insert(args.begin(), AEROACT_OPERATOR_BIN);
-    const fs::path log = dir / ("operator" + std::to_string(n++) + ".log");
-    process::ChildProcess cli(with_dds(args), {}, log.string());
-    const auto code = cli.wait(std::chrono::seconds(30));
-    return Cli{code.value_or(-1), test::read_file(log)};
-  };
-  process::ChildProcess sim(with_dds({AEROACT_SIM_BIN, "--on-ground", "--no-camera", "--duration", "90"}), {},
-                            (dir / "sim.log").string());
-  process::ChildProcess estimator(with_dds({AEROACT_ESTIMATOR_BIN, "--implementation", "cyclonedds"}), {},
-                                  (dir / "estimator.log").string());
+  Bench bench("safety-stop", test::kSafetyStop, 90);
+  const fs::path& dir = bench.dir;
+  auto operator_cli = [&](std::vector<std::string> args) { return bench.operator_cli(std::move(args)); };
   auto fly_to_hover = [&](const fs::path& log) {
-    auto monitor = std::make_unique<process::ChildProcess>(with_dds({AEROACT_SAFETY_BIN}),
+    auto monitor = std::make_unique<process::ChildProcess>(bench.with_dds({AEROACT_SAFETY_BIN}),
                                                            std::map<std::string, std::string>{}, log.string());
     EXPECT_TRUE(process::wait_for_text(log.string(), "ready", std::chrono::seconds(10)));
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the view and estimator settle
@@ -137,8 +137,8 @@ TEST(SafetyProcess, AskedToStopInTheAirItLandsFirst) {
   log = test::read_file(second);
   EXPECT_NE(log.find("a second signal: exiting now, in mode land"), std::string::npos) << log;
   EXPECT_EQ(log.find("land -> disarmed"), std::string::npos) << log;
-  estimator.stop();
-  sim.stop();
+  bench.estimator->stop();
+  bench.sim->stop();
 }
 
 TEST(SafetyProcess, OperatorCliUsageErrors) {
