@@ -187,6 +187,12 @@ TEST(CommandGuard, RefusesWhatMustNotFlyAndGoesStale) {
   EXPECT_FALSE(g.offer(command(1, now), now, t0 + std::chrono::milliseconds(100)));
   EXPECT_EQ(g.accepted(), 3u);
   EXPECT_EQ(g.refused()[static_cast<size_t>(Refusal::Replay)], 1u);
+  // The log line: the first three refusals of a reason, then every 100th.
+  EXPECT_EQ(g.report(Refusal::Replay, 9).value_or(""), "fc/command 9 refused: sequence not increasing (1 so far)");
+  for (int i = 2; i <= 100; ++i) {
+    g.offer(command(1, now), now, t0 + std::chrono::milliseconds(100));
+    EXPECT_EQ(g.report(Refusal::Replay, 1).has_value(), i <= 3 || i == 100) << i;
+  }
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
@@ -238,8 +239,7 @@ void fly_offboard_then_lose_the_heartbeat(fc::Px4Release release, transport::Imp
   EXPECT_NEAR(o.pose().pose().position().y(), 1.0, 1e-6);  // north
   EXPECT_NEAR(o.pose().pose().position().z(), 3.0, 1e-6);  // up
   // Heading north = yaw +90 deg in ENU; flying north = forward in the body.
-  const Eigen::Quaterniond q(o.pose().pose().orientation().w(), o.pose().pose().orientation().x(),
-                             o.pose().pose().orientation().y(), o.pose().pose().orientation().z());
+  const Eigen::Quaterniond q = msg::from_msg(o.pose().pose().orientation());
   EXPECT_LT(q.angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()))), 1e-6);
   EXPECT_NEAR(o.twist().twist().linear().x(), 1.0, 1e-6);
   EXPECT_NEAR(o.twist().twist().linear().y(), 0.0, 1e-6);

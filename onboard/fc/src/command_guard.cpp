@@ -51,6 +51,12 @@ std::optional<FcCommand> CommandGuard::current(Clock::time_point now) const {
   return last_;
 }
 
+std::optional<std::string> CommandGuard::report(Refusal r, uint64_t sequence) const {
+  const uint64_t n = refused_[static_cast<size_t>(r)];
+  if (n > 3 && n % 100 != 0) return std::nullopt;
+  return "fc/command " + std::to_string(sequence) + " refused: " + to_string(r) + " (" + std::to_string(n) + " so far)";
+}
+
 std::string CommandGuard::describe_refusals() const {
   std::string out;
   for (int i = 0; i < kRefusalCount; ++i)

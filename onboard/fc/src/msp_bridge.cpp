@@ -9,6 +9,7 @@
 #include "aeroact/config/params.hpp"
 #include "aeroact/fc/crsf.hpp"
 #include "aeroact/log/log.hpp"
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/topics/topics.hpp"
 
@@ -53,10 +54,7 @@ MspBridge::MspBridge(MspBridgeSettings settings, BetaflightRc rc, ThrustMap thru
         const auto arrival = CommandGuard::Clock::now();
         std::lock_guard lock(mutex_);
         if (const auto why = guard_.offer(m, node_.clock().now_ns(), arrival)) {
-          const auto& r = guard_.refused();
-          const uint64_t n = r[static_cast<size_t>(*why)];
-          if (n <= 3 || n % 100 == 0)
-            log::warn(kLog, "fc/command ", m.sequence_number(), " refused: ", to_string(*why), " (", n, " so far)");
+          if (const auto line = guard_.report(*why, m.sequence_number())) log::warn(kLog, *line);
           return;
         }
         new_command_ = true;
@@ -262,8 +260,7 @@ void MspBridge::on_reply(const msp::Frame& f) {
             const Eigen::Quaterniond q = Eigen::AngleAxisd(attitude_[2], Eigen::Vector3d::UnitZ()) *
                                          Eigen::AngleAxisd(attitude_[1], Eigen::Vector3d::UnitY()) *
                                          Eigen::AngleAxisd(attitude_[0], Eigen::Vector3d::UnitX());
-            imu.orientation().x(q.x()), imu.orientation().y(q.y()), imu.orientation().z(q.z()),
-                imu.orientation().w(q.w());
+            imu.orientation(msg::to_quaternion(q));
             imu.orientation_covariance()[0] = imu.orientation_covariance()[4] = 0.01;
             imu.orientation_covariance()[8] = 1e6;
           } else {

@@ -7,6 +7,7 @@
 #include "aeroact/config/params.hpp"
 #include "aeroact/fc/px4_frames.hpp"
 #include "aeroact/log/log.hpp"
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/topics/topics.hpp"
 #include "px4_vehicle_status.h"
@@ -159,9 +160,7 @@ void Px4Bridge::on_command(const aeroact_msgs::msg::ControlCommand& msg) {
   {
     std::lock_guard lock(mutex_);
     if (const auto why = guard_.offer(msg, node_.clock().now_ns(), arrival)) {
-      const uint64_t n = guard_.refused()[static_cast<size_t>(*why)];
-      if (n <= 3 || n % 100 == 0)
-        log::warn(kLog, "fc/command ", msg.sequence_number(), " refused: ", to_string(*why), " (", n, " so far)");
+      if (const auto line = guard_.report(*why, msg.sequence_number())) log::warn(kLog, *line);
       return;
     }
     cmd = guard_.current(arrival);
@@ -274,7 +273,7 @@ void Px4Bridge::supervise() {
       heartbeat_matched_since_.reset();
     else if (!heartbeat_matched_since_)
       heartbeat_matched_since_ = now;
-    const bool offboard = px4_.nav_state == px4::VehicleStatus_Constants::NAVIGATION_STATE_OFFBOARD;
+    const bool offboard = this->offboard();
     if (fresh && want_armed_) {
       if (arm_request_ && arm_request_->param1 == 0.f) arm_request_.reset();  // a disarm no longer wanted
       if (!offboard && !px4_.armed) {
@@ -305,7 +304,7 @@ void Px4Bridge::supervise() {
       if (!fresh || !want_armed_) mode_request_.reset();
       if (!px4_.armed || !fresh) arm_request_.reset();
     }
-    const bool link = px4_.heard && now - px4_.at < status_timeout_;
+    const bool link = this->link(now);
     if (link != link_was) {
       if (!link && px4_.heard) {
         detail_ = "no vehicle_status from PX4 for " + std::to_string(settings_.status_timeout_s) + " s";
@@ -325,15 +324,23 @@ void Px4Bridge::supervise() {
   }
 }
 
+bool Px4Bridge::offboard() const {
+  return px4_.nav_state == px4::VehicleStatus_Constants::NAVIGATION_STATE_OFFBOARD;
+}
+
+bool Px4Bridge::link(Clock::time_point now) const {
+  return px4_.heard && now - px4_.at < status_timeout_;
+}
+
 aeroact_msgs::msg::FcStatus Px4Bridge::status_message() const {
   const auto now = Clock::now();
   aeroact_msgs::msg::FcStatus s;
   s.header().stamp(time::from_ns(node_.clock().now_ns()));
   s.vehicle_id(node_.vehicle_id());
   s.fc_kind(std::string("px4-") + to_string(release_));
-  s.link(px4_.heard && now - px4_.at < status_timeout_);
+  s.link(link(now));
   s.armed(px4_.armed);
-  s.offboard(px4_.nav_state == px4::VehicleStatus_Constants::NAVIGATION_STATE_OFFBOARD);
+  s.offboard(offboard());
   s.failsafe(px4_.failsafe);
   s.nav_state(px4_.nav_state);
   s.heartbeat(guard_.current(now).has_value());
@@ -348,13 +355,11 @@ aeroact_msgs::msg::FcStatus Px4Bridge::status_message() const {
 void Px4Bridge::on_pose(const geometry_msgs::msg::PoseStamped& pose) {
   const auto arrival = Clock::now();
   const int64_t stamp_ns = time::to_ns(pose.header().stamp());
-  const auto& p = pose.pose().position();
-  const auto& o = pose.pose().orientation();
-  const Eigen::Quaterniond q_enu(o.w(), o.x(), o.y(), o.z());
+  const Eigen::Vector3d p = msg::from_msg(pose.pose().position());
+  const Eigen::Quaterniond q_enu = msg::from_msg(pose.pose().orientation());
   {
     std::lock_guard lock(mutex_);
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()) || !std::isfinite(q_enu.norm()) ||
-        q_enu.norm() < 0.5) {
+    if (!p.allFinite() || !std::isfinite(q_enu.norm()) || q_enu.norm() < 0.5) {
       if (++poses_refused_ <= 3) log::warn(kLog, "mocap/pose with a non-finite position or no rotation: not sent");
       return;
     }
@@ -370,7 +375,7 @@ void Px4Bridge::on_pose(const geometry_msgs::msg::PoseStamped& pose) {
   v.timestamp(static_cast<uint64_t>(now_us()));
   v.timestamp_sample(static_cast<uint64_t>(stamp_ns / 1000));
   v.pose_frame(oc::POSE_FRAME_NED);
-  const Eigen::Vector3d ned = frames::enu_ned(Eigen::Vector3d(p.x(), p.y(), p.z()));
+  const Eigen::Vector3d ned = frames::enu_ned(p);
   v.position({static_cast<float>(ned.x()), static_cast<float>(ned.y()), static_cast<float>(ned.z())});
   const Eigen::Quaterniond q = frames::attitude_enu_flu_ned_frd(q_enu);
   v.q({static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())});
@@ -403,21 +408,16 @@ void Px4Bridge::on_odometry(const px4::dds_::VehicleOdometry_& o) {
   out.header().stamp(time::from_ns(static_cast<int64_t>(o.timestamp_sample()) * 1000));
   out.header().frame_id("world");
   out.child_frame_id("base_link");
-  const Eigen::Vector3d p = frames::enu_ned(vec(o.position()));
-  out.pose().pose().position().x(p.x()), out.pose().pose().position().y(p.y()), out.pose().pose().position().z(p.z());
-  auto& ori = out.pose().pose().orientation();
-  ori.w(q_enu.w()), ori.x(q_enu.x()), ori.y(q_enu.y()), ori.z(q_enu.z());
+  out.pose().pose().position(msg::to_point(frames::enu_ned(vec(o.position()))));
+  out.pose().pose().orientation(msg::to_quaternion(q_enu));
   // nav_msgs/Odometry's twist is in the child (body) frame.
   Eigen::Vector3d v_body(NAN, NAN, NAN);
   if (o.velocity_frame() == oc::VELOCITY_FRAME_NED || o.velocity_frame() == oc::VELOCITY_FRAME_FRD)
     v_body = q_enu.conjugate() * frames::enu_ned(vec(o.velocity()));
   else if (o.velocity_frame() == oc::VELOCITY_FRAME_BODY_FRD)
     v_body = frames::flu_frd(vec(o.velocity()));
-  const Eigen::Vector3d w = frames::flu_frd(vec(o.angular_velocity()));
-  out.twist().twist().linear().x(v_body.x()), out.twist().twist().linear().y(v_body.y()),
-      out.twist().twist().linear().z(v_body.z());
-  out.twist().twist().angular().x(w.x()), out.twist().twist().angular().y(w.y()),
-      out.twist().twist().angular().z(w.z());
+  out.twist().twist().linear(msg::to_vector3(v_body));
+  out.twist().twist().angular(msg::to_vector3(frames::flu_frd(vec(o.angular_velocity()))));
   for (int i = 0; i < 3; ++i) {
     out.pose().covariance()[i * 7] = o.position_variance()[i];
     out.pose().covariance()[21 + i * 7] = o.orientation_variance()[i];
@@ -432,15 +432,12 @@ void Px4Bridge::on_imu(const px4::dds_::SensorCombined_& s) {
   sensor_msgs::msg::Imu imu;
   imu.header().stamp(time::from_ns(static_cast<int64_t>(s.timestamp()) * 1000));
   imu.header().frame_id("base_link");
-  const Eigen::Vector3d w = frames::flu_frd(vec(s.gyro_rad()));
-  const Eigen::Vector3d a = frames::flu_frd(vec(s.accelerometer_m_s2()));
-  imu.angular_velocity().x(w.x()), imu.angular_velocity().y(w.y()), imu.angular_velocity().z(w.z());
-  imu.linear_acceleration().x(a.x()), imu.linear_acceleration().y(a.y()), imu.linear_acceleration().z(a.z());
+  imu.angular_velocity(msg::to_vector3(frames::flu_frd(vec(s.gyro_rad()))));
+  imu.linear_acceleration(msg::to_vector3(frames::flu_frd(vec(s.accelerometer_m_s2()))));
   {
     std::lock_guard lock(mutex_);
     if (fc_attitude_) {
-      imu.orientation().w(fc_attitude_->w()), imu.orientation().x(fc_attitude_->x()),
-          imu.orientation().y(fc_attitude_->y()), imu.orientation().z(fc_attitude_->z());
+      imu.orientation(msg::to_quaternion(*fc_attitude_));
     } else {
       imu.orientation_covariance()[0] = -1;  // ROS: no orientation
     }

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/topics/topics.hpp"
 
@@ -66,9 +67,8 @@ bool PoseOutput::publish(const BodyPose& body) {
   msg.header().stamp(time::from_ns(body.capture_ns));
   msg.header().frame_id(frame_id_);
   auto& out = msg.pose();
-  out.position().x(pose.position.x()), out.position().y(pose.position.y()), out.position().z(pose.position.z());
-  out.orientation().x(pose.orientation.x()), out.orientation().y(pose.orientation.y()),
-      out.orientation().z(pose.orientation.z()), out.orientation().w(pose.orientation.w());
+  out.position(msg::to_point(pose.position));
+  out.orientation(msg::to_quaternion(pose.orientation));
   route->publisher->publish(msg);
   ++route->counts.published;
   latencies_.add(time::system_now_ns() - body.arrival_ns);

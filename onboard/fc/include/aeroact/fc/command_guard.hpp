@@ -41,6 +41,9 @@ class CommandGuard {
   uint64_t accepted() const { return accepted_; }
   Clock::time_point last_arrival() const { return last_arrival_; }
   std::string describe_refusals() const;
+  // The log line for a refusal offer() just counted: the first three of each reason, then every
+  // 100th (a stream of bad commands must not flood the log); nullopt for the quiet ones.
+  std::optional<std::string> report(Refusal r, uint64_t sequence) const;
 
  private:
   uint32_t vehicle_id_;

@@ -81,7 +81,9 @@ class Px4Bridge {
   // Sends `r` if it is due (first time, or command_retry_s after the last); under mutex_.
   void pursue(Request& r, const char* what, CommandGuard::Clock::time_point now);
   void send_command(uint32_t command, float param1, float param2);
-  aeroact_msgs::msg::FcStatus status_message() const;  // under mutex_
+  aeroact_msgs::msg::FcStatus status_message() const;    // under mutex_
+  bool offboard() const;                                 // PX4's nav_state is OFFBOARD; under mutex_
+  bool link(CommandGuard::Clock::time_point now) const;  // vehicle_status heard lately; under mutex_
   int64_t now_us() const;
 
   Px4BridgeSettings settings_;
