@@ -206,6 +206,12 @@ safety:
   # first, for at most this long (s), then exit; a second signal exits at once. With no mocap
   # pose for 1 s there is nothing to land with: it exits, and the FC's own failsafe flies.
   stop_land_timeout_s: 30.0
+  # A step this late after the one before (s) means the host froze (every process with it: a
+  # loaded SITL laptop, a companion computer swapping): nothing could be heard meanwhile, so the
+  # silence triggers (mocap, estimator, reference, offboard, tracker_command) judge only the time
+  # the monitor was awake: frozen time is left out up to twice the trigger's timeout (a dead input
+  # is still caught within three timeouts). Each stall is logged and counted. At least 1/rate_hz.
+  stall_after_s: 0.05
   takeoff_altitude: 1.2          # m above the take-off point
   climb_rate: 0.5                # m/s, take-off
   land_descent_rate: 0.4         # m/s

@@ -124,7 +124,8 @@ TEST(MissionProcess, MocapThroughNatNetFliesWithCaptureStamps) {
   const std::string client = test::read_file(dir / "natnet-client.log");
   EXPECT_NE(client.find("server clock synced"), std::string::npos) << client;
   EXPECT_NE(client.find("refused 0"), std::string::npos) << client;
-  EXPECT_EQ(test::read_file(dir / "safety.log").find("policy -> hold"), std::string::npos);
+  const std::string safety = test::read_file(dir / "safety.log");
+  EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << "a failsafe interrupted the mission:\n" << safety;
 
   const auto file = recording::read_mcap((dir / "flight.mcap").string());
   std::map<int64_t, Eigen::Vector3d> truth;

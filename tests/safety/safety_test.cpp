@@ -250,6 +250,80 @@ TEST(Safety, PolicyFailsafesHoldOnOffboardLossStaleReferenceAndBadCommands) {
   }
 }
 
+// The host froze 0.15 s (every process with it: a loaded SITL laptop). Afterwards the monitor's
+// step runs before the tracker's next command arrives: that is no tracker silence (the tracker
+// could not run either), and the mission goes on. The CI once saw "policy -> hold: tracker
+// command: none for 0.105 s" from exactly this.
+TEST(Safety, AHostFreezeIsNoSilenceOfItsInputs) {
+  Rig rig;
+  rig.tracker = true;
+  rig.fly_to_hover();
+  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
+  rig.run(1.0);
+  ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  EXPECT_EQ(rig.monitor->stalls(), 0u);
+  rig.sim->advance_to(rig.t() + 0.15);  // frozen: no step, nothing heard (the poses queue up)
+  rig.tracker = false;                  // the first step after it comes before the tracker's command
+  rig.tick();
+  EXPECT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  EXPECT_EQ(rig.monitor->stalls(), 1u);
+  EXPECT_NEAR(rig.monitor->last_stall_s(), 0.16, 1e-6);
+  rig.tracker = true;
+  rig.run(1.0);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  // A tracker that is really gone is still caught, after 0.1 s of awake silence.
+  rig.sim->advance_to(rig.t() + 0.08);
+  rig.tracker = false;
+  const double took = rig.until([&] { return rig.monitor->mode() != Mode::Policy; }, 5);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hold);
+  EXPECT_NEAR(took, 0.1, 0.025);
+  EXPECT_NE(rig.monitor->reason().find("tracker command: none"), std::string::npos) << rig.monitor->reason();
+}
+
+// At most two timeouts of frozen time are forgiven: frozen 0.3 s (the tracker command's timeout
+// is 0.1 s), the first step after it holds.
+TEST(Safety, AFreezeLongerThanTwoTimeoutsIsNotForgiven) {
+  Rig rig;
+  rig.tracker = true;
+  rig.fly_to_hover();
+  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
+  rig.run(1.0);
+  ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  rig.sim->advance_to(rig.t() + 0.3);
+  rig.tracker = false;
+  rig.tick();
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hold);
+  EXPECT_NE(rig.monitor->reason().find("tracker command: none"), std::string::npos) << rig.monitor->reason();
+}
+
+// A monitor whose every step is late (a starved loop, 60 ms apart) would never see the tracker's
+// silence if all frozen time were left out: at most two timeouts of it are, so a dead tracker is
+// caught within three times the timeout.
+TEST(Safety, AChronicallyLateMonitorStillCatchesADeadTrackerInThreeTimeouts) {
+  EXPECT_THROW(safety::SafetySettings::from_config([] {
+                 auto c = config::Config::defaults();
+                 c.set("safety.stall_after_s=0.001");
+                 return c;
+               }()),
+               config::ConfigError);
+  Rig rig;
+  rig.tracker = true;
+  rig.fly_to_hover();
+  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
+  rig.run(1.0);
+  ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  rig.tracker = false;
+  const double start = rig.t();
+  while (rig.monitor->mode() == Mode::Policy && rig.t() - start < 2) {
+    rig.sim->advance_to(rig.t() + 0.05);
+    rig.tick();  // + 0.01: a step every 60 ms
+  }
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hold);
+  EXPECT_LE(rig.t() - start, 0.3 + 0.06 + 1e-9);
+  EXPECT_GT(rig.t() - start, 0.2);
+  EXPECT_GE(rig.monitor->stalls(), 2u);
+}
+
 TEST(Safety, SevereAttitudeKillsAndResetNeedsTheGround) {
   Rig rig;
   rig.fly_to_hover();

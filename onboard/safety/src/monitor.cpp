@@ -74,6 +74,10 @@ SafetySettings SafetySettings::from_config(const config::Config& cfg) {
   auto positive = [&](const std::string& key) { return config::get_number(cfg, key, config::Bound::Positive); };
   s.rate_hz = positive("safety.rate_hz");
   s.stop_land_timeout_s = positive("safety.stop_land_timeout_s");
+  s.stall_after_s = positive("safety.stall_after_s");
+  if (s.stall_after_s < 1.0 / s.rate_hz)
+    throw config::ConfigError("config key 'safety.stall_after_s': " + std::to_string(s.stall_after_s) +
+                              " s is shorter than one step at safety.rate_hz");
   const auto initial = cfg.get<std::string>("safety.initial_mode");
   if (initial == "disarmed")
     s.initial_mode = Mode::Disarmed;
@@ -146,6 +150,12 @@ bool SafetyMonitor::land_before_stopping(double t) {
 bool SafetyMonitor::airborne() const {
   return mode_ == Mode::Takeoff || mode_ == Mode::Hover || mode_ == Mode::Policy || mode_ == Mode::Hold ||
          mode_ == Mode::Land;
+}
+
+double SafetyMonitor::silence(double t, double last_heard, double timeout) const {
+  double frozen = 0;
+  for (const auto& [from, to] : stalls_) frozen += std::max(0.0, std::min(to, t) - std::max(from, last_heard));
+  return t - last_heard - std::min(frozen, 2 * timeout);
 }
 
 bool SafetyMonitor::estimator_healthy(double t) const {
@@ -332,7 +342,8 @@ void SafetyMonitor::check_triggers(double t, const estimation::Estimate& s) {
   auto on = [&](Trigger trig) { return settings_.trigger(trig).enabled; };
   const bool armed = mode_ != Mode::Disarmed && mode_ != Mode::Killed;
   if (!armed) return;
-  const bool stale = mocap_age(t) > settings_.trigger(Trigger::Mocap).timeout_s;
+  const double mocap_timeout = settings_.trigger(Trigger::Mocap).timeout_s;
+  const bool stale = silence(t, last_mocap_t_, mocap_timeout) > mocap_timeout;
   const bool fresh = view_.initialized() && !stale;
   if (on(Trigger::Mocap) && stale)
     fired.push_back({Trigger::Mocap, "mocap: no pose for " + std::to_string(mocap_age(t)) + " s"});
@@ -360,7 +371,9 @@ void SafetyMonitor::check_triggers(double t, const estimation::Estimate& s) {
       fired.push_back(
           {Trigger::BodyRate, "body rate: " + std::to_string(rate->value) + " rad/s (" + rate->source + ")"});
   }
-  if (on(Trigger::Estimator) && !estimator_healthy(t))
+  const double estimator_timeout = settings_.trigger(Trigger::Estimator).timeout_s;
+  if (on(Trigger::Estimator) &&
+      (estimator_lost_ || silence(t, last_estimator_t_, estimator_timeout) > estimator_timeout))
     fired.push_back(
         {Trigger::Estimator, estimator_lost_ && t - last_estimator_t_ <= settings_.trigger(Trigger::Estimator).timeout_s
                                  ? "estimator: health lost"
@@ -368,15 +381,18 @@ void SafetyMonitor::check_triggers(double t, const estimation::Estimate& s) {
   if (mode_ == Mode::Policy) {
     const auto& ref = settings_.trigger(Trigger::Reference);
     if (on(Trigger::Reference) &&
-        (reference_age_ > ref.limit || t - std::max(last_tracker_status_t_, policy_since_) > ref.timeout_s))
+        (reference_age_ > ref.limit ||
+         silence(t, std::max(last_tracker_status_t_, policy_since_), ref.timeout_s) > ref.timeout_s))
       fired.push_back({Trigger::Reference, reference_age_ > ref.limit ? "reference: executing a chunk " +
                                                                             std::to_string(reference_age_) + " s old"
                                                                       : "reference: tracker status silent"});
-    if (on(Trigger::Offboard) && heartbeat_age(t) > settings_.trigger(Trigger::Offboard).timeout_s)
+    const double offboard_timeout = settings_.trigger(Trigger::Offboard).timeout_s;
+    if (on(Trigger::Offboard) && silence(t, last_heartbeat_t_, offboard_timeout) > offboard_timeout)
       fired.push_back({Trigger::Offboard, "offboard: no heartbeat for " + std::to_string(heartbeat_age(t)) + " s"});
     const auto& tc = settings_.trigger(Trigger::TrackerCommand);
     if (on(Trigger::TrackerCommand) &&
-        (tracker_command_invalid_ || t - std::max(last_tracker_command_t_, policy_since_) > tc.timeout_s))
+        (tracker_command_invalid_ ||
+         silence(t, std::max(last_tracker_command_t_, policy_since_), tc.timeout_s) > tc.timeout_s))
       fired.push_back({Trigger::TrackerCommand,
                        tracker_command_invalid_
                            ? "tracker command: invalid (non-finite or out of bounds)"
@@ -480,6 +496,14 @@ StepResult SafetyMonitor::step(double t) {
     last_heartbeat_t_ = std::max(last_heartbeat_t_, t);
     estimator_lost_ = false;
   }
+  if (t - last_step_t_ > settings_.stall_after_s && last_step_t_ > -1e8) {
+    // Frozen from one step after the last to now: nothing could be heard in between.
+    stalls_.emplace_back(last_step_t_ + 1.0 / settings_.rate_hz, t);
+    ++stalls_count_;
+    last_stall_s_ = t - last_step_t_;
+  }
+  while (!stalls_.empty() && stalls_.front().second < t - 10) stalls_.pop_front();
+  last_step_t_ = std::max(last_step_t_, t);
   const Mode before = mode_;
   const auto s = view_.estimate(t);
   // Mode decisions (take-off altitude reached, landed) judge the last measured state: the view

@@ -1,5 +1,6 @@
 #include "aeroact/safety/node.hpp"
 
+#include <sstream>
 #include <thread>
 
 #include "aeroact/config/config.hpp"
@@ -213,6 +214,12 @@ void SafetyNode::step(double t) {
   std::lock_guard lock(mutex_);
   const Mode before = monitor_.mode();
   const auto out = monitor_.step(t);
+  if (monitor_.stalls() > stalls_logged_) {
+    stalls_logged_ = monitor_.stalls();
+    if (stalls_logged_ <= 20 || stalls_logged_ % 100 == 0)
+      log::warn(kLog, "own step ", monitor_.last_stall_s(), " s after the one before (stall ", stalls_logged_,
+                "): the host froze; silence triggers leave the frozen time out");
+  }
   if (out.command) publish_fc(t, *out.command);
   if (monitor_.mode() != before) publish_mode(t);
   if (steps_++ % std::max(1, static_cast<int>(settings_.rate_hz / 10)) == 0) {
@@ -229,6 +236,15 @@ void SafetyNode::step(double t) {
     s.estimator_healthy(monitor_.estimator_healthy(t));
     status_pub_->publish(s);
   }
+}
+
+std::string SafetyNode::summary() {
+  std::lock_guard lock(mutex_);
+  std::ostringstream out;
+  out << "final mode " << to_string(monitor_.mode()) << ", invalid tracker commands "
+      << monitor_.invalid_tracker_commands() << ", own stalls " << monitor_.stalls();
+  if (monitor_.stalls() > 0) out << " (last " << monitor_.last_stall_s() << " s)";
+  return out.str();
 }
 
 bool SafetyNode::may_exit(const std::atomic<bool>* now_flag) {

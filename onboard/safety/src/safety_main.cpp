@@ -28,7 +28,8 @@ runner::Running start(const config::Config& cfg, transport::Node& node) {
   // Its own loop: a step per control period, or per /clock tick on simulation time.
   return {.keep = monitor,
           .ready = safety::to_string(settings.initial_mode),
-          .run = [monitor](const std::atomic<bool>& stop) { monitor->run(stop, &runner::second_signal()); }};
+          .run = [monitor](const std::atomic<bool>& stop) { monitor->run(stop, &runner::second_signal()); },
+          .summary = [monitor] { return monitor->summary(); }};
 }
 
 }  // namespace

@@ -6,7 +6,8 @@
 namespace aeroact::faults {
 
 const char* to_string(FaultKind k) {
-  static const char* names[] = {"none", "kill", "stop", "mocap dropout", "hostile chunks", "operator misuse"};
+  static const char* names[] = {"none",       "kill", "stop", "mocap dropout", "hostile chunks", "operator misuse",
+                                "host freeze"};
   return names[static_cast<int>(k)];
 }
 
@@ -116,6 +117,12 @@ std::vector<Case> default_matrix() {
       "a stranger publishes bad chunks: floor, stale, future, NaN, inf, huge, zero quaternion, "
       "flipped plan start, replay",
       fault(FaultKind::HostileChunks, "", 3), nominal);
+  // The host stops, every process at once (a loaded SITL laptop, a companion computer swapping;
+  // the CI saw 0.15 s), and the safety monitor runs again first: its first step comes before the
+  // tracker's next command, 0.15 s after the last one (over the 0.1 s timeout). Its own late step
+  // says nothing could be heard meanwhile, so no failsafe.
+  add("host_freeze", "SIGSTOP every process of the stack for 0.15 s; the monitor continues 30 ms first",
+      fault(FaultKind::HostFreeze, "safety", 4, 0.15), nominal);
   add("operator_misuse", "operator commands in every wrong state along the mission", fault(FaultKind::OperatorMisuse),
       nominal);
   return m;

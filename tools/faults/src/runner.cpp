@@ -386,7 +386,7 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
   // The flight: the fault at its time, the operator's landing when the episode is over (or 2 s
   // into a hold: the operator would not wait), until the vehicle is down.
   bool injected = false, continued = false, landing = false;
-  int stopped_pid = -1;
+  std::vector<int> stopped_pids;
   size_t hostile_next = 0;
   Clock::time_point next_hostile = t0, hold_since{}, down_since{};
   std::vector<std::pair<HostileKind, uint64_t>> sent;
@@ -410,9 +410,19 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
         if (it == status.end() || it->second.pid <= 0) return finish("no pid for " + c.fault.process);
         const int sig = c.fault.kind == FaultKind::Kill ? SIGKILL : SIGSTOP;
         ::kill(it->second.pid, sig);
-        stopped_pid = it->second.pid;
+        stopped_pids = {it->second.pid};
         say(std::string(c.fault.kind == FaultKind::Kill ? "SIGKILL " : "SIGSTOP ") + c.fault.process + " (pid " +
             std::to_string(it->second.pid) + ")");
+      } else if (c.fault.kind == FaultKind::HostFreeze) {
+        // The one continued first goes first in the list.
+        const auto status = read_status(out / "status.txt");
+        const auto first = status.find(c.fault.process);
+        if (first == status.end() || first->second.pid <= 0) return finish("no pid for " + c.fault.process);
+        stopped_pids = {first->second.pid};
+        for (const auto& [name, p] : status)
+          if (name != c.fault.process && p.pid > 0) stopped_pids.push_back(p.pid);
+        for (const int pid : stopped_pids) ::kill(pid, SIGSTOP);
+        say("SIGSTOP all " + std::to_string(stopped_pids.size()) + " processes");
       } else if (c.fault.kind != FaultKind::None) {
         say(std::string("fault: ") + to_string(c.fault.kind));
       }
@@ -425,9 +435,16 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
                "policy");
     }
     if (c.fault.kind == FaultKind::Stop && injected && !continued && t >= c.fault.at_s + c.fault.length_s) {
-      ::kill(stopped_pid, SIGCONT);
+      ::kill(stopped_pids.front(), SIGCONT);
       continued = true;
       say("SIGCONT " + c.fault.process);
+    }
+    if (c.fault.kind == FaultKind::HostFreeze && injected && !continued && t >= rec.fault_t + c.fault.length_s) {
+      ::kill(stopped_pids.front(), SIGCONT);
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+      for (size_t i = 1; i < stopped_pids.size(); ++i) ::kill(stopped_pids[i], SIGCONT);
+      continued = true;
+      say("SIGCONT " + c.fault.process + ", 30 ms later the other " + std::to_string(stopped_pids.size() - 1));
     }
     // Hostile chunks, one every 0.3 s, each kind once; overheard ones from the newest real chunk.
     if (c.fault.kind == FaultKind::HostileChunks && injected && hostile_next < kinds.size() && now >= next_hostile &&

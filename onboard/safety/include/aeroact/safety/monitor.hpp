@@ -5,6 +5,7 @@
 // guard controller's (takeoff, hover, hold, land), motors off (disarmed, killed), or nothing
 // (the fc_failsafe action: the flight controller's own failsafe takes over).
 #include <array>
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,6 +58,7 @@ struct SafetySettings {
   double rate_hz = 100;
   Mode initial_mode = Mode::Disarmed;
   double stop_land_timeout_s = 30;  // asked to stop while airborne: land first, for at most this long
+  double stall_after_s = 0.05;      // own step later than this: the host froze (see stalls())
   double takeoff_altitude = 1.2, climb_rate = 0.5, land_descent_rate = 0.4, hold_brake_time_s = 1.5;
   double landed_height = 0.15, landed_time_s = 0.5;
   double arm_max_height = 0.3, arm_max_tilt_deg = 20;
@@ -144,6 +146,13 @@ class SafetyMonitor {
   const std::string& instruction() const { return instruction_; }
   const estimation::MocapFilter& view() const { return view_; }
   uint64_t invalid_tracker_commands() const { return invalid_commands_; }
+  // Steps that came over stall_after_s after the one before: the host froze (on a 2-core SITL
+  // laptop or a loaded companion computer every process stops together), so no input could be
+  // heard then. A silence trigger judges the time the monitor was awake to hear: frozen time is
+  // left out, up to twice the trigger's timeout, so a dead input is caught within three times its
+  // timeout even by a monitor whose every step is late.
+  uint64_t stalls() const { return stalls_count_; }
+  double last_stall_s() const { return last_stall_s_; }  // how long the last one lasted
 
  private:
   // The tracker's command as the FC gets it (policy mode and a valid command), else nothing.
@@ -161,6 +170,8 @@ class SafetyMonitor {
   bool touched_down(double t) const;
   FcCommand guard(double t, const estimation::Estimate& s, const trajectory::FlatOutput& ref) const;
   bool airborne() const;
+  // Silence since `last_heard`, without the frozen time (at most 2 x `timeout` of it).
+  double silence(double t, double last_heard, double timeout) const;
 
   SafetySettings settings_;
   control::GeometricController controller_;
@@ -185,6 +196,10 @@ class SafetyMonitor {
   bool tracker_command_invalid_ = false;
   bool forward_on_receipt_ = false;
   uint64_t invalid_commands_ = 0;
+  double last_step_t_ = -1e9;
+  std::deque<std::pair<double, double>> stalls_;  // frozen stretches, the last 10 s
+  uint64_t stalls_count_ = 0;
+  double last_stall_s_ = 0;
   double policy_since_ = 0;
   // Guard references.
   double segment_t0_ = 0, segment_duration_ = 1;

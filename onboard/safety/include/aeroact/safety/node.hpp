@@ -25,6 +25,8 @@ class SafetyNode {
   // until `stop`; asked to stop while airborne it lands and disarms first (at most
   // stop_land_timeout_s, while mocap poses still come), unless `now` (a second signal) is set.
   void run(const std::atomic<bool>& stop, const std::atomic<bool>* now = nullptr);
+  // The closing lines: final mode, invalid tracker commands, own stalls.
+  std::string summary();
 
  private:
   double now() const;
@@ -42,6 +44,7 @@ class SafetyNode {
   std::recursive_mutex mutex_;
   uint64_t command_sequence_ = 0;
   long steps_ = 0;
+  uint64_t stalls_logged_ = 0;
   // Stopping while airborne: when it began, and the last mocap pose's arrival (wall clock).
   std::optional<std::chrono::steady_clock::time_point> stopping_since_;
   std::chrono::steady_clock::time_point last_pose_arrival_{};

@@ -19,12 +19,14 @@ enum class FaultKind {
   MocapDropout,    // the simulator's mocap stops for `length_s` (0: for good)
   HostileChunks,   // a stranger on the domain publishes bad chunks (hostile.hpp)
   OperatorMisuse,  // operator commands in every wrong state, along the mission
+  HostFreeze,      // SIGSTOP every process the launcher started for `length_s`, then SIGCONT
+                   // (`process` first, 30 ms before the others)
 };
 const char* to_string(FaultKind k);
 
 struct Fault {
   FaultKind kind = FaultKind::None;
-  std::string process;  // Kill, Stop: the launch file's process name
+  std::string process;  // Kill, Stop, HostFreeze: the launch file's process name
   double at_s = 4;      // after the mission start
   double length_s = 0;
 };
