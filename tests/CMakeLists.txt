@@ -155,6 +155,9 @@ target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${C
 add_dependencies(mission_process_tests aeroact-sim aeroact-estimator aeroact-safety aeroact-tracker aeroact-inference-sitl
   aeroact-operator aeroact-record aeroact-mcap-info aeroact-latency aeroact-clocksync aeroact-natnet-server
   aeroact-mocap-natnet)
+if(TARGET aeroact-link-impair)
+  add_dependencies(mission_process_tests aeroact-link-impair)
+endif()
 # A whole stack (twelve processes) beside other process tests on two cores would judge the
 # machine, not the stack (the simulator falls behind real time): alone, as the fault matrix.
 gtest_discover_tests(mission_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 200 RUN_SERIAL TRUE)
@@ -207,6 +210,10 @@ gtest_discover_tests(latency_tests DISCOVERY_TIMEOUT 60)
 # the whole stack (aeroact-faults --case NAME; about 25 s each). The missions run one at a time
 # (RUN_SERIAL): their failsafe timings are tenths of a second, not to be shared with a CPU-bound
 # neighbour on a 2-core machine. Domains 170..189 (tests/support/dds.hpp).
+add_executable(impair_tests impair/delay_line_test.cpp)
+target_link_libraries(impair_tests PRIVATE aeroact_impair aeroact_test_support aeroact_warnings)
+gtest_discover_tests(impair_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(faults_tests faults/faults_test.cpp)
 target_link_libraries(faults_tests PRIVATE aeroact_trajectory_config aeroact_faults aeroact_tracker_node aeroact_config aeroact_time
   aeroact_test_support aeroact_warnings)

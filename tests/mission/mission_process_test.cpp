@@ -9,10 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <optional>
+#include <thread>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
@@ -184,11 +186,38 @@ TEST(MissionProcess, MocapThroughNatNetFliesWithCaptureStamps) {
 // latency view, operator), every process on unicast discovery to the peers: the mission flies
 // as from one launcher, and the ground's recording holds the vehicle's latency reports.
 // `vehicle_ns` / `ground_ns`: the network namespace each runs in ("" for this one).
-void fly_split_mission(const fs::path& dir, uint32_t domain, const std::string& vehicle_ns,
-                       const std::string& vehicle_address, const std::string& ground_ns,
-                       const std::string& ground_address) {
+struct SplitMission {
+  fs::path dir;
+  uint32_t domain = 0;
+  std::string vehicle_ns, vehicle_address = "127.0.0.1", ground_ns, ground_address = "127.0.0.1";
+  std::string scenario = "deploy/scenarios/search_yellow_mat.yaml", instruction = "fly to the yellow foam mat";
+  // Nominal: success, no failsafe. Otherwise only safe: no collision, landed and disarmed.
+  bool nominal = true;
+  std::function<void()> during;  // runs while it flies (both launchers started)
+};
+
+// The vehicle's latency reports as the ground recorded them.
+std::vector<aeroact_msgs::msg::LatencyReport> latency_reports(const fs::path& mcap) {
+  const auto file = recording::read_mcap(mcap.string());
+  std::vector<aeroact_msgs::msg::LatencyReport> out;
+  for (const auto& m : file.messages) {
+    if (file.channels.at(m.channel_id).topic != "/drone0/latency/report") continue;
+    aeroact_msgs::msg::LatencyReport r;
+    if (transport::deserialize(m.data, r).empty()) out.push_back(r);
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+void fly_split_mission(const SplitMission& m) {
+  const fs::path& dir = m.dir;
   const std::string peers =
-      "[" + vehicle_address + (ground_address != vehicle_address ? "," + ground_address : "") + "]";
+      "[" + m.vehicle_address + (m.ground_address != m.vehicle_address ? "," + m.ground_address : "") + "]";
   auto launcher = [&](const std::string& host, const std::string& ns, const std::string& address,
                       const std::vector<std::string>& groups) {
     // Run from the source tree: the launch file's paths (configs, the operator script) are relative.
@@ -201,6 +230,10 @@ void fly_split_mission(const fs::path& dir, uint32_t domain, const std::string& 
         AEROACT_SOURCE_DIR,
         AEROACT_BUILD_DIR "/tools/launch/aeroact-launch",
         "deploy/launch/sitl_mission.yaml",
+        "--var",
+        "scenario=" + m.scenario,
+        "--var",
+        "instruction=" + m.instruction,
         "--var",
         "seed=3",
         "--var",
@@ -217,52 +250,203 @@ void fly_split_mission(const fs::path& dir, uint32_t domain, const std::string& 
     for (const auto& g : groups) argv.insert(argv.end(), {"--group", g});
     return std::make_unique<process::ChildProcess>(
         argv,
-        std::map<std::string, std::string>{{"ROS_DOMAIN_ID", std::to_string(domain)},
+        std::map<std::string, std::string>{{"ROS_DOMAIN_ID", std::to_string(m.domain)},
                                            {"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR}},
         (dir / (host + ".log")).string());
   };
-  auto ground = launcher("ground", ground_ns, ground_address, {"offboard", "tools"});
-  auto vehicle = launcher("vehicle", vehicle_ns, vehicle_address, {"sim", "onboard"});
+  auto ground = launcher("ground", m.ground_ns, m.ground_address, {"offboard", "tools"});
+  auto vehicle = launcher("vehicle", m.vehicle_ns, m.vehicle_address, {"sim", "onboard"});
+  if (m.during) m.during();
   // The vehicle's launch ends with its simulator (after the landing); the ground's never would.
   const auto code = vehicle->wait(std::chrono::seconds(150));
   ground->stop(std::chrono::seconds(10));
   ASSERT_TRUE(code.has_value()) << test::read_file(dir / "vehicle.log");
   EXPECT_EQ(*code, 0) << test::read_file(dir / "vehicle.log");
   const std::string results = test::read_file(dir / "vehicle" / "result.json");
-  EXPECT_NE(results.find("\"success\": true"), std::string::npos) << results << test::read_file(dir / "ground.log");
+  if (m.nominal) {
+    EXPECT_NE(results.find("\"success\": true"), std::string::npos) << results << test::read_file(dir / "ground.log");
+  }
   EXPECT_NE(results.find("\"collided\": false"), std::string::npos) << results;
   const std::string safety = test::read_file(dir / "vehicle" / "safety.log");
   EXPECT_NE(safety.find("hover -> policy"), std::string::npos) << safety;
-  EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << "a failsafe interrupted the mission:\n" << safety;
+  if (m.nominal) {
+    EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << "a failsafe interrupted the mission:\n" << safety;
+  }
   EXPECT_NE(safety.find("land -> disarmed"), std::string::npos) << safety;
-  // Each launcher started only its groups.
+  EXPECT_EQ(safety.find("-> killed"), std::string::npos) << safety;
+  // Each launcher started only its groups, and only the simulator and the operator ended (no
+  // process exited on the link's account: a restart would say "exited" too).
   const std::string vehicle_log = test::read_file(dir / "vehicle.log"),
                     ground_log = test::read_file(dir / "ground.log");
   EXPECT_EQ(vehicle_log.find("started inference"), std::string::npos) << vehicle_log;
   EXPECT_EQ(ground_log.find("started sim"), std::string::npos) << ground_log;
+  for (const auto* log : {&vehicle_log, &ground_log})
+    for (size_t at = log->find(" exited "); at != std::string::npos; at = log->find(" exited ", at + 1)) {
+      const size_t line = log->rfind('\n', at) + 1;
+      const std::string who = log->substr(line, at - line);
+      EXPECT_TRUE(who.find("sim") != std::string::npos || who.find("operator") != std::string::npos)
+          << log->substr(line, log->find('\n', at) - line);
+    }
   EXPECT_NE(test::read_file(dir / "ground" / "inference.log").find("0 failures"), std::string::npos);
-  const auto file = recording::read_mcap((dir / "ground" / "flight.mcap").string());
-  uint64_t reports = 0;
-  for (const auto& m : file.messages) reports += file.channels.at(m.channel_id).topic == "/drone0/latency/report";
-  EXPECT_GE(reports, 20u);  // 2 Hz over the 20 s episode, from the vehicle's tracker to the ground's recorder
+  // 2 Hz over the 20 s episode, from the vehicle's tracker to the ground's recorder.
+  EXPECT_GE(latency_reports(dir / "ground" / "flight.mcap").size(), 20u);
 }
 
 TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
-  fly_split_mission(test::temp_dir("mission-split"), test::kMissionSplit, "", "127.0.0.1", "", "127.0.0.1");
+  SplitMission m;
+  m.dir = test::temp_dir("mission-split");
+  m.domain = test::kMissionSplit;
+  fly_split_mission(m);
+}
+
+SplitMission in_namespaces(const test::NamespacePair& hosts, const std::string& name, uint32_t domain) {
+  SplitMission m;
+  m.dir = test::temp_dir(name);
+  m.domain = domain;
+  m.vehicle_ns = hosts.a().ns;
+  m.vehicle_address = hosts.a().address;
+  m.ground_ns = hosts.b().ns;
+  m.ground_address = hosts.b().address;
+  return m;
 }
 
 // The two shares in two network namespaces joined by a veth pair with multicast off (two hosts
-// on a WiFi-like link, no impairment yet): the only way between them is that link.
+// on a WiFi-like link, no impairment): the only way between them is that link.
 TEST(MissionProcess, TwoLaunchersInTwoNetworkNamespaces) {
   test::NamespacePair hosts;
   if (!hosts.ok()) GTEST_SKIP() << "cannot make network namespaces here (needs root and netns support)";
-  fly_split_mission(test::temp_dir("mission-netns"), test::kMissionNetns, hosts.a().ns, hosts.a().address, hosts.b().ns,
-                    hosts.b().address);
+  fly_split_mission(in_namespaces(hosts, "mission-netns", test::kMissionNetns));
   // It went over the link: the camera's frames (10 Hz JPEG) to the ground, chunks back.
   EXPECT_GT(hosts.received_bytes(hosts.b()), 1'000'000u);
   EXPECT_GT(hosts.received_bytes(hosts.a()), 100'000u);
   std::cout << "link bytes: to the ground " << hosts.received_bytes(hosts.b()) << ", to the vehicle "
             << hosts.received_bytes(hosts.a()) << "\n";
+}
+
+const std::string kImpairProgram = AEROACT_BUILD_DIR "/tools/impair/aeroact-link-impair";
+
+// The link's delay in the latency reports: the uplink (frame sent onboard -> received offboard)
+// and downlink (inference end -> chunk received onboard) stages' medians within 20 % of the
+// injected one-way delay (plus the 1 ms the unimpaired stages take here).
+void expect_link_delay_in_the_stages(const fs::path& mcap, double delay_ms) {
+  std::vector<double> up, down;
+  for (const auto& r : latency_reports(mcap)) {
+    if (time::to_ns(r.received_offboard()) == 0 || time::to_ns(r.received_onboard()) == 0) continue;
+    up.push_back(time::to_seconds(r.received_offboard()) - time::to_seconds(r.sent_onboard()));
+    down.push_back(time::to_seconds(r.received_onboard()) - time::to_seconds(r.inference_end()));
+  }
+  ASSERT_GE(up.size(), 10u);
+  const double up_ms = median(up) * 1e3, down_ms = median(down) * 1e3;
+  std::cout << "injected " << delay_ms << " ms one way: uplink p50 " << up_ms << " ms, downlink p50 " << down_ms
+            << " ms over " << up.size() << " chunks\n";
+  EXPECT_NEAR(up_ms, delay_ms + 1, 0.2 * delay_ms) << "uplink";
+  EXPECT_NEAR(down_ms, delay_ms + 1, 0.2 * delay_ms) << "downlink";
+}
+
+// WiFi-like: 30 ms one way +- 30 %, 2 % loss each way. Search and tracking fly as on a clean
+// link: success, no failsafe; the delay shows in the uplink and downlink stages.
+void fly_impaired(const std::string& name, uint32_t domain, const std::string& scenario,
+                  const std::string& instruction) {
+  if (!fs::exists(kImpairProgram)) GTEST_SKIP() << "aeroact-link-impair not built (libnetfilter-queue-dev)";
+  test::NamespacePair hosts;
+  if (!hosts.ok()) GTEST_SKIP() << "cannot make network namespaces here (needs root and netns support)";
+  auto m = in_namespaces(hosts, name, domain);
+  m.scenario = scenario;
+  m.instruction = instruction;
+  ASSERT_TRUE(hosts.impair({.delay_ms = 30, .jitter = 0.3, .loss = 0.02}, kImpairProgram, m.dir)) << hosts.error();
+  fly_split_mission(m);
+  hosts.stop_impairment();
+  expect_link_delay_in_the_stages(m.dir / "ground" / "flight.mcap", 30);
+}
+
+TEST(MissionProcess, SearchOverA30msLinkWithTwoPercentLoss) {
+  fly_impaired("mission-impaired-search", test::kMissionImpairedSearch, "deploy/scenarios/search_yellow_mat.yaml",
+               "fly to the yellow foam mat");
+}
+
+TEST(MissionProcess, TrackingOverA30msLinkWithTwoPercentLoss) {
+  fly_impaired("mission-impaired-track", test::kMissionImpairedTrack, "deploy/scenarios/track_corridor.yaml",
+               "follow the orange cube");
+}
+
+// 100 ms one way +- 30 %, 10 % loss: the mission need not succeed, but the stack stays safe
+// (no collision or kill, landed) and every chunk is either executed on time or refused with a
+// reason; the reasons are counted.
+TEST(MissionProcess, OverA100msLinkWithTenPercentLossTheStackStaysSafe) {
+  if (!fs::exists(kImpairProgram)) GTEST_SKIP() << "aeroact-link-impair not built (libnetfilter-queue-dev)";
+  test::NamespacePair hosts;
+  if (!hosts.ok()) GTEST_SKIP() << "cannot make network namespaces here (needs root and netns support)";
+  auto m = in_namespaces(hosts, "mission-impaired-heavy", test::kMissionImpairedHeavy);
+  m.nominal = false;
+  ASSERT_TRUE(hosts.impair({.delay_ms = 100, .jitter = 0.3, .loss = 0.10}, kImpairProgram, m.dir)) << hosts.error();
+  fly_split_mission(m);
+  hosts.stop_impairment();
+  std::map<std::string, int> refused;
+  int executed = 0;
+  for (const auto& r : latency_reports(m.dir / "ground" / "flight.mcap")) {
+    if (!r.accepted()) {
+      std::string why = r.refusal();
+      if (why.rfind("chunk ", 0) == 0 && why.find(": ") != std::string::npos) why = why.substr(why.find(": ") + 2);
+      ++refused[why.substr(0, std::min<size_t>(why.find(':'), 40))];
+      continue;
+    }
+    ++executed;
+    const int64_t late = time::to_ns(r.first_action_applied()) - time::to_ns(r.t_exec());
+    EXPECT_LT(late, time::from_seconds(0.03)) << "chunk " << r.chunk_sequence() << " applied late";
+  }
+  std::cout << "100 ms, 10 % loss: " << executed << " chunks executed on time;";
+  for (const auto& [why, n] : refused) std::cout << " " << n << " refused (" << why << ")";
+  std::cout << "\n";
+  EXPECT_GT(executed, 0);
+  expect_link_delay_in_the_stages(m.dir / "ground" / "flight.mcap", 100);
+}
+
+// The link cut for 3 s mid-mission (iptables DROP on both ends): the offboard heartbeat's
+// failsafe holds within 1.1 s; the link back, the operator resumes the mission; no process exits.
+TEST(MissionProcess, ALinkCutHoldsAndTheOperatorResumesOnceItIsBack) {
+  test::NamespacePair hosts;
+  if (!hosts.ok()) GTEST_SKIP() << "cannot make network namespaces here (needs root and netns support)";
+  auto m = in_namespaces(hosts, "mission-link-cut", test::kMissionLinkCut);
+  m.nominal = false;
+  double cut_at = 0;  // s of the UTC day, as the logs stamp their lines
+  std::string resume;
+  m.during = [&] {
+    const auto safety = (m.dir / "vehicle" / "safety.log").string();
+    ASSERT_TRUE(process::wait_for_text(safety, "hover -> policy", std::chrono::seconds(60)));
+    std::this_thread::sleep_for(std::chrono::seconds(4));
+    ASSERT_TRUE(hosts.cut(true)) << hosts.error();
+    cut_at = std::fmod(time::to_seconds(time::SystemClock().now_ns()), 86400.0);
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    ASSERT_TRUE(hosts.cut(false)) << hosts.error();
+    // The operator, on the ground, once the link is back: the heartbeat must be fresh again.
+    const std::string dds = "--set transport.interface=" + m.ground_address + " --set transport.peers=[" +
+                            m.vehicle_address + "," + m.ground_address + "]";
+    for (int i = 0; i < 20; ++i) {
+      process::ChildProcess op(
+          test::NamespacePair::inside(hosts.b(), {"/bin/bash", "-c",
+                                                  AEROACT_BUILD_DIR "/tools/operator/aeroact-operator --network "
+                                                                    "unicast " +
+                                                      dds + " mission 'fly to the yellow foam mat'"}),
+          {{"ROS_DOMAIN_ID", std::to_string(m.domain)}}, (m.dir / "resume.log").string());
+      if (op.wait(std::chrono::seconds(20)).value_or(-1) == 0) {
+        resume = "accepted";
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+  };
+  fly_split_mission(m);
+  EXPECT_EQ(resume, "accepted") << test::read_file(m.dir / "resume.log");
+  const std::string safety = test::read_file(m.dir / "vehicle" / "safety.log");
+  const size_t hold = safety.find("policy -> hold: offboard: no heartbeat");
+  ASSERT_NE(hold, std::string::npos) << safety;
+  const size_t line = safety.rfind('\n', hold) + 1;
+  const double held_at = std::stoi(safety.substr(line, 2)) * 3600.0 + std::stoi(safety.substr(line + 3, 2)) * 60.0 +
+                         std::stod(safety.substr(line + 6, 9));
+  std::cout << "link cut: hold " << held_at - cut_at << " s after the cut\n";
+  EXPECT_GT(held_at - cut_at, 0.75);  // the 1 s timeout, less up to a heartbeat period (0.2 s)
+  EXPECT_LT(held_at - cut_at, 1.1);
+  EXPECT_NE(safety.find("hold -> policy"), std::string::npos) << safety;
 }
 
 }  // namespace

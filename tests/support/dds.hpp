@@ -59,6 +59,10 @@ enum Domain : uint32_t {
   kSafetyStop = 201,
   kMissionSplit = 202,
   kMissionNetns = 203,
+  kMissionImpairedSearch = 204,
+  kMissionImpairedTrack = 205,
+  kMissionImpairedHeavy = 206,
+  kMissionLinkCut = 207,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

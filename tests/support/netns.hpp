@@ -3,12 +3,18 @@
 // with its pid, so parallel runs never share one), joined by a veth pair with multicast off (as
 // on WiFi), each end with its own address; removed again when the object goes. Nothing leaves
 // them: the namespaces have no other interface. Needs root (CAP_SYS_ADMIN, CAP_NET_ADMIN).
+// The link can be impaired as WiFi is (impair(): delay with jitter and loss, each direction on
+// the receiving end's INPUT: tools/impair's NFQUEUE program and an iptables statistic drop) and
+// cut (cut(): iptables DROP on both ends).
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -37,6 +43,7 @@ class NamespacePair {
           ip({"-n", a_.ns, "link", "set", "lo", "up"}) && ip({"-n", b_.ns, "link", "set", "lo", "up"});
   }
   ~NamespacePair() {
+    impairers_.clear();           // stopped first: their queues are in the namespaces
     ip({"netns", "del", a_.ns});  // takes its veth end, and so the pair, with it
     ip({"netns", "del", b_.ns});
   }
@@ -49,9 +56,9 @@ class NamespacePair {
   // Bytes `host`'s end of the link has received (its sysfs, as the namespace sees it).
   uint64_t received_bytes(const Host& host) const {
     const std::string out = "/tmp/aeroact-netns-rx-" + std::to_string(::getpid());
-    process::ChildProcess p({"/usr/sbin/ip", "netns", "exec", host.ns, "cat",
-                             "/sys/class/net/" + (&host == &a_ ? va_ : vb_) + "/statistics/rx_bytes"},
-                            {}, out);
+    process::ChildProcess p(
+        {"/usr/sbin/ip", "netns", "exec", host.ns, "cat", "/sys/class/net/" + veth(host) + "/statistics/rx_bytes"}, {},
+        out);
     if (p.wait(std::chrono::seconds(10)).value_or(-1) != 0) return 0;
     std::ifstream in(out);
     uint64_t n = 0;
@@ -59,6 +66,50 @@ class NamespacePair {
     std::remove(out.c_str());
     return n;
   }
+  struct Impairment {
+    double delay_ms = 0;  // one way, each direction
+    double jitter = 0.3;  // +- fraction of the delay, uniform
+    double loss = 0;      // probability a datagram is dropped, each direction
+  };
+  // Impairs both directions alike: on each end's INPUT from the veth, the loss rule, then the
+  // NFQUEUE to `program` (aeroact-link-impair) running in that namespace, its log in `log_dir`.
+  // False (and the reason in error()) when a step failed.
+  bool impair(const Impairment& imp, const std::string& program, const std::filesystem::path& log_dir) {
+    const std::string id = std::to_string(::getpid() % 30000 * 2);
+    int side = 0;
+    for (const Host* h : {&a_, &b_}) {
+      const std::string queue = std::to_string(std::stoi(id) + side++);
+      const std::string log = (log_dir / ("impair-" + h->ns + ".log")).string();
+      std::ostringstream delay, jitter, loss;
+      delay << imp.delay_ms;
+      jitter << imp.jitter;
+      loss << imp.loss;
+      impairers_.push_back(std::make_unique<process::ChildProcess>(
+          inside(*h, {program, "--queue", queue, "--delay-ms", delay.str(), "--jitter", jitter.str(), "--seed", queue}),
+          std::map<std::string, std::string>{}, log));
+      if (!process::wait_for_text(log, "ready", std::chrono::seconds(10))) return fail("no ready line in " + log);
+      if (imp.loss > 0 && !iptables(*h, {"-A", "INPUT", "-i", veth(*h), "-m", "statistic", "--mode", "random",
+                                         "--probability", loss.str(), "-j", "DROP"}))
+        return fail("the loss rule in " + h->ns);
+      if (!iptables(*h, {"-A", "INPUT", "-i", veth(*h), "-j", "NFQUEUE", "--queue-num", queue}))
+        return fail("the NFQUEUE rule in " + h->ns);
+    }
+    return true;
+  }
+  // Cuts the link (everything arriving on either end dropped, before any other rule) or mends it.
+  bool cut(bool on) {
+    for (const Host* h : {&a_, &b_})
+      if (!iptables(*h, on ? std::vector<std::string>{"-I", "INPUT", "1", "-i", veth(*h), "-j", "DROP"}
+                           : std::vector<std::string>{"-D", "INPUT", "-i", veth(*h), "-j", "DROP"}))
+        return fail(std::string(on ? "cutting" : "mending") + " the link in " + h->ns);
+    return true;
+  }
+  // Stops the impairment programs (their closing lines, the holds they gave, are in their logs).
+  void stop_impairment() {
+    for (auto& p : impairers_) p->stop(std::chrono::seconds(5));
+  }
+  const std::string& error() const { return error_; }
+
   // `argv` run inside `host`'s namespace (ip netns exec execs it: the pid is the program's).
   static std::vector<std::string> inside(const Host& host, std::vector<std::string> argv) {
     argv.insert(argv.begin(), {"/usr/sbin/ip", "netns", "exec", host.ns});
@@ -71,9 +122,21 @@ class NamespacePair {
     process::ChildProcess p(args, {}, "/dev/null");
     return p.wait(std::chrono::seconds(10)).value_or(-1) == 0;
   }
+  const std::string& veth(const Host& h) const { return &h == &a_ ? va_ : vb_; }
+  static bool iptables(const Host& h, std::vector<std::string> args) {
+    args.insert(args.begin(), {"/usr/sbin/ip", "netns", "exec", h.ns, "iptables", "-w", "5"});
+    process::ChildProcess p(args, {}, "/dev/null");
+    return p.wait(std::chrono::seconds(10)).value_or(-1) == 0;
+  }
+  bool fail(const std::string& why) {
+    error_ = why;
+    return false;
+  }
   Host a_, b_;
   std::string va_, vb_;
   bool ok_ = false;
+  std::string error_;
+  std::vector<std::unique_ptr<process::ChildProcess>> impairers_;
 };
 
 }  // namespace aeroact::test
