@@ -25,7 +25,7 @@ add_dependencies(transport_tests aeroact-dds-peer)
 gtest_discover_tests(transport_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 
 add_executable(config_tests config/config_test.cpp)
-target_link_libraries(config_tests PRIVATE aeroact_config aeroact_control_config aeroact_transport aeroact_test_support aeroact_warnings)
+target_link_libraries(config_tests PRIVATE aeroact_config aeroact_control_config aeroact_transport aeroact_time aeroact_test_support aeroact_warnings)
 gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(trajectory_tests trajectory/quintic_frames_test.cpp trajectory/chunk_test.cpp

@@ -17,6 +17,10 @@ transport:
   # The process's clock: false - system time; true - the simulator's /clock (lockstep SITL),
   # subscribed by the node itself, as ROS 2's use_sim_time; --sim-time.
   use_sim_time: false
+  # Tests and demonstrations: this process's clock (its node's: every stamp it makes, every age
+  # it judges) reads this many seconds ahead of the system's, as on a host whose clock is off.
+  # aeroact-clocksync measures it; the latency stages must not show it. System time only.
+  inject_clock_offset_s: 0.0
   # Topic renames for this process, ROS 2 style "from:=to", e.g.
   # ["camera/image/compressed:=camera/color/image_raw/compressed"]. The topics and their types
   # are declared once, in services/topics/include/aeroact/topics/topics.def (aeroact-record --list).

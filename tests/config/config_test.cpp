@@ -2,6 +2,7 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/control/config.hpp"
+#include "aeroact/time/time.hpp"
 #include "aeroact/transport/options.hpp"
 
 namespace aeroact {
@@ -83,6 +84,22 @@ TEST(TransportOptions, BadValuesAreRefusedWithTheirSource) {
   cfg.set("transport.network=unicast");
   auto peers = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {}); });
   EXPECT_NE(peers.find("peer"), std::string::npos) << peers;
+}
+
+// The injected clock offset (a host whose clock is off): the node's clock reads ahead by it;
+// on simulation time it means nothing and is refused.
+TEST(TransportOptions, AnInjectedClockOffsetShiftsTheSystemClockAndIsRefusedOnSimTime) {
+  auto cfg = Config::defaults();
+  cfg.set("transport.inject_clock_offset_s=0.25");
+  const auto o = transport::NodeOptions::from_config(cfg, "n", {});
+  EXPECT_EQ(o.clock_offset_s, 0.25);
+  const time::SystemClock shifted(time::from_seconds(o.clock_offset_s)), plain;
+  const int64_t ahead = shifted.now_ns() - plain.now_ns();
+  EXPECT_GE(ahead, time::from_seconds(0.25) - time::from_seconds(0.001));
+  EXPECT_LE(ahead, time::from_seconds(0.25));
+  cfg.set("transport.use_sim_time=true");
+  const auto refused = message_of([&] { transport::NodeOptions::from_config(cfg, "n", {}); });
+  EXPECT_NE(refused.find("inject_clock_offset_s"), std::string::npos) << refused;
 }
 
 // A .params line is the one declaration: the struct's default and the compiled-in key are the

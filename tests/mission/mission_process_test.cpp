@@ -193,6 +193,7 @@ struct SplitMission {
   std::string scenario = "deploy/scenarios/search_yellow_mat.yaml", instruction = "fly to the yellow foam mat";
   // Nominal: success, no failsafe. Otherwise only safe: no collision, landed and disarmed.
   bool nominal = true;
+  std::string ground_args;       // more of the ground's dds_args (e.g. its clock's offset)
   std::function<void()> during;  // runs while it flies (both launchers started)
 };
 
@@ -219,7 +220,7 @@ void fly_split_mission(const SplitMission& m) {
   const std::string peers =
       "[" + m.vehicle_address + (m.ground_address != m.vehicle_address ? "," + m.ground_address : "") + "]";
   auto launcher = [&](const std::string& host, const std::string& ns, const std::string& address,
-                      const std::vector<std::string>& groups) {
+                      const std::vector<std::string>& groups, const std::string& more_dds_args) {
     // Run from the source tree: the launch file's paths (configs, the operator script) are relative.
     std::vector<std::string> argv;
     if (!ns.empty()) argv = {"/usr/sbin/ip", "netns", "exec", ns};
@@ -245,7 +246,7 @@ void fly_split_mission(const SplitMission& m) {
         "--var",
         "network=unicast",
         "--var",
-        "dds_args=--set transport.interface=" + address + " --set transport.peers=" + peers};
+        "dds_args=--set transport.interface=" + address + " --set transport.peers=" + peers + more_dds_args};
     argv.insert(argv.end(), launch.begin(), launch.end());
     for (const auto& g : groups) argv.insert(argv.end(), {"--group", g});
     return std::make_unique<process::ChildProcess>(
@@ -254,8 +255,8 @@ void fly_split_mission(const SplitMission& m) {
                                            {"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR}},
         (dir / (host + ".log")).string());
   };
-  auto ground = launcher("ground", m.ground_ns, m.ground_address, {"offboard", "tools"});
-  auto vehicle = launcher("vehicle", m.vehicle_ns, m.vehicle_address, {"sim", "onboard"});
+  auto ground = launcher("ground", m.ground_ns, m.ground_address, {"offboard", "tools"}, m.ground_args);
+  auto vehicle = launcher("vehicle", m.vehicle_ns, m.vehicle_address, {"sim", "onboard"}, "");
   if (m.during) m.during();
   // The vehicle's launch ends with its simulator (after the landing); the ground's never would.
   const auto code = vehicle->wait(std::chrono::seconds(150));
@@ -344,24 +345,36 @@ void expect_link_delay_in_the_stages(const fs::path& mcap, double delay_ms) {
 }
 
 // WiFi-like: 30 ms one way +- 30 %, 2 % loss each way. Search and tracking fly as on a clean
-// link: success, no failsafe; the delay shows in the uplink and downlink stages.
-void fly_impaired(const std::string& name, uint32_t domain, const std::string& scenario,
-                  const std::string& instruction) {
+// link: success, no failsafe; the delay shows in the uplink and downlink stages. With
+// `ground_clock_offset_s`, every ground process's clock reads that much ahead (a ground host
+// whose clock is off): aeroact-clocksync measures it across the link, and the stages, converted
+// with its estimate, still show only the link's delay.
+void fly_impaired(const std::string& name, uint32_t domain, const std::string& scenario, const std::string& instruction,
+                  double ground_clock_offset_s = 0) {
   if (!fs::exists(kImpairProgram)) GTEST_SKIP() << "aeroact-link-impair not built (libnetfilter-queue-dev)";
   test::NamespacePair hosts;
   if (!hosts.ok()) GTEST_SKIP() << "cannot make network namespaces here (needs root and netns support)";
   auto m = in_namespaces(hosts, name, domain);
   m.scenario = scenario;
   m.instruction = instruction;
+  if (ground_clock_offset_s != 0)
+    m.ground_args = " --set transport.inject_clock_offset_s=" + std::to_string(ground_clock_offset_s);
   ASSERT_TRUE(hosts.impair({.delay_ms = 30, .jitter = 0.3, .loss = 0.02}, kImpairProgram, m.dir)) << hosts.error();
   fly_split_mission(m);
   hosts.stop_impairment();
   expect_link_delay_in_the_stages(m.dir / "ground" / "flight.mcap", 30);
+  std::vector<double> offsets;
+  for (const auto& r : latency_reports(m.dir / "ground" / "flight.mcap"))
+    if (r.accepted()) offsets.push_back(r.clock_offset_s());
+  ASSERT_FALSE(offsets.empty());
+  std::cout << "ground clock offset: injected " << ground_clock_offset_s * 1e3 << " ms, the reports used "
+            << median(offsets) * 1e3 << " ms (median)\n";
+  EXPECT_NEAR(median(offsets), ground_clock_offset_s, 0.005);
 }
 
-TEST(MissionProcess, SearchOverA30msLinkWithTwoPercentLoss) {
+TEST(MissionProcess, SearchOverA30msLinkWithTwoPercentLossAndTheGroundClock250msAhead) {
   fly_impaired("mission-impaired-search", test::kMissionImpairedSearch, "deploy/scenarios/search_yellow_mat.yaml",
-               "fly to the yellow foam mat");
+               "fly to the yellow foam mat", /*ground_clock_offset_s=*/0.25);
 }
 
 TEST(MissionProcess, TrackingOverA30msLinkWithTwoPercentLoss) {

@@ -24,7 +24,7 @@ int64_t system_now_ns() {
 }
 
 int64_t SystemClock::now_ns() const {
-  return system_now_ns();
+  return system_now_ns() + offset_ns_;
 }
 
 bool SystemClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) {

@@ -2,6 +2,7 @@
 #include <cxxabi.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -115,6 +116,11 @@ NodeOptions NodeOptions::from_config(const config::Config& cfg, const std::strin
     throw TransportError("config key 'transport.vehicle_id': must be an integer 0..4294967295");
   o.vehicle_id = static_cast<uint32_t>(vehicle_id);
   o.use_sim_time = cfg.get<bool>("transport.use_sim_time");
+  o.clock_offset_s = cfg.get<double>("transport.inject_clock_offset_s");
+  if (!std::isfinite(o.clock_offset_s) || std::abs(o.clock_offset_s) > 86400)
+    throw TransportError("config key 'transport.inject_clock_offset_s': must be a finite number of seconds");
+  if (o.use_sim_time && o.clock_offset_s != 0)
+    throw TransportError("config key 'transport.inject_clock_offset_s': only with system time (use_sim_time is on)");
   o.remaps = remaps_from_config(cfg);
   std::string impl = cfg.get<std::string>("transport.implementation");
   std::string impl_origin = "config key transport.implementation";

@@ -58,7 +58,7 @@ Node::Node(NodeOptions options) : options_(std::move(options)) {
                                                                 : make_cyclonedds_backend(options_);
   log::debug(options_.name, "joined DDS domain ", options_.domain_id, " with ", to_string(options_.implementation));
   if (!options_.use_sim_time) {
-    clock_ = std::make_unique<time::SystemClock>();
+    clock_ = std::make_unique<time::SystemClock>(time::from_seconds(options_.clock_offset_s));
     return;
   }
   auto sim = std::make_unique<time::SimClock>();

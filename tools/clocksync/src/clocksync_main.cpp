@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
     auto options =
         transport::NodeOptions::from_config(cfg, "aeroact_clocksync_" + role, transport::process_environment());
     transport::Node node(options);
-    time::SystemClock system;
+    // System time, as the node's (with its injected offset, transport.inject_clock_offset_s).
+    time::SystemClock system(time::from_seconds(options.clock_offset_s));
     if (role == "server") {
       clocksync::ShiftedClock clock(system, settings.inject_offset_s, settings.inject_drift_ppm);
       clocksync::ClockSyncServer server(clock, node);

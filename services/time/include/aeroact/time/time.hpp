@@ -44,9 +44,15 @@ class Clock {
 
 class SystemClock : public Clock {
  public:
+  // `offset_ns`: this clock reads that much ahead of the system's (a host whose clock is off;
+  // transport.inject_clock_offset_s, for tests and demonstrations).
+  explicit SystemClock(int64_t offset_ns = 0) : offset_ns_(offset_ns) {}
   int64_t now_ns() const override;
   bool wait_until(int64_t ns, std::chrono::milliseconds wall_timeout) override;
   bool simulated() const override { return false; }
+
+ private:
+  int64_t offset_ns_;
 };
 
 // Simulation time, advanced by whoever receives /clock (a transport::Node on use_sim_time).

@@ -45,6 +45,7 @@ struct NodeOptions {
   std::string ns;                             // ROS namespace: relative topics become rt/<ns>/<topic>
   uint32_t vehicle_id = 0;                    // the vehicle this process serves (onboard) or is (sim)
   bool use_sim_time = false;                  // the node's clock is /clock (lockstep SITL), as in ROS 2
+  double clock_offset_s = 0;                  // system time only: the node's clock reads this much ahead
   std::map<std::string, std::string> remaps;  // topic name -> the name this process uses (from:=to)
   Implementation implementation = Implementation::FastDds;
   uint32_t domain_id = 0;
