@@ -16,6 +16,12 @@ variables:
   fc_device: /dev/ttyACM0        # the FC's MSP port, or tcp:HOST:PORT (Betaflight SITL)
   room: deploy/config/lab_room.yaml
   vehicle: deploy/config/vehicles/cinewhoop35.yaml  # or quad5in.yaml, or yours
+  # DDS to the offboard host (deploy/launch/offboard.yaml, the same two values there): default
+  # (multicast discovery) on a wired LAN; on WiFi without multicast, unicast with dds_args naming
+  # this computer's address and the peers, e.g. "--set transport.interface=192.168.1.20
+  # --set transport.peers=[192.168.1.30]" (README, "Two hosts").
+  network: default
+  dds_args: ""
   out: build/launch/onboard
 log_dir: ${out}
 processes:
@@ -24,7 +30,8 @@ processes:
     program: aeroact-mocap-natnet
     implementation: cyclonedds
     enabled: "${natnet}"
-    args: [--set, "mocap.natnet.server_address=${mocap_server}", --set, "mocap.natnet.local_address=${local_address}",
+    args: [--network, "${network}", {split: "${dds_args}"},
+           --set, "mocap.natnet.server_address=${mocap_server}", --set, "mocap.natnet.local_address=${local_address}",
            --set, "mocap.rigid_bodies=[{name: ${rigid_body}}]"]
     on_exit: restart
     ready_text: ready
@@ -33,7 +40,8 @@ processes:
     program: aeroact-mocap-vrpn
     implementation: cyclonedds
     enabled: "${vrpn}"
-    args: [--set, "mocap.vrpn.server=${mocap_server}", --set, "mocap.rigid_bodies=[{name: ${rigid_body}}]"]
+    args: [--network, "${network}", {split: "${dds_args}"},
+           --set, "mocap.vrpn.server=${mocap_server}", --set, "mocap.rigid_bodies=[{name: ${rigid_body}}]"]
     on_exit: restart
     ready_text: ready
   - name: fc
@@ -41,19 +49,21 @@ processes:
     program: aeroact-fc-msp
     implementation: cyclonedds
     config: ["${vehicle}"]
-    args: [--device, "${fc_device}"]
+    args: [--network, "${network}", {split: "${dds_args}"}, --device, "${fc_device}"]
     on_exit: restart             # its link went away (exit 4): reopen it (a replugged USB)
     ready_text: ready
   - name: estimator
     group: onboard
     program: aeroact-estimator
     implementation: cyclonedds
+    args: [--network, "${network}", {split: "${dds_args}"}]
     config: ["${vehicle}"]
     on_exit: restart
   - name: safety
     group: onboard
     program: aeroact-safety
     implementation: cyclonedds
+    args: [--network, "${network}", {split: "${dds_args}"}]
     config: ["${vehicle}", "${room}"]
     on_exit: stop_all            # no flight without the safety monitor
     ready_text: ready
@@ -62,6 +72,7 @@ processes:
     group: onboard
     program: aeroact-tracker
     implementation: cyclonedds
+    args: [--network, "${network}", {split: "${dds_args}"}]
     config: ["${vehicle}", "${room}"]
     on_exit: restart
     ready_text: ready
@@ -69,5 +80,5 @@ processes:
     group: onboard
     program: aeroact-clocksync
     implementation: cyclonedds
-    args: [--client]
+    args: [--network, "${network}", {split: "${dds_args}"}, --client]
     on_exit: restart

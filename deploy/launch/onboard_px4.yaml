@@ -24,6 +24,12 @@ variables:
   hover_throttle: "0.35"         # PX4's MPC_THR_HOVER (its hover thrust estimate, in flight logs)
   room: deploy/config/lab_room.yaml
   vehicle: deploy/config/vehicles/cinewhoop35.yaml  # or quad5in.yaml, or yours
+  # DDS to the offboard host (deploy/launch/offboard.yaml, the same two values there): default
+  # (multicast discovery) on a wired LAN; on WiFi without multicast, unicast with dds_args naming
+  # this computer's address and the peers, e.g. "--set transport.interface=192.168.1.20
+  # --set transport.peers=[192.168.1.30]" (README, "Two hosts").
+  network: default
+  dds_args: ""
   out: build/launch/onboard
 log_dir: ${out}
 processes:
@@ -32,7 +38,8 @@ processes:
     program: aeroact-mocap-natnet
     implementation: cyclonedds
     enabled: "${natnet}"
-    args: [--set, "mocap.natnet.server_address=${mocap_server}", --set, "mocap.natnet.local_address=${local_address}",
+    args: [--network, "${network}", {split: "${dds_args}"},
+           --set, "mocap.natnet.server_address=${mocap_server}", --set, "mocap.natnet.local_address=${local_address}",
            --set, "mocap.rigid_bodies=[{name: ${rigid_body}}]"]
     on_exit: restart
     ready_text: ready
@@ -41,7 +48,8 @@ processes:
     program: aeroact-mocap-vrpn
     implementation: cyclonedds
     enabled: "${vrpn}"
-    args: [--set, "mocap.vrpn.server=${mocap_server}", --set, "mocap.rigid_bodies=[{name: ${rigid_body}}]"]
+    args: [--network, "${network}", {split: "${dds_args}"},
+           --set, "mocap.vrpn.server=${mocap_server}", --set, "mocap.rigid_bodies=[{name: ${rigid_body}}]"]
     on_exit: restart
     ready_text: ready
   - name: xrce-agent
@@ -55,7 +63,8 @@ processes:
     program: aeroact-fc-px4
     implementation: cyclonedds
     config: ["${vehicle}"]
-    args: [--release, "${px4_release}", --px4-namespace, "${px4_namespace}",
+    args: [--network, "${network}", {split: "${dds_args}"},
+           --release, "${px4_release}", --px4-namespace, "${px4_namespace}",
            --set, "fc.thrust.model=${thrust_model}", --set, "fc.thrust.hover_throttle=${hover_throttle}"]
     on_exit: restart
     ready_text: ready
@@ -63,12 +72,14 @@ processes:
     group: onboard
     program: aeroact-estimator
     implementation: cyclonedds
+    args: [--network, "${network}", {split: "${dds_args}"}]
     config: ["${vehicle}"]
     on_exit: restart
   - name: safety
     group: onboard
     program: aeroact-safety
     implementation: cyclonedds
+    args: [--network, "${network}", {split: "${dds_args}"}]
     config: ["${vehicle}", "${room}"]
     on_exit: stop_all            # no flight without the safety monitor
     ready_text: ready
@@ -77,6 +88,7 @@ processes:
     group: onboard
     program: aeroact-tracker
     implementation: cyclonedds
+    args: [--network, "${network}", {split: "${dds_args}"}]
     config: ["${vehicle}", "${room}"]
     on_exit: restart
     ready_text: ready
@@ -84,5 +96,5 @@ processes:
     group: onboard
     program: aeroact-clocksync
     implementation: cyclonedds
-    args: [--client]
+    args: [--network, "${network}", {split: "${dds_args}"}, --client]
     on_exit: restart

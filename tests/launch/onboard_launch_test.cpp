@@ -1,6 +1,8 @@
-// The real aircraft's launch files (Betaflight, PX4) in each of their variants (NatNet, VRPN): each parses, and every
-// process accepts its arguments and configuration files (each program runs with them and
-// --print-config, which checks every key and flag, and exits).
+// The real aircraft's launch files (onboard: Betaflight, PX4, in each of their variants, NatNet,
+// VRPN, and on unicast discovery; the offboard host's) each parse, and every one of our processes
+// accepts its arguments and configuration files (each program runs with them and
+// --print-config, which checks every key and flag, and exits). Programs named by an absolute
+// path (the model worker's python3) are not ours to check.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -28,6 +30,7 @@ void check_variant(const std::map<std::string, std::string>& vars, const std::st
   bool has_mocap = false;
   for (const auto& p : file.processes) {
     has_mocap |= p.program == expect_mocap;
+    if (fs::path(p.program).is_absolute()) continue;
     const fs::path bin = find_program(p.program);
     ASSERT_FALSE(bin.empty()) << p.program << " not built";
     std::vector<std::string> argv = {bin.string()};
@@ -41,8 +44,13 @@ void check_variant(const std::map<std::string, std::string>& vars, const std::st
     ASSERT_TRUE(code.has_value()) << p.name;
     EXPECT_EQ(*code, 0) << p.name << ": " << test::read_file(log);
   }
-  EXPECT_TRUE(has_mocap) << expect_mocap;
+  if (!expect_mocap.empty()) {
+    EXPECT_TRUE(has_mocap) << expect_mocap;
+  }
 }
+
+const std::map<std::string, std::string> kUnicast = {
+    {"network", "unicast"}, {"dds_args", "--set transport.interface=10.0.0.2 --set transport.peers=[10.0.0.3]"}};
 
 TEST(OnboardLaunch, BetaflightWithNatNetAcceptsEveryArgument) {
   check_variant({}, "aeroact-mocap-natnet");
@@ -56,6 +64,15 @@ TEST(OnboardLaunch, BetaflightWithVrpnAcceptsEveryArgument) {
 
 TEST(OnboardLaunch, Px4WithNatNetAcceptsEveryArgument) {
   check_variant({}, "aeroact-mocap-natnet", "onboard_px4.yaml");
+}
+
+TEST(OnboardLaunch, BothOnUnicastDiscoveryAndTheOffboardHostAcceptEveryArgument) {
+  check_variant(kUnicast, "aeroact-mocap-natnet");
+  check_variant(kUnicast, "aeroact-mocap-natnet", "onboard_px4.yaml");
+  auto offboard = kUnicast;
+  offboard["inference_args"] = "--set inference.history.stride=3";
+  check_variant(offboard, "", "offboard.yaml");
+  check_variant({{"model", "hover"}, {"worker", "false"}}, "", "offboard.yaml");
 }
 
 TEST(OnboardLaunch, Px4WithVrpnRelease115InANamespaceAcceptsEveryArgument) {
