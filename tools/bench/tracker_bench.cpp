@@ -156,7 +156,8 @@ int main(int argc, char** argv) {
   std::cout << "\ncommand delay, 2 m/s figure-8, the path as the reference (tilt+: largest tilt beyond the "
                "reference's, deg; rate: RMS roll/pitch rate, rad/s):\n"
             << "  delay ms   OM-MPC (model " << std::setprecision(0) << mpc_settings.delay.command_delay_s * 1e3
-            << std::setprecision(3) << " ms): RMSE tilt+ rate   OM-MPC (no model): RMSE tilt+ rate   SE(3): RMSE tilt+ rate\n";
+            << std::setprecision(3)
+            << " ms): RMSE tilt+ rate   OM-MPC (no model): RMSE tilt+ rate   SE(3): RMSE tilt+ rate\n";
   auto unmodelled = mpc_settings;
   unmodelled.delay.command_delay_s = 0;
   for (double delay : {0.0, 0.005, 0.01, 0.02, 0.04}) {

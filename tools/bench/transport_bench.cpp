@@ -1,7 +1,8 @@
 // aeroact-bench-transport: round-trip latency of our typed API, per backend pairing, for a
-// policy-sized ActionChunk and a 640x480 rgb8 Image, next to Cyclone's own ddsperf at the same
-// payload sizes. Ping and pong are separate processes, as in ddsperf, and the next ping is sent
-// from the pong callback, as ddsperf does, so both measure the same loop.
+// policy-sized ActionChunk and a 640x480 rgb8 Image, next to the vendors' own: Cyclone's ddsperf
+// and a bare Fast DDS ping-pong (bare_fastdds.hpp) at the same payload sizes. Ping and pong are
+// separate processes, as in ddsperf, and the next ping is sent from the pong callback, as
+// ddsperf does, so all measure the same loop.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -21,6 +22,7 @@
 #include "aeroact/msg/sensor_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/transport/node.hpp"
+#include "bare_fastdds.hpp"
 
 namespace {
 
@@ -31,14 +33,17 @@ using Clock = std::chrono::steady_clock;
 const char* kUsage = R"(usage: aeroact-bench-transport [options]
 
 Ping-pong round trips over the AeroAct transport for every backend pairing, for a 1 KB
-ActionChunk and a 640x480 rgb8 Image, then Cyclone's ddsperf at the same sizes; prints
-p50/p90/p99 round-trip times and the ratio of ours to ddsperf's (ddsperf prints half round
-trips; they are doubled here).
+ActionChunk and a 640x480 rgb8 Image, next to each vendor's own loop at the same sizes:
+Cyclone's ddsperf and a bare Fast DDS ping-pong (Fast DDS's API, a hand-written octet type, the
+same QoS and transports, none of our layer). Prints p50/p90/p99 round-trip times and the ratio
+of ours to the same vendor's reference (ddsperf prints half round trips; they are doubled here).
 
 options:
   --samples N         round trips per pairing for the chunk (default 5000)
   --image-samples N   round trips per pairing for the image (default 200)
   --domain N          DDS domain id (default 77); traffic stays on 127.0.0.1
+  --network MODE      loopback (default: Fast DDS over shared memory on one host) | unicast
+                      (127.0.0.1 over UDP only: what two hosts would use, without the wire)
   --no-ddsperf        skip the ddsperf reference
   -h, --help          this text
 
@@ -52,13 +57,16 @@ transport::Qos bench_qos() {
   return transport::Qos::control(1);
 }
 
+bool g_unicast = false;  // --network unicast: UDP on 127.0.0.1, no shared memory
+
 transport::NodeOptions options_for(Implementation impl, uint32_t domain, const std::string& name) {
   transport::NodeOptions o;
   o.name = name;
   o.ns = "bench";
   o.implementation = impl;
   o.domain_id = domain;
-  o.network = transport::NetworkMode::Loopback;
+  o.network = g_unicast ? transport::NetworkMode::Unicast : transport::NetworkMode::Loopback;
+  if (g_unicast) o.interface_address = "127.0.0.1", o.peers = {"127.0.0.1"};
   return o;
 }
 
@@ -113,8 +121,8 @@ Stats percentiles(std::vector<double> us) {
 template <class T>
 Stats ping(Implementation impl, uint32_t domain, T sample, size_t count, const std::string& self, Implementation peer) {
   const std::string type_arg = std::is_same_v<T, sensor_msgs::msg::Image> ? "image" : "chunk";
-  process::ChildProcess pong(
-      {self, "--pong", type_arg, "--implementation", transport::to_string(peer), "--domain", std::to_string(domain)});
+  process::ChildProcess pong({self, "--pong", type_arg, "--implementation", transport::to_string(peer), "--domain",
+                              std::to_string(domain), "--network", g_unicast ? "unicast" : "loopback"});
   transport::Node node(options_for(impl, domain, "bench-ping"));
   auto pub = node.create_publisher<T>("ping", bench_qos());
   const size_t warmup = std::max<size_t>(count / 10, 10);
@@ -216,6 +224,8 @@ int main(int argc, char** argv) {
   uint32_t domain = 77;
   bool run_ddsperf = true;
   std::string pong_kind, impl_text;
+  long bare_pong = -1;
+  bool bare_shm = true;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -236,6 +246,17 @@ int main(int argc, char** argv) {
       domain = static_cast<uint32_t>(std::stoul(value()));
     else if (a == "--no-ddsperf")
       run_ddsperf = false;
+    else if (a == "--network") {
+      const std::string n = value();
+      if (n != "loopback" && n != "unicast") {
+        std::cerr << "aeroact-bench-transport: --network loopback | unicast, not '" << n << "'\n";
+        return 2;
+      }
+      g_unicast = n == "unicast";
+    } else if (a == "--bare-pong")
+      bare_pong = std::stol(value());
+    else if (a == "--shm" || a == "--no-shm")
+      bare_shm = a == "--shm";
     else if (a == "--pong")
       pong_kind = value();
     else if (a == "--implementation")
@@ -244,6 +265,10 @@ int main(int argc, char** argv) {
       std::cerr << "aeroact-bench-transport: unknown argument '" << a << "'\n" << kUsage;
       return 2;
     }
+  }
+  if (bare_pong >= 0) {  // child role: the bare Fast DDS reference's pong
+    std::signal(SIGTERM, [](int) { g_stop = true; });
+    return bench::bare_fastdds_pong({domain, static_cast<size_t>(bare_pong), bare_shm}, g_stop);
   }
   if (!pong_kind.empty()) {  // child role
     std::signal(SIGTERM, [](int) { g_stop = true; });
@@ -258,12 +283,18 @@ int main(int argc, char** argv) {
   const auto image = make_image();
   const size_t chunk_bytes = transport::serialize(chunk).size();
   const size_t image_bytes = transport::serialize(image).size();
-  std::map<std::string, Stats> reference;
+  // The vendors' own loops, per payload: Cyclone's ddsperf, Fast DDS bare.
+  std::map<std::string, Stats> reference, bare;
   if (run_ddsperf) {
-    std::cout << "ddsperf reference (Cyclone's own tool, same loopback configuration)...\n" << std::flush;
+    std::cout << "ddsperf reference (Cyclone's own tool, same network configuration)...\n" << std::flush;
     reference["chunk"] = ddsperf(domain, chunk_bytes, 4);
     reference["image"] = ddsperf(domain, image_bytes, 4);
   }
+  std::cout << "bare Fast DDS reference (" << (g_unicast ? "UDP on 127.0.0.1" : "shared memory") << ")...\n"
+            << std::flush;
+  // The payload less the 12 bytes of its own header: the same bytes on the wire as ours.
+  bare["chunk"] = percentiles(bench::bare_fastdds_ping({domain, chunk_bytes - 12, !g_unicast}, samples, self));
+  bare["image"] = percentiles(bench::bare_fastdds_ping({domain, image_bytes - 12, !g_unicast}, image_samples, self));
   const std::pair<Implementation, Implementation> pairings[] = {
       {Implementation::FastDds, Implementation::FastDds},
       {Implementation::CycloneDds, Implementation::CycloneDds},
@@ -272,29 +303,34 @@ int main(int argc, char** argv) {
   std::cout << "\nround trip (microseconds), ping process -> pong process -> ping process\n";
   std::cout << std::left << std::setw(8) << "payload" << std::setw(9) << "bytes" << std::setw(26) << "ping -> pong"
             << std::right << std::setw(10) << "p50" << std::setw(10) << "p90" << std::setw(10) << "p99" << std::setw(8)
-            << "n" << std::setw(14) << "ddsperf p50" << std::setw(9) << "ratio"
+            << "n" << std::setw(14) << "vendor p50" << std::setw(9) << "ratio"
             << "\n";
   bool ok = true;
-  auto row = [&](const std::string& kind, size_t bytes, const std::string& label, const Stats& s) {
-    const Stats& ref = reference.count(kind) ? reference[kind] : Stats{};
+  // `ref`: the same vendor's own loop (ours on one vendor against its bare loop); none for the
+  // references themselves and the mixed pairings.
+  auto row = [&](const std::string& kind, size_t bytes, const std::string& label, const Stats& s, const Stats& ref) {
     std::cout << std::left << std::setw(8) << kind << std::setw(9) << bytes << std::setw(26) << label << std::right
               << std::fixed << std::setprecision(1) << std::setw(10) << s.p50 << std::setw(10) << s.p90 << std::setw(10)
-              << s.p99 << std::setw(8) << s.n << std::setw(14) << ref.p50 << std::setw(8) << std::setprecision(2)
-              << s.p50 / ref.p50 << "x\n"
-              << std::flush;
+              << s.p99 << std::setw(8) << s.n;
+    if (ref.n > 0)
+      std::cout << std::setw(14) << ref.p50 << std::setw(8) << std::setprecision(2) << s.p50 / ref.p50 << "x";
+    std::cout << "\n" << std::flush;
     ok = ok && s.n > 0;
   };
-  if (run_ddsperf) {
-    row("chunk", chunk_bytes, "ddsperf (cyclone)", reference["chunk"]);
-  }
-  for (auto [a, b] : pairings) {
-    const std::string label = transport::to_string(a) + " -> " + transport::to_string(b);
-    row("chunk", chunk_bytes, label, ping(a, domain, chunk, samples, self, b));
-  }
-  if (run_ddsperf) row("image", image_bytes, "ddsperf (cyclone)", reference["image"]);
-  for (auto [a, b] : pairings) {
-    const std::string label = transport::to_string(a) + " -> " + transport::to_string(b);
-    row("image", image_bytes, label, ping(a, domain, image, image_samples, self, b));
+  auto vendor = [&](const std::string& kind, Implementation a, Implementation b) {
+    if (a != b) return Stats{};
+    return a == Implementation::FastDds ? bare[kind] : reference.count(kind) ? reference[kind] : Stats{};
+  };
+  for (const std::string kind : {"chunk", "image"}) {
+    const size_t bytes = kind == "chunk" ? chunk_bytes : image_bytes;
+    if (run_ddsperf) row(kind, bytes, "ddsperf (cyclone)", reference[kind], {});
+    row(kind, bytes, "bare fastdds", bare[kind], {});
+    for (auto [a, b] : pairings) {
+      const std::string label = transport::to_string(a) + " -> " + transport::to_string(b);
+      const Stats s =
+          kind == "chunk" ? ping(a, domain, chunk, samples, self, b) : ping(a, domain, image, image_samples, self, b);
+      row(kind, bytes, label, s, vendor(kind, a, b));
+    }
   }
   return ok ? 0 : 1;
 }
