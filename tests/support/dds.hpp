@@ -15,6 +15,7 @@ namespace aeroact::test {
 // 170..189: the fault matrix's missions (tests/CMakeLists.txt); 190 on: after them.
 enum Domain : uint32_t {
   kLoopbackAllTypes = 101,
+  kReusedBuffers = 102,
   kKeyedInstances = 104,
   kQosMismatch = 105,
   kMalformed = 106,

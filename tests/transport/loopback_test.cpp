@@ -2,6 +2,7 @@
 // message type round-trips, keyed instances stay apart, latched samples reach late joiners.
 #include <gtest/gtest.h>
 
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -132,6 +133,48 @@ TEST_P(Loopback, LargeFragmentedSamplesArriveIntact) {
       }
     }
     EXPECT_EQ(bad, 0u);
+  }
+}
+
+// The publisher serializes into a buffer it keeps, the reader takes into buffers it swaps, and a
+// callback sees one message decoded into again and again: samples that grow, shrink and empty
+// each arrive exactly as sent, nothing of a longer one before them left over.
+TEST_P(Loopback, ReusedBuffersNeverLeakAnEarlierSample) {
+  const uint32_t domain = domain_for(test::kReusedBuffers, GetParam());
+  Node a(loopback_options("a", GetParam().publisher, domain));
+  Node b(loopback_options("b", GetParam().subscriber, domain));
+  using sensor_msgs::msg::Image;
+  const Qos qos{transport::Reliability::Reliable, transport::Durability::Volatile, 16};
+  std::mutex mutex;
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> seen;
+  auto pub = a.create_publisher<Image>("camera/image_raw", qos);
+  auto sub = b.create_subscription<Image>("camera/image_raw", qos, [&](const Image& m, const transport::SampleInfo&) {
+    std::lock_guard lock(mutex);
+    seen.emplace_back(m.encoding(), m.data());
+  });
+  ASSERT_TRUE(eventually([&] { return pub->status().matched == 1 && sub->status().matched == 1; }));
+  const std::vector<size_t> sizes = {300000, 17, 0, 120000, 300001};
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    Image img;
+    img.encoding(k % 2 ? "mono8" : "rgb8-long-name");
+    img.data().resize(sizes[k]);
+    for (size_t i = 0; i < sizes[k]; ++i) img.data()[i] = static_cast<uint8_t>(i * 7 + k);
+    ASSERT_TRUE(pub->publish(img));
+    // One at a time: each callback's message follows a longer one.
+    ASSERT_TRUE(eventually([&] {
+      std::lock_guard lock(mutex);
+      return seen.size() == k + 1;
+    }));
+  }
+  std::lock_guard lock(mutex);
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    EXPECT_EQ(seen[k].first, k % 2 ? "mono8" : "rgb8-long-name") << k;
+    ASSERT_EQ(seen[k].second.size(), sizes[k]) << k;
+    for (size_t i = 0; i < sizes[k]; ++i)
+      if (seen[k].second[i] != static_cast<uint8_t>(i * 7 + k)) {
+        ADD_FAILURE() << "sample " << k << ": wrong byte at " << i;
+        break;
+      }
   }
 }
 

@@ -23,6 +23,7 @@
 #include <map>
 #include <mutex>
 #include <set>
+#include <span>
 
 #include "aeroact/log/log.hpp"
 #include "aeroact/transport/backend.hpp"
@@ -33,7 +34,13 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
 
-// The sample type Fast DDS sees: the CDR bytes of a message, encapsulation included.
+// The sample Fast DDS sees: the CDR bytes of a message, encapsulation included. Written from
+// `view` (the caller's bytes, not copied), read into `storage` (its capacity kept between takes).
+struct CdrSample {
+  std::span<const uint8_t> view;
+  Bytes storage;
+};
+
 class ByteTopicType : public fdds::TopicDataType {
  public:
   explicit ByteTopicType(const TypeSupport& type) : type_(type) {
@@ -42,27 +49,28 @@ class ByteTopicType : public fdds::TopicDataType {
     m_isGetKeyDefined = type.keyed;
   }
   bool serialize(void* data, frtps::SerializedPayload_t* payload) override {
-    const auto* bytes = static_cast<const Bytes*>(data);
-    if (payload->max_size < bytes->size()) payload->reserve(static_cast<uint32_t>(bytes->size()));
-    std::memcpy(payload->data, bytes->data(), bytes->size());
-    payload->length = static_cast<uint32_t>(bytes->size());
-    payload->encapsulation = bytes->size() > 1 && (*bytes)[1] == 0x01 ? CDR_LE : CDR_BE;
+    const auto bytes = static_cast<const CdrSample*>(data)->view;
+    if (payload->max_size < bytes.size()) payload->reserve(static_cast<uint32_t>(bytes.size()));
+    std::memcpy(payload->data, bytes.data(), bytes.size());
+    payload->length = static_cast<uint32_t>(bytes.size());
+    payload->encapsulation = bytes.size() > 1 && bytes[1] == 0x01 ? CDR_LE : CDR_BE;
     return true;
   }
   bool deserialize(frtps::SerializedPayload_t* payload, void* data) override {
-    auto* bytes = static_cast<Bytes*>(data);
-    bytes->assign(payload->data, payload->data + payload->length);
+    auto* sample = static_cast<CdrSample*>(data);
+    sample->storage.assign(payload->data, payload->data + payload->length);
+    sample->view = sample->storage;
     return true;  // decoding (and refusing) happens in the typed layer, which names the topic
   }
   std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
-    return [data] { return static_cast<uint32_t>(static_cast<const Bytes*>(data)->size()); };
+    return [data] { return static_cast<uint32_t>(static_cast<const CdrSample*>(data)->view.size()); };
   }
-  void* createData() override { return new Bytes(); }
-  void deleteData(void* data) override { delete static_cast<Bytes*>(data); }
+  void* createData() override { return new CdrSample(); }
+  void deleteData(void* data) override { delete static_cast<CdrSample*>(data); }
   bool getKey(void* data, frtps::InstanceHandle_t* handle, bool force_md5) override {
     if (!type_.keyed) return false;
     KeyHash key{};
-    if (!type_.key_hash(*static_cast<const Bytes*>(data), key)) key.fill(0);  // malformed: instance 0
+    if (!type_.key_hash(static_cast<const CdrSample*>(data)->view, key)) key.fill(0);  // malformed: instance 0
     if (force_md5) {
       MD5 md5;
       md5.init();
@@ -146,7 +154,7 @@ class FastDdsWriter : public RawWriter {
       : owner_(owner), writer_(writer), listener_(std::move(listener)) {}
   ~FastDdsWriter() override;
   bool write(std::span<const uint8_t> cdr, int64_t source_timestamp_ns) override {
-    Bytes bytes(cdr.begin(), cdr.end());
+    CdrSample bytes{cdr, {}};  // serialized by Fast DDS before write returns: no copy of our own
     if (source_timestamp_ns <= 0) return writer_->write(&bytes);
     eprosima::fastrtps::Time_t stamp(static_cast<int32_t>(source_timestamp_ns / 1000000000),
                                      static_cast<uint32_t>(source_timestamp_ns % 1000000000));
@@ -177,8 +185,10 @@ class FastDdsReader : public RawReader {
   ~FastDdsReader() override;
   bool take(RawSample& out) override {
     fdds::SampleInfo info;
-    while (reader_->take_next_sample(&out.cdr, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    while (reader_->take_next_sample(&sample_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;  // dispose / unregister
+      out.cdr.swap(sample_.storage);   // the caller's old buffer is the next take's: no allocation
+      sample_.view = {};
       out.info.source_timestamp_ns = info.source_timestamp.to_ns();
       out.info.reception_timestamp_ns = info.reception_timestamp.to_ns();
       std::memcpy(out.info.writer_guid.data(), info.sample_identity.writer_guid().guidPrefix.value, 12);
@@ -197,6 +207,7 @@ class FastDdsReader : public RawReader {
   FastDdsBackend& owner_;
   fdds::DataReader* reader_;
   std::unique_ptr<ReaderListener> listener_;
+  CdrSample sample_;  // take_next_sample's target (take is called under the subscription's lock)
 };
 
 class FastDdsBackend : public Backend {

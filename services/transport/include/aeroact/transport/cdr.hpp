@@ -42,15 +42,23 @@ void finish_payload(Bytes& cdr);
 // scoped IDL name (checked for every type in tests/transport).
 std::string demangled_type_name(const char* mangled);
 
+// Into `out`, replacing what it held; its capacity is reused (a publisher's buffer: a camera
+// frame is not a fresh megabyte, zeroed and faulted in, per message).
 template <class T>
-Bytes serialize(const T& msg) {
-  Bytes out(kEncapsulationSize + T::getCdrSerializedSize(msg) + 3);
+void serialize_into(const T& msg, Bytes& out) {
+  out.resize(kEncapsulationSize + T::getCdrSerializedSize(msg) + 3);
   eprosima::fastcdr::FastBuffer buffer(reinterpret_cast<char*>(out.data()), out.size());
   eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::LITTLE_ENDIANNESS, eprosima::fastcdr::Cdr::DDS_CDR);
   cdr.serialize_encapsulation();
   msg.serialize(cdr);
   out.resize(cdr.getSerializedDataLength());
   finish_payload(out);
+}
+
+template <class T>
+Bytes serialize(const T& msg) {
+  Bytes out;
+  serialize_into(msg, out);
   return out;
 }
 

@@ -64,7 +64,9 @@ class Publisher {
   // False if the vendor refused the sample (logged). source_timestamp_ns: see RawWriter::write
   // (a process on simulation time stamps its samples with it, so receivers can time stages).
   bool publish(const T& msg, int64_t source_timestamp_ns = 0) {
-    Bytes cdr = serialize(msg);
+    // Per thread and type, kept: the vendors copy the payload before write returns.
+    thread_local Bytes cdr;
+    serialize_into(msg, cdr);
     if (!writer_->write(cdr, source_timestamp_ns)) return false;
     monitor_->count_sample();
     return true;
@@ -207,27 +209,36 @@ class Subscription {
 
  private:
   std::optional<T> take_locked(SampleInfo* info) {
-    if (!reader_) return std::nullopt;
+    T msg;
+    if (!take_into(msg, info)) return std::nullopt;
+    return msg;
+  }
+  // Decodes the next good sample into `msg` (every field overwritten; its sequences' capacity
+  // reused), skipping (and reporting) any that cannot be decoded.
+  bool take_into(T& msg, SampleInfo* info) {
+    if (!reader_) return false;
     while (reader_->take(raw_)) {
-      T msg;
       if (auto error = deserialize(raw_.cdr, msg); !error.empty()) {
         monitor_->refuse(error);
         continue;
       }
       monitor_->count_sample();
       if (info) *info = raw_.info;
-      return msg;
+      return true;
     }
-    return std::nullopt;
+    return false;
   }
+  // Callbacks get one message object, decoded into again and again (no allocation per sample
+  // once its sequences have grown to size).
   void drain() {
     SampleInfo info;
-    while (auto msg = take_locked(&info)) callback_(*msg, info);
+    while (take_into(scratch_, &info)) callback_(scratch_, info);
   }
 
   std::unique_ptr<EndpointMonitor> monitor_;
   Callback callback_;
   mutable std::recursive_mutex take_mutex_;  // recursive: a callback may ask status()
+  T scratch_;                                // the message the callback sees (drain)
   std::unique_ptr<RawReader> reader_;
   RawSample raw_;
   std::mutex signal_mutex_;
