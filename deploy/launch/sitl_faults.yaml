@@ -13,6 +13,10 @@ variables:
   safety_on_exit: stop_all  # ignore: see what the flight controller does without the monitor
   tracker_on_exit: restart
   inference_on_exit: restart
+  # 3 s: the fault runner stops its launcher after judging a case (and SIGKILLs it after 10 s,
+  # which would orphan a monitor still landing); a case in which the launch stops itself while
+  # airborne gives the monitor the mission files' 40 s to land first.
+  safety_stop_timeout: "3"
 log_dir: ${out}
 processes:
   - name: sim
@@ -37,6 +41,7 @@ processes:
     args: [--network, loopback]
     on_exit: ${safety_on_exit}
     ready_text: ready
+    stop_timeout_s: ${safety_stop_timeout}
   - name: tracker
     group: onboard
     program: aeroact-tracker

@@ -115,6 +115,16 @@ TEST(Launcher, RefusesMalformedFilesNamingTheKey) {
   refused("name: t\nprocesses: [{name: a, program: x}, {name: a, program: y}]\n", "used twice");
   refused("name: t\nprocesses: [{name: a, program: x, args: ['${nope}']}]\n", "unknown variable ${nope}");
   refused("name: t\nprocesses: [{name: a, program: x, implementation: zenoh}]\n", "'zenoh' is not");
+  refused("name: t\nprocesses: [{name: a, program: x, stop_timeout_s: soon}]\n",
+          "stop_timeout_s: 'soon' is not a number");
+  refused("name: t\nvariables: {t: 4x}\nprocesses: [{name: a, program: x, stop_timeout_s: '${t}'}]\n",
+          "stop_timeout_s: '4x' is not a number");
+  // A number may come from a variable (sitl_faults.yaml's safety_stop_timeout).
+  const auto f = launch::LaunchFile::parse(
+      "name: t\nvariables: {t: '3'}\nprocesses: [{name: a, program: x, stop_timeout_s: '${t}', max_restarts: 5}]\n",
+      "ok.yaml", {{"t", "40"}});
+  EXPECT_EQ(f.processes.at(0).stop_timeout_s, 40);
+  EXPECT_EQ(f.processes.at(0).max_restarts, 5);
   EXPECT_THROW(launch::LaunchFile::parse("name: t\nprocesses: [{name: a, program: x}]\n", "f.yaml", {{"seed", "2"}}),
                launch::LaunchError);
   // An unknown program is refused before anything starts.

@@ -6,8 +6,8 @@
 namespace aeroact::faults {
 
 const char* to_string(FaultKind k) {
-  static const char* names[] = {"none",       "kill", "stop", "mocap dropout", "hostile chunks", "operator misuse",
-                                "host freeze"};
+  static const char* names[] = {
+      "none", "kill", "stop", "mocap dropout", "hostile chunks", "operator misuse", "kill repeatedly", "host freeze"};
   return names[static_cast<int>(k)];
 }
 
@@ -65,6 +65,19 @@ std::vector<Case> default_matrix() {
     e.min_restarts = 1;
     add("inference_killed_restarted", "SIGKILL the inference service; the launcher restarts it",
         fault(FaultKind::Kill, "inference"), e);
+  }
+  {
+    // The inference service crashes at once each time it is restarted: after max_restarts (3)
+    // the launcher stops everything. The safety monitor, asked to stop in the air, lands and
+    // disarms first (its stop timeout 40 s, as in the mission files); the tracker, stopped
+    // before it, may end the policy first ("tracker command: none"), a hold the landing follows.
+    Expect e = expect(landed, "asked to stop while airborne|tracker command: none", 1.5);
+    e.no_mode = {"killed"};
+    e.reasons = {"asked to stop while airborne", "landed"};
+    Case* c = add("inference_crash_loop", "SIGKILL the inference service at each restart, 4 times: the launch gives up",
+                  fault(FaultKind::KillRepeatedly, "inference"), e);
+    c->fault.count = 4;
+    c->launch_vars = {{"safety_stop_timeout", "40"}};
   }
   add("inference_killed", "SIGKILL the inference service, not restarted", fault(FaultKind::Kill, "inference"),
       expect(held, "offboard: no heartbeat", 1.15))

@@ -69,6 +69,20 @@ std::map<std::string, Launched> read_status(const fs::path& file) {
   return out;
 }
 
+// The pid of `name`'s restart number `restart` from the launcher's log, or -1 while there is none.
+int restarted_pid(const fs::path& log, const std::string& name, int restart) {
+  std::ifstream in(log);
+  const std::string start = " launch: started " + name + " [";
+  const std::string tag = "(restart " + std::to_string(restart) + ")";
+  for (std::string line; std::getline(in, line);) {
+    const size_t at = line.find(start);
+    if (at == std::string::npos || line.find(tag) == std::string::npos) continue;
+    const size_t pid = line.find("] pid ", at);
+    if (pid != std::string::npos) return std::atoi(line.c_str() + pid + 6);
+  }
+  return -1;
+}
+
 // Everything the runner hears on the domain, with the steady-clock time it arrived.
 class Observer {
  public:
@@ -404,14 +418,15 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
     if (!injected && t >= c.fault.at_s) {
       injected = true;
       rec.fault_t = t;
-      if (c.fault.kind == FaultKind::Kill || c.fault.kind == FaultKind::Stop) {
+      if (c.fault.kind == FaultKind::Kill || c.fault.kind == FaultKind::Stop ||
+          c.fault.kind == FaultKind::KillRepeatedly) {
         const auto status = read_status(out / "status.txt");
         const auto it = status.find(c.fault.process);
         if (it == status.end() || it->second.pid <= 0) return finish("no pid for " + c.fault.process);
-        const int sig = c.fault.kind == FaultKind::Kill ? SIGKILL : SIGSTOP;
+        const int sig = c.fault.kind == FaultKind::Stop ? SIGSTOP : SIGKILL;
         ::kill(it->second.pid, sig);
         stopped_pids = {it->second.pid};
-        say(std::string(c.fault.kind == FaultKind::Kill ? "SIGKILL " : "SIGSTOP ") + c.fault.process + " (pid " +
+        say(std::string(c.fault.kind == FaultKind::Stop ? "SIGSTOP " : "SIGKILL ") + c.fault.process + " (pid " +
             std::to_string(it->second.pid) + ")");
       } else if (c.fault.kind == FaultKind::HostFreeze) {
         // The one continued first goes first in the list.
@@ -433,6 +448,17 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
                 {"reset", OC::RESET, "", "reset leaves killed"},
                 {"mission again", OC::START_MISSION, instruction, "a mission starts from hover or hold"}},
                "policy");
+    }
+    // Again at each restart: the launcher says "started NAME [GROUP] pid N (restart K)".
+    if (c.fault.kind == FaultKind::KillRepeatedly && injected &&
+        static_cast<int>(stopped_pids.size()) < c.fault.count) {
+      const int pid = restarted_pid(out / "launch.log", c.fault.process, static_cast<int>(stopped_pids.size()));
+      if (pid > 0) {
+        ::kill(pid, SIGKILL);
+        stopped_pids.push_back(pid);
+        say("SIGKILL " + c.fault.process + " again (pid " + std::to_string(pid) + ", kill " +
+            std::to_string(stopped_pids.size()) + " of " + std::to_string(c.fault.count) + ")");
+      }
     }
     if (c.fault.kind == FaultKind::Stop && injected && !continued && t >= c.fault.at_s + c.fault.length_s) {
       ::kill(stopped_pids.front(), SIGCONT);

@@ -135,14 +135,24 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
       else
         throw LaunchError(where + ".on_exit: '" + v + "' is not stop_all | restart | stop_on_failure | ignore");
     }
-    try {
-      if (p["max_restarts"]) s.max_restarts = p["max_restarts"].as<int>();
-      if (p["ready_timeout_s"]) s.ready_timeout_s = p["ready_timeout_s"].as<double>();
-      if (p["start_delay_s"]) s.start_delay_s = p["start_delay_s"].as<double>();
-      if (p["stop_timeout_s"]) s.stop_timeout_s = p["stop_timeout_s"].as<double>();
-    } catch (const YAML::Exception&) {
-      throw LaunchError(where + ": max_restarts / ready_timeout_s / start_delay_s / stop_timeout_s must be numbers");
-    }
+    // Numbers, or a variable that holds one ("${safety_stop_timeout}").
+    auto number = [&](const char* key, double& out) {
+      if (!p[key]) return;
+      const std::string value = substitute(p[key].as<std::string>(), vars, where + "." + key);
+      size_t used = 0;
+      try {
+        out = std::stod(value, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != value.size()) throw LaunchError(where + "." + key + ": '" + value + "' is not a number");
+    };
+    double max_restarts = s.max_restarts;
+    number("max_restarts", max_restarts);
+    s.max_restarts = static_cast<int>(max_restarts);
+    number("ready_timeout_s", s.ready_timeout_s);
+    number("start_delay_s", s.start_delay_s);
+    number("stop_timeout_s", s.stop_timeout_s);
     if (!(s.stop_timeout_s > 0)) throw LaunchError(where + ".stop_timeout_s: must be above 0");
     if (p["ready_text"]) s.ready_text = p["ready_text"].as<std::string>();
     // enabled: "${var}" leaves a process out of a variant (checked like the others first).

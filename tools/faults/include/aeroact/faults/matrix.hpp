@@ -19,6 +19,7 @@ enum class FaultKind {
   MocapDropout,    // the simulator's mocap stops for `length_s` (0: for good)
   HostileChunks,   // a stranger on the domain publishes bad chunks (hostile.hpp)
   OperatorMisuse,  // operator commands in every wrong state, along the mission
+  KillRepeatedly,  // SIGKILL `process`, and again as soon as the launcher restarted it: `count` times
   HostFreeze,      // SIGSTOP every process the launcher started for `length_s`, then SIGCONT
                    // (`process` first, 30 ms before the others)
 };
@@ -29,6 +30,7 @@ struct Fault {
   std::string process;  // Kill, Stop, HostFreeze: the launch file's process name
   double at_s = 4;      // after the mission start
   double length_s = 0;
+  int count = 1;  // KillRepeatedly
 };
 
 enum class FinalState {
