@@ -215,7 +215,11 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void fly_split_mission(const SplitMission& m) {
+using Reports = std::vector<aeroact_msgs::msg::LatencyReport>;
+
+// `reports`: the vehicle's latency reports as the ground recorded them (read once, for the
+// callers' own checks too).
+void fly_split_mission(const SplitMission& m, Reports* reports = nullptr) {
   const fs::path& dir = m.dir;
   const std::string peers =
       "[" + m.vehicle_address + (m.ground_address != m.vehicle_address ? "," + m.ground_address : "") + "]";
@@ -290,7 +294,9 @@ void fly_split_mission(const SplitMission& m) {
     }
   EXPECT_NE(test::read_file(dir / "ground" / "inference.log").find("0 failures"), std::string::npos);
   // 2 Hz over the 20 s episode, from the vehicle's tracker to the ground's recorder.
-  EXPECT_GE(latency_reports(dir / "ground" / "flight.mcap").size(), 20u);
+  Reports recorded = latency_reports(dir / "ground" / "flight.mcap");
+  EXPECT_GE(recorded.size(), 20u);
+  if (reports) *reports = std::move(recorded);
 }
 
 TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
@@ -329,9 +335,9 @@ const std::string kImpairProgram = AEROACT_BUILD_DIR "/tools/impair/aeroact-link
 // The link's delay in the latency reports: the uplink (frame sent onboard -> received offboard)
 // and downlink (inference end -> chunk received onboard) stages' medians within 20 % of the
 // injected one-way delay (plus the 1 ms the unimpaired stages take here).
-void expect_link_delay_in_the_stages(const fs::path& mcap, double delay_ms) {
+void expect_link_delay_in_the_stages(const Reports& reports, double delay_ms) {
   std::vector<double> up, down;
-  for (const auto& r : latency_reports(mcap)) {
+  for (const auto& r : reports) {
     if (time::to_ns(r.received_offboard()) == 0 || time::to_ns(r.received_onboard()) == 0) continue;
     up.push_back(time::to_seconds(r.received_offboard()) - time::to_seconds(r.sent_onboard()));
     down.push_back(time::to_seconds(r.received_onboard()) - time::to_seconds(r.inference_end()));
@@ -360,11 +366,12 @@ void fly_impaired(const std::string& name, uint32_t domain, const std::string& s
   if (ground_clock_offset_s != 0)
     m.ground_args = " --set transport.inject_clock_offset_s=" + std::to_string(ground_clock_offset_s);
   ASSERT_TRUE(hosts.impair({.delay_ms = 30, .jitter = 0.3, .loss = 0.02}, kImpairProgram, m.dir)) << hosts.error();
-  fly_split_mission(m);
+  Reports reports;
+  fly_split_mission(m, &reports);
   hosts.stop_impairment();
-  expect_link_delay_in_the_stages(m.dir / "ground" / "flight.mcap", 30);
+  expect_link_delay_in_the_stages(reports, 30);
   std::vector<double> offsets;
-  for (const auto& r : latency_reports(m.dir / "ground" / "flight.mcap"))
+  for (const auto& r : reports)
     if (r.accepted()) offsets.push_back(r.clock_offset_s());
   ASSERT_FALSE(offsets.empty());
   std::cout << "ground clock offset: injected " << ground_clock_offset_s * 1e3 << " ms, the reports used "
@@ -392,11 +399,12 @@ TEST(MissionProcess, OverA100msLinkWithTenPercentLossTheStackStaysSafe) {
   auto m = in_namespaces(hosts, "mission-impaired-heavy", test::kMissionImpairedHeavy);
   m.nominal = false;
   ASSERT_TRUE(hosts.impair({.delay_ms = 100, .jitter = 0.3, .loss = 0.10}, kImpairProgram, m.dir)) << hosts.error();
-  fly_split_mission(m);
+  Reports reports;
+  fly_split_mission(m, &reports);
   hosts.stop_impairment();
   std::map<std::string, int> refused;
   int executed = 0;
-  for (const auto& r : latency_reports(m.dir / "ground" / "flight.mcap")) {
+  for (const auto& r : reports) {
     if (!r.accepted()) {
       std::string why = r.refusal();
       if (why.rfind("chunk ", 0) == 0 && why.find(": ") != std::string::npos) why = why.substr(why.find(": ") + 2);
@@ -411,7 +419,7 @@ TEST(MissionProcess, OverA100msLinkWithTenPercentLossTheStackStaysSafe) {
   for (const auto& [why, n] : refused) std::cout << " " << n << " refused (" << why << ")";
   std::cout << "\n";
   EXPECT_GT(executed, 0);
-  expect_link_delay_in_the_stages(m.dir / "ground" / "flight.mcap", 100);
+  expect_link_delay_in_the_stages(reports, 100);
 }
 
 // The link cut for 3 s mid-mission (iptables DROP on both ends): the offboard heartbeat's

@@ -96,6 +96,14 @@ struct Rig {
     until([&] { return monitor->mode() == Mode::Hover; }, 10);
     ASSERT_EQ(monitor->mode(), Mode::Hover);
   }
+  // With the stand-in tracker, into the policy for 1 s.
+  void fly_to_policy() {
+    tracker = true;
+    ASSERT_NO_FATAL_FAILURE(fly_to_hover());
+    ASSERT_TRUE(op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
+    run(1.0);
+    ASSERT_EQ(monitor->mode(), Mode::Policy) << monitor->reason();
+  }
 };
 
 TEST(Safety, FullFlightCycleTakeoffHoverHoldLand) {
@@ -256,11 +264,7 @@ TEST(Safety, PolicyFailsafesHoldOnOffboardLossStaleReferenceAndBadCommands) {
 // command: none for 0.105 s" from exactly this.
 TEST(Safety, AHostFreezeIsNoSilenceOfItsInputs) {
   Rig rig;
-  rig.tracker = true;
-  rig.fly_to_hover();
-  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
-  rig.run(1.0);
-  ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  ASSERT_NO_FATAL_FAILURE(rig.fly_to_policy());
   EXPECT_EQ(rig.monitor->stalls(), 0u);
   rig.sim->advance_to(rig.t() + 0.15);  // frozen: no step, nothing heard (the poses queue up)
   rig.tracker = false;                  // the first step after it comes before the tracker's command
@@ -284,11 +288,7 @@ TEST(Safety, AHostFreezeIsNoSilenceOfItsInputs) {
 // is 0.1 s), the first step after it holds.
 TEST(Safety, AFreezeLongerThanTwoTimeoutsIsNotForgiven) {
   Rig rig;
-  rig.tracker = true;
-  rig.fly_to_hover();
-  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
-  rig.run(1.0);
-  ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  ASSERT_NO_FATAL_FAILURE(rig.fly_to_policy());
   rig.sim->advance_to(rig.t() + 0.3);
   rig.tracker = false;
   rig.tick();
@@ -307,11 +307,7 @@ TEST(Safety, AChronicallyLateMonitorStillCatchesADeadTrackerInThreeTimeouts) {
                }()),
                config::ConfigError);
   Rig rig;
-  rig.tracker = true;
-  rig.fly_to_hover();
-  ASSERT_TRUE(rig.op(OperatorRequest::StartMission, "fly to the yellow foam mat").accepted);
-  rig.run(1.0);
-  ASSERT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+  ASSERT_NO_FATAL_FAILURE(rig.fly_to_policy());
   rig.tracker = false;
   const double start = rig.t();
   while (rig.monitor->mode() == Mode::Policy && rig.t() - start < 2) {

@@ -75,10 +75,9 @@ class NamespacePair {
   // NFQUEUE to `program` (aeroact-link-impair) running in that namespace, its log in `log_dir`.
   // False (and the reason in error()) when a step failed.
   bool impair(const Impairment& imp, const std::string& program, const std::filesystem::path& log_dir) {
-    const std::string id = std::to_string(::getpid() % 30000 * 2);
-    int side = 0;
+    int queue_number = ::getpid() % 30000 * 2;  // one per side, apart from parallel tests
     for (const Host* h : {&a_, &b_}) {
-      const std::string queue = std::to_string(std::stoi(id) + side++);
+      const std::string queue = std::to_string(queue_number++);
       const std::string log = (log_dir / ("impair-" + h->ns + ".log")).string();
       std::ostringstream delay, jitter, loss;
       delay << imp.delay_ms;
@@ -124,9 +123,8 @@ class NamespacePair {
   }
   const std::string& veth(const Host& h) const { return &h == &a_ ? va_ : vb_; }
   static bool iptables(const Host& h, std::vector<std::string> args) {
-    args.insert(args.begin(), {"/usr/sbin/ip", "netns", "exec", h.ns, "iptables", "-w", "5"});
-    process::ChildProcess p(args, {}, "/dev/null");
-    return p.wait(std::chrono::seconds(10)).value_or(-1) == 0;
+    args.insert(args.begin(), {"netns", "exec", h.ns, "iptables", "-w", "5"});
+    return ip(std::move(args));
   }
   bool fail(const std::string& why) {
     error_ = why;

@@ -5,7 +5,6 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -18,17 +17,16 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TopicDataType.hpp>
 #include <functional>
-#include <mutex>
 #include <thread>
 
 #include "aeroact/process/child_process.hpp"
+#include "round_trips.hpp"
 
 namespace aeroact::bench {
 namespace {
 
 namespace fdds = eprosima::fastdds::dds;
 namespace frtps = eprosima::fastrtps::rtps;
-using Clock = std::chrono::steady_clock;
 
 struct Ping {
   uint32_t seq = 0;
@@ -185,65 +183,22 @@ int bare_fastdds_pong(const BareOptions& o, const std::atomic<bool>& stop) {
 std::vector<double> bare_fastdds_ping(const BareOptions& o, size_t count, const std::string& self) {
   process::ChildProcess pong({self, "--bare-pong", std::to_string(o.payload_bytes), "--domain",
                               std::to_string(o.domain), o.shared_memory ? "--shm" : "--no-shm"});
-  const size_t warmup = std::max<size_t>(count / 10, 10);
-  std::vector<double> rtts;
-  rtts.reserve(count);
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::atomic<uint32_t> next{0};
-  Clock::time_point sent_at;
-  bool done = false;
   Ping ping;
   ping.payload.assign(o.payload_bytes, 0x5a);
-  Endpoint* endpoint = nullptr;
-  auto send = [&](uint32_t seq) {
+  Endpoint* endpoint = nullptr;  // set before the first send (RoundTrips::run)
+  RoundTrips trips(count, [&](uint32_t seq) {
     ping.seq = seq;
-    sent_at = Clock::now();
     endpoint->writer()->write(&ping);
-  };
+  });
   Ping echo;
   Endpoint e(o, "bare_ping", "bare_pong", [&](fdds::DataReader* r) {
     fdds::SampleInfo info;
-    while (r->take_next_sample(&echo, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      const auto now = Clock::now();
-      if (!info.valid_data || !endpoint || echo.seq != next.load()) continue;
-      const uint32_t seq = next.load();
-      if (seq >= warmup) rtts.push_back(std::chrono::duration<double, std::micro>(now - sent_at).count());
-      if (seq + 1 >= warmup + count) {
-        std::lock_guard lock(mutex);
-        done = true;
-        cv.notify_all();
-        continue;
-      }
-      next = seq + 1;
-      send(seq + 1);
-    }
+    while (r->take_next_sample(&echo, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) trips.on_echo(echo.seq);
   });
   if (!e.ok()) return {};
-  const auto deadline = Clock::now() + std::chrono::seconds(20);
-  while (!e.matched()) {
-    if (Clock::now() > deadline) return {};
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the pong side's matching
-  std::unique_lock lock(mutex);
   endpoint = &e;
-  lock.unlock();
-  send(0);
-  lock.lock();
-  const auto limit = Clock::now() + std::chrono::seconds(120);
-  uint32_t last = 0;
-  while (!done && Clock::now() < limit) {
-    if (cv.wait_for(lock, std::chrono::seconds(1), [&] { return done; })) break;
-    if (next.load() == last) {  // a lost first sample, late matching: send the current one again
-      lock.unlock();
-      send(last);
-      lock.lock();
-    }
-    last = next.load();
-  }
-  endpoint = nullptr;
-  return done ? rtts : std::vector<double>{};
+  return trips.run([&] { return e.matched(); });
 }
 
 }  // namespace aeroact::bench

@@ -6,14 +6,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
-#include <mutex>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -23,12 +21,12 @@
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/transport/node.hpp"
 #include "bare_fastdds.hpp"
+#include "round_trips.hpp"
 
 namespace {
 
 using namespace aeroact;
 using transport::Implementation;
-using Clock = std::chrono::steady_clock;
 
 const char* kUsage = R"(usage: aeroact-bench-transport [options]
 
@@ -125,55 +123,16 @@ Stats ping(Implementation impl, uint32_t domain, T sample, size_t count, const s
                               std::to_string(domain), "--network", g_unicast ? "unicast" : "loopback"});
   transport::Node node(options_for(impl, domain, "bench-ping"));
   auto pub = node.create_publisher<T>("ping", bench_qos());
-  const size_t warmup = std::max<size_t>(count / 10, 10);
-  std::vector<double> rtts;
-  rtts.reserve(count);
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::atomic<uint32_t> next{0};
-  Clock::time_point sent_at;
-  bool done = false;
-  auto send = [&](uint32_t seq) {
+  bench::RoundTrips trips(count, [&](uint32_t seq) {
     sample.header().stamp().nanosec(seq);
-    sent_at = Clock::now();
     pub->publish(sample);
-  };
-  auto sub = node.create_subscription<T>("pong", bench_qos(), [&](const T& m, const transport::SampleInfo&) {
-    const auto now = Clock::now();
-    if (m.header().stamp().nanosec() != next.load()) return;  // stale echo
-    const uint32_t seq = next.load();
-    if (seq >= warmup) rtts.push_back(std::chrono::duration<double, std::micro>(now - sent_at).count());
-    if (seq + 1 >= warmup + count) {
-      std::lock_guard lock(mutex);
-      done = true;
-      cv.notify_all();
-      return;
-    }
-    next = seq + 1;
-    send(seq + 1);
   });
-  auto deadline = Clock::now() + std::chrono::seconds(20);
-  while (pub->status().matched < 1 || sub->status().matched < 1) {
-    if (Clock::now() > deadline) return {};
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // let the pong side finish matching
-  // Resend the current ping if nothing came back for a while (a lost first sample, late matching).
-  send(0);
-  std::unique_lock lock(mutex);
-  auto limit = Clock::now() + std::chrono::seconds(120);
-  uint32_t last = 0;
-  while (!done && Clock::now() < limit) {
-    if (cv.wait_for(lock, std::chrono::seconds(1), [&] { return done; })) break;
-    if (next.load() == last) {
-      lock.unlock();
-      send(last);
-      lock.lock();
-    }
-    last = next.load();
-  }
+  auto sub = node.create_subscription<T>("pong", bench_qos(), [&](const T& m, const transport::SampleInfo&) {
+    trips.on_echo(m.header().stamp().nanosec());
+  });
+  const auto rtts = trips.run([&] { return pub->status().matched >= 1 && sub->status().matched >= 1; });
   sub.reset();
-  return done ? percentiles(rtts) : Stats{};
+  return percentiles(rtts);  // n 0: it did not finish
 }
 
 // Runs ddsperf pong + ping at `size` bytes and returns round-trip percentiles (2 x what it prints).
