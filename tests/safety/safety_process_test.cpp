@@ -52,6 +52,18 @@ struct Bench {
     const auto code = cli.wait(std::chrono::seconds(30));
     return Cli{code.value_or(-1), test::read_file(log)};
   }
+  // Arming, retried every 0.5 s for 15 s as deploy/operator_mission.sh does: it is refused until
+  // the monitor has heard the estimator's status and an IMU sample, which under a loaded ctest
+  // -j2 can take longer than a fixed wait. Returns the last answer.
+  Cli arm() {
+    Cli r{};
+    for (int i = 0; i < 30; ++i) {
+      r = operator_cli({"arm"});
+      if (r.code == 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+    return r;
+  }
 };
 
 TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
@@ -65,7 +77,7 @@ TEST(SafetyProcess, OperatorFliesItAndTheMonitorLandsWhenTheEstimatorDies) {
   Cli r = operator_cli({"takeoff"});
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("take-off needs armed"), std::string::npos) << r.output;
-  r = operator_cli({"arm"});
+  r = bench.arm();
   ASSERT_EQ(r.code, 0) << r.output << test::read_file(dir / "safety.log");
   r = operator_cli({"takeoff"});
   ASSERT_EQ(r.code, 0) << r.output;
@@ -98,7 +110,7 @@ TEST(SafetyProcess, AskedToStopInTheAirItLandsFirst) {
                                                            std::map<std::string, std::string>{}, log.string());
     EXPECT_TRUE(process::wait_for_text(log.string(), "ready", std::chrono::seconds(10)));
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // the view and estimator settle
-    Cli r = operator_cli({"arm"});
+    Cli r = bench.arm();
     EXPECT_EQ(r.code, 0) << r.output << test::read_file(log);
     r = operator_cli({"takeoff"});
     EXPECT_EQ(r.code, 0) << r.output;
