@@ -282,6 +282,14 @@ tracker:
     late_tolerance_s: 0.02       # a planned chunk (t_exec set) may start this long after its t_exec; later: refused as late
     anchor: committed            # committed (reference flown at t_obs) | estimated (state the policy saw)
     blend_time_s: 0.2            # switch to a new chunk over this long, continuous in p, v, a
+    # ... or longer, as long as the gap needs to keep what closing it adds to the chunk's own
+    # demands within these peaks (jerk is tilt rate: ~3 rad/s at 30 m/s^3). Up to the chunk's
+    # end; beyond that the chunk is refused as an infeasible switch. (The first chunk after a
+    # hold, planned on top of one that never arrived, starts 0.3 m ahead at 1 m/s: closed over
+    # 0.2 s that asked for 11 m/s^2 and ~190 m/s^3, and the vehicle, tilting at its 8 rad/s rate
+    # limit, overshot to 70 degrees.)
+    blend_max_accel: 4.0         # m/s^2
+    blend_max_jerk: 30.0         # m/s^3
     stop_time_s: 2.0             # when a chunk runs out, brake to rest over this long
     # The clock t_obs is stamped on minus the tracker's, subtracted from t_obs. t_obs is the
     # newest frame's capture stamp: with the camera on the onboard computer (SITL, the reference
@@ -380,6 +388,7 @@ clocksync:
   bins: 8                        # the window's time bins; each keeps its quickest exchange
   step_threshold_s: 0.005        # deviation from the fit that counts towards a clock step
   step_confirmations: 3          # consecutive quick exchanges that confirm one
+  max_drift_ppm: 500             # a fitted drift beyond this is the noise of a short window: clamped
   server:
     inject_offset_s: 0.0         # tests/demonstrations: the server's clock pretends to be off by this
     inject_drift_ppm: 0.0

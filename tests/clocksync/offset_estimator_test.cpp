@@ -15,6 +15,7 @@ using namespace aeroact::clocksync;
 struct Link {
   double offset_s = 0.25, drift = 50e-6;  // server minus client, at client time 0; d/dt
   double forward_s = 0.001, back_s = 0.001, jitter_mean_s = 0;
+  double jitter_uniform = 0;          // each way: its delay times (1 +- this), uniformly (aeroact-link-impair's)
   double step_at_s = -1, step_s = 0;  // server clock jumps at this client time
   std::mt19937_64 rng{3};
 
@@ -23,8 +24,9 @@ struct Link {
   }
   Exchange exchange(double c, double extra_forward = 0) {
     std::exponential_distribution<double> jitter(jitter_mean_s > 0 ? 1.0 / jitter_mean_s : 1e9);
-    const double df = forward_s + (jitter_mean_s > 0 ? jitter(rng) : 0) + extra_forward;
-    const double db = back_s + (jitter_mean_s > 0 ? jitter(rng) : 0);
+    std::uniform_real_distribution<double> spread(1 - jitter_uniform, 1 + jitter_uniform);
+    const double df = forward_s * spread(rng) + (jitter_mean_s > 0 ? jitter(rng) : 0) + extra_forward;
+    const double db = back_s * spread(rng) + (jitter_mean_s > 0 ? jitter(rng) : 0);
     const double arrive = c + df, leave = arrive + 0.0002;
     auto ns = [](double s) { return static_cast<int64_t>(std::llround(s * 1e9)); };
     return {ns(c), ns(arrive + server_minus_client(arrive)), ns(leave + server_minus_client(leave)), ns(leave + db)};
@@ -94,6 +96,37 @@ TEST(OffsetEstimator, SlowOutliersNeitherStepNorShift) {
   bool accepted = true;
   est.add({5'000, 1, 2, 4'000}, &accepted);  // received before it was sent
   EXPECT_FALSE(accepted);
+}
+
+// The 100 ms link of MissionProcess.OverA100msLinkWithTenPercentLossTheStackStaysSafe: 100 ms
+// +- 30 % each way, 10 % of the exchanges lost. Every round trip is within twice the quickest, so
+// asymmetries of up to 30 ms once voted for clock steps (9 in a 40 s flight, the estimate off by
+// 60 ms); and a drift fitted over the first seconds read 35,000 ppm.
+TEST(OffsetEstimator, ALongJitteryLinkIsNoClockStep) {
+  Link link;
+  link.forward_s = link.back_s = 0.1;
+  link.jitter_uniform = 0.3;
+  std::bernoulli_distribution lost(0.1);
+  OffsetEstimator est;
+  double worst = 0, c = 1.0;
+  for (int i = 0; i < 400; ++i, c += 0.1) {
+    if (lost(link.rng)) continue;
+    est.add(link.exchange(c));
+    const auto e = est.estimate(static_cast<int64_t>(c * 1e9));
+    if (!e.valid || c < 5.0) continue;
+    worst = std::max(worst, std::abs(e.offset_s - link.server_minus_client(c)));
+    EXPECT_LE(std::abs(e.drift), 500e-6);
+  }
+  EXPECT_EQ(est.steps(), 0);
+  EXPECT_LT(worst, 0.015) << "after the first 4 s";
+  const auto e = est.estimate(static_cast<int64_t>(c * 1e9));
+  EXPECT_LE(std::abs(e.offset_s - link.server_minus_client(c)), e.uncertainty_s);
+  // A real step of 80 ms on the same link is still found.
+  link.step_at_s = c, link.step_s = 0.08;
+  std::optional<StepReport> step;
+  for (int i = 0; i < 100 && !step; ++i, c += 0.1) step = est.add(link.exchange(c));
+  ASSERT_TRUE(step.has_value());
+  EXPECT_NEAR(step->size_s, 0.08, 0.03);
 }
 
 }  // namespace

@@ -86,4 +86,30 @@ TEST(TrackerClosedLoop, TheOmMpcStaysStableWith20msOfCommandDelay) {
   EXPECT_GT(unmodelled.max_tilt_excess_deg, 30);
 }
 
+// The CI failure of the 100 ms / 10 % loss mission: the first chunk never reached the tracker,
+// the second was planned on top of it (0.3 m ahead at 1 m/s) and reached a tracker holding at
+// rest. Joined over the 0.2 s blend it asked for 11 m/s^2 and ~190 m/s^3; the vehicle, tilting
+// at its rate limit, overshot to 70 degrees and the safety monitor killed it.
+TEST(TrackerClosedLoop, AChunkPlannedOnOneThatNeverArrivedIsJoinedWithinTheVehiclesLimits) {
+  const auto cfg = config::Config::defaults();
+  const auto sim_settings = sim::SimSettings::from_config(cfg);
+  auto settings = tracker::TrackerSettings::from_config(cfg);
+  sim::Delivery lost{0.5, 0.8, true};
+  lost.plan_ahead = true;
+  lost.start_at_rest = true;
+  lost.lose_first = 1;
+  const auto path = sim::line_case(1.2);
+  const auto r = sim::run_tracking(sim_settings, settings, path, lost);
+  EXPECT_FALSE(r.collided);
+  EXPECT_EQ(r.refused, 0) << r.first_refusal;
+  EXPECT_LT(r.max_tilt_deg, 30) << "a start from rest to 1.2 m/s";
+  EXPECT_LT(r.reference_rmse, 0.15) << "the reference is one the vehicle can follow";
+  // With the blend limited only by the chunk limits (12 m/s^2; jerk unlimited), as it was, the
+  // same flight tilts far beyond what it needs (the test can fail).
+  settings.handoff.blend_max_accel = settings.handoff.limits.max_accel;
+  settings.handoff.blend_max_jerk = 1e9;
+  const auto unlimited = sim::run_tracking(sim_settings, settings, path, lost);
+  EXPECT_GT(unlimited.max_tilt_deg, 45);
+}
+
 }  // namespace

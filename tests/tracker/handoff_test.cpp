@@ -50,7 +50,7 @@ ChunkInput chunk_at(double t_obs, uint64_t seq, const tracker::HandoffSettings& 
 // A manager already flying the circle (a first chunk taken at t = 9 s).
 TrajectoryManager flying(const tracker::HandoffSettings& s) {
   TrajectoryManager m(s);
-  m.hold(9.0, circle(9.0).p, 0);
+  m.hold(9.0, circle(9.0).p, 0, circle(9.0).v);
   auto first = chunk_at(9.0, 1, s);
   first.t_obs += s.clock_offset_s;
   EXPECT_TRUE(m.accept(9.0, first).accepted);
@@ -119,7 +119,7 @@ TEST(Handoff, SwitchesAreContinuousInPositionVelocityAcceleration) {
     auto s = settings();
     s.anchor = anchor;
     TrajectoryManager m(s);
-    m.hold(10.0, circle(10.0).p, 0);
+    m.hold(10.0, circle(10.0).p, 0, circle(10.0).v);
     ASSERT_TRUE(m.accept(10.0, chunk_at(10.0, 1, s)).accepted);
     for (int n = 1; n <= 5; ++n) {
       // The next chunk, observed 0.4 s after the last, arriving 0.3 s later; with the estimated
@@ -142,7 +142,7 @@ TEST(Handoff, SwitchesAreContinuousInPositionVelocityAcceleration) {
 TEST(Handoff, RunsOutIntoAStopAndHover) {
   const auto s = settings();
   TrajectoryManager m(s);
-  m.hold(10.0, circle(10.0).p, 0);
+  m.hold(10.0, circle(10.0).p, 0, circle(10.0).v);
   ASSERT_TRUE(m.accept(10.0, chunk_at(10.0, 1, s)).accepted);
   const double end = 10.0 + 2.4, e = 1e-7;
   EXPECT_EQ(m.state(end - 0.01), ReferenceState::Tracking);
@@ -170,7 +170,7 @@ TEST(Handoff, CommittedAnchorKeepsEstimationErrorOutOfTheReference) {
     auto s = settings();
     s.anchor = anchor;
     TrajectoryManager m(s);
-    m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+    m.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
     auto first = chunk_at(9.0, 1, s);
     ASSERT_TRUE(m.accept(9.0, first).accepted);
     const TrajectoryManager before = m;
@@ -257,7 +257,7 @@ TEST(Handoff, PlannedChunksSwitchAtTheirExecutionTimeWithZeroGap) {
   for (double lead : {0.2, 0.8}) {
     TrajectoryManager m(s);
     const auto q0 = circle(9.0);
-    m.hold(9.0, q0.p, q0.yaw);
+    m.hold(9.0, q0.p, q0.yaw, q0.v);
     Sender sender{s, {}};
     // The first chunk after a hold starts where the service saw the vehicle: a blend from the
     // hold point (the circle is moving there).
@@ -291,10 +291,93 @@ TEST(Handoff, PlannedChunksSwitchAtTheirExecutionTimeWithZeroGap) {
   }
 }
 
+// The first chunk never arrived; the second, planned on top of it, reaches a tracker holding at
+// rest 1.3 m behind its plan start (which moves at 1 m/s). It is joined by a blend whose
+// correction stays within blend_max_accel / blend_max_jerk: the 0.2 s blend it once got asked
+// for ~190 m/s^3 (MissionProcess.OverA100msLinkWithTenPercentLossTheStackStaysSafe: tilt 70 deg).
+TEST(Handoff, AChunkPlannedOnALostOneIsJoinedWithinTheBlendLimits) {
+  auto peaks = [](const tracker::HandoffSettings& s, TrajectoryManager* out) {
+    TrajectoryManager m(s);
+    m.hold(9.0, circle(9.0).p, circle(9.0).yaw);  // hovering where the circle starts
+    Sender sender{s, {}};
+    (void)sender.next(9.0, 0.8, 1);  // lost on the link
+    const auto c = sender.next(9.5, 0.8, 2);
+    const auto v = m.accept(9.6, c);
+    EXPECT_TRUE(v.accepted) << v.reason;
+    EXPECT_FALSE(v.reanchored);
+    EXPECT_NEAR(v.plan_mismatch_m, (c.planned->p - circle(9.0).p).norm(), 1e-9);
+    EXPECT_GT(v.plan_mismatch_m, 1.0);
+    EXPECT_LT(v.gap.p + v.gap.v + v.gap.a, 1e-6) << "continuous at the switch";
+    double accel = 0, jerk = 0;
+    for (double t = c.t_exec; t < c.t_exec + 2.4; t += 0.005) {
+      accel = std::max(accel, m.sample(t).a.norm());
+      jerk = std::max(jerk, m.sample(t).j.norm());
+    }
+    if (out) *out = m;
+    return std::make_pair(accel, jerk);
+  };
+  const auto s = settings();
+  TrajectoryManager m(s);
+  const auto [accel, jerk] = peaks(s, &m);
+  // The circle's own demands are 0.33 m/s^2 and 0.11 m/s^3.
+  EXPECT_LT(accel, s.blend_max_accel + 0.34);
+  EXPECT_LT(jerk, s.blend_max_jerk + 0.12);
+  EXPECT_EQ(m.state(10.3 + 0.5), ReferenceState::Blending) << "a longer blend than blend_time_s";
+  // Limited only by the chunk limits, as it was, the same switch asks for far more.
+  auto loose = settings();
+  loose.blend_max_accel = loose.limits.max_accel;
+  loose.blend_max_jerk = 1e9;
+  const auto [loose_accel, loose_jerk] = peaks(loose, nullptr);
+  EXPECT_GT(loose_accel, 2 * s.blend_max_accel);
+  EXPECT_GT(loose_jerk, 3 * s.blend_max_jerk);
+}
+
+// A gap no blend within the limits can close before the chunk runs out. An observation-anchored
+// chunk is refused, with the numbers; a planned one is decoded from our reference (re-anchored).
+TEST(Handoff, AChunkThatCannotBeJoinedWithinTheBlendLimitsIsRefusedOrReanchored) {
+  auto s = settings();
+  s.anchor = tracker::HandoffSettings::Anchor::Estimated;
+  auto observed_at = [&](double speed, double x0) {
+    ChunkInput c;
+    c.sequence = 1;
+    c.t_obs = 9.0;
+    c.observed = trajectory::Anchor{0, Vec3(x0, 0, 1.5), Vec3(speed, 0, 0), Vec3::Zero(), 0};
+    c.rows = trajectory::actions_to_rows(trajectory::encode_chunk(
+        [&](double t) {
+          return trajectory::TrajectoryPoint{Vec3(x0 + speed * t, 0, 1.5), Vec3(speed, 0, 0), Vec3::Zero(), 0};
+        },
+        c.observed, s.spec, s.yaw));
+    return c;
+  };
+  TrajectoryManager m(s);
+  m.hold(9.0, Vec3(0, 0, 1.5), 0);
+  // Seen 0.5 m away at 3 m/s, arriving 1.3 s later: 1.1 s left to join it in.
+  const auto v = m.accept(10.3, observed_at(3.0, 0.5));
+  EXPECT_FALSE(v.accepted);
+  EXPECT_NE(v.reason.find("infeasible switch: closing its gap"), std::string::npos) << v.reason;
+  EXPECT_EQ(m.sample(10.5).p, Vec3(0, 0, 1.5)) << "still holding";
+  // Seen 0.2 m away at 1 m/s, arriving at once: joined.
+  EXPECT_TRUE(m.accept(9.05, observed_at(1.0, 0.2)).accepted);
+
+  // A planned chunk whose start claims 4 m/s where the reference being flown is: re-anchored.
+  const auto p = settings();
+  TrajectoryManager planned(p);
+  planned.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
+  Sender sender{p, {}};
+  ASSERT_TRUE(planned.accept(9.3, sender.next(9.0, 0.8, 1)).accepted);
+  auto fast = sender.next(9.5, 0.8, 2);
+  fast.planned->v += Vec3(4, 0, 0);
+  const auto r = planned.accept(10.0, fast);
+  ASSERT_TRUE(r.accepted) << r.reason;
+  EXPECT_TRUE(r.reanchored);
+  EXPECT_NE(r.reanchor_reason.find("infeasible switch"), std::string::npos) << r.reanchor_reason;
+  EXPECT_LT(r.gap.v, 1e-9);
+}
+
 TEST(Handoff, APlannedChunkArrivingAfterItsExecutionTimeIsRefusedAsLate) {
   const auto s = settings();
   TrajectoryManager m(s);
-  m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+  m.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
   Sender sender{s, {}};
   const auto first = m.accept(9.1, sender.next(9.0, 0.3, 1));
   ASSERT_TRUE(first.accepted) << first.reason;
@@ -356,7 +439,7 @@ TEST(Handoff, RefusesChunksThatAreTooOldLeaveTooLittleOrReplayAnObservation) {
 TEST(Handoff, APlannedChunkThatWouldStartTooLongAfterItsObservationIsRefused) {
   const auto s = settings();
   TrajectoryManager m(s);
-  m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+  m.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
   Sender sender{s, {}};
   // Planned for 1.8 s of latency: fresh on arrival, but it would fly a 1.8 s old observation.
   const auto c = sender.next(9.0, 1.8, 1);
@@ -398,7 +481,7 @@ TEST(Handoff, PredictiveFenceRefusesAChunkIntoTheFloorOrOutOfTheBox) {
   auto small = s;
   small.fence.max.y() = 4.0;
   TrajectoryManager m3(small);
-  m3.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+  m3.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
   v = m3.accept(9.3, chunk_at(9.0, 1, small));  // the circle at t 9..13.4 s: y from 1.5 to 5.6 m
   EXPECT_FALSE(v.accepted);
   EXPECT_NE(v.reason.find("y "), std::string::npos) << v.reason;
@@ -408,7 +491,7 @@ TEST(Handoff, PredictiveFenceRefusesAChunkIntoTheFloorOrOutOfTheBox) {
 TEST(Handoff, AFlippedPlanStartIsRefusedAndOneFarFromOursIsReanchored) {
   const auto s = settings();
   TrajectoryManager m(s);
-  m.hold(9.0, circle(9.0).p, circle(9.0).yaw);
+  m.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
   Sender sender{s, {}};
   ASSERT_TRUE(m.accept(9.3, sender.next(9.0, 0.8, 1)).accepted);
   // The plan start's yaw flipped by 180 deg: its actions would fly in the mirrored frame.

@@ -60,6 +60,8 @@ HandoffSettings HandoffSettings::from_config(const config::Config& cfg) {
   else
     throw config::ConfigError("config key 'tracker.handoff.anchor': '" + anchor + "' is not committed | estimated");
   s.blend_time_s = cfg.get<double>("tracker.handoff.blend_time_s");
+  s.blend_max_accel = config::get_number(cfg, "tracker.handoff.blend_max_accel", config::Bound::Positive);
+  s.blend_max_jerk = config::get_number(cfg, "tracker.handoff.blend_max_jerk", config::Bound::Positive);
   s.stop_time_s = cfg.get<double>("tracker.handoff.stop_time_s");
   s.late_tolerance_s = cfg.get<double>("tracker.handoff.late_tolerance_s");
   if (!(s.late_tolerance_s >= 0))
@@ -86,29 +88,39 @@ HandoffSettings HandoffSettings::from_config(const config::Config& cfg) {
 
 TrajectoryManager::TrajectoryManager(HandoffSettings settings) : settings_(std::move(settings)) {}
 
-bool TrajectoryManager::reanchor_if_far(double now, const Vec3& vehicle_p, double vehicle_yaw) {
+bool TrajectoryManager::reanchor_if_far(double now, const Vec3& vehicle_p, double vehicle_yaw, const Vec3& vehicle_v) {
   if (!holding_ && !active_) return false;
   if ((sample(now).p - vehicle_p).norm() <= settings_.reanchor_distance_m) return false;
-  hold(now, vehicle_p, vehicle_yaw);
+  hold(now, vehicle_p, vehicle_yaw, vehicle_v);
   return true;
 }
 
-void TrajectoryManager::hold(double, const Vec3& p, double yaw) {
+void TrajectoryManager::hold(double t, const Vec3& p, double yaw, const Vec3& v) {
   active_.reset();
   history_.clear();
-  hover_p_ = p;
   hover_yaw_ = yaw;
   holding_ = true;
+  // A moving vehicle is braked to rest (as a chunk's run-out is): a reference at rest where a
+  // vehicle at 2 m/s is would ask for a hard stop, and the next chunk's switch would be judged
+  // against a reference the vehicle is not flying.
+  hold_t_ = t;
+  const double T = v.allFinite() && v.norm() > 1e-3 ? settings_.stop_time_s : 0.0;
+  hover_p_ = T > 0 ? Vec3(p + 0.5 * T * v) : p;
+  hold_end_ = t + T;
+  if (T > 0)
+    hold_brake_ = trajectory::Quintic3D::from_boundary(p, v, Vec3::Zero(), hover_p_, Vec3::Zero(), Vec3::Zero(), T);
 }
 
 trajectory::FlatOutput TrajectoryManager::sample_active(const Active& a, double t) const {
   trajectory::FlatOutput f;
   if (t < a.blend_end) {
-    const auto k = a.blend.sample(std::max(0.0, t - a.switch_t));
-    const double s = std::clamp((t - a.switch_t) / (a.blend_end - a.switch_t), 0.0, 1.0);
-    f.p = k.p, f.v = k.v, f.a = k.a, f.j = k.j;
-    f.yaw = a.blend_yaw0 + s * trajectory::wrap_angle(a.blend_yaw1 - a.blend_yaw0);
-    f.yaw_rate = trajectory::wrap_angle(a.blend_yaw1 - a.blend_yaw0) / (a.blend_end - a.switch_t);
+    // The chunk plus the correction that closes the gap it was switched to with.
+    const auto r = a.reference.sample(t - a.origin);
+    const auto k = a.correction.sample(std::max(0.0, t - a.switch_t));
+    const double T = a.blend_end - a.switch_t, s = std::clamp((t - a.switch_t) / T, 0.0, 1.0);
+    f.p = r.kin.p + k.p, f.v = r.kin.v + k.v, f.a = r.kin.a + k.a, f.j = r.kin.j + k.j;
+    f.yaw = trajectory::wrap_angle(r.yaw + (1 - s) * a.blend_yaw_offset);
+    f.yaw_rate = r.yaw_rate - a.blend_yaw_offset / T;
     return f;
   }
   if (t < a.chunk_end) {
@@ -133,24 +145,24 @@ const TrajectoryManager::Active* TrajectoryManager::active_at(double t) const {
 }
 
 trajectory::FlatOutput TrajectoryManager::sample(double t) const {
-  if (const Active* a = active_at(t)) {
-    auto f = sample_active(*a, t);
-    // Jerk becomes body-rate feedforward: a blend that closes a gap quickly can ask for more than
-    // the vehicle may do, so within a blend it is limited to the configured peak jerk. A chunk's
-    // own reference is never clipped: its p, v, a need the jerk it has.
-    const double j = f.j.norm();
-    if (t < a->blend_end && j > settings_.limits.max_jerk) f.j *= settings_.limits.max_jerk / j;
-    return f;
-  }
+  if (const Active* a = active_at(t)) return sample_active(*a, t);
   trajectory::FlatOutput f;
-  f.p = hover_p_;
+  if (t < hold_end_) {
+    const auto k = hold_brake_.sample(std::max(0.0, t - hold_t_));
+    f.p = k.p, f.v = k.v, f.a = k.a, f.j = k.j;
+  } else {
+    f.p = hover_p_;
+  }
   f.yaw = hover_yaw_;
   return f;
 }
 
 ReferenceState TrajectoryManager::state(double t) const {
   const Active* a = active_at(t);
-  if (!a) return holding_ || active_ ? ReferenceState::Hover : ReferenceState::Idle;
+  if (!a) {
+    if (!holding_ && !active_) return ReferenceState::Idle;
+    return holding_ && t < hold_end_ ? ReferenceState::Decelerating : ReferenceState::Hover;
+  }
   if (t < a->blend_end) return ReferenceState::Blending;
   if (t < a->chunk_end) return ReferenceState::Tracking;
   if (t < a->stop_end) return ReferenceState::Decelerating;
@@ -226,6 +238,8 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
     // re-anchor of ours): its actions are relative, so decode them from where we really are.
     anchor = ours;
     v.reanchored = true;
+    v.reanchor_reason = "plan start " + text(v.plan_mismatch_m) + " m from the committed reference (max " +
+                        text(settings_.plan_start_tolerance_m) + " m)";
   }
   const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
   if (!verdict.ok) {
@@ -239,8 +253,24 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
   if (agrees) {
     a.switch_t = switch_t;
     a.blend_end = switch_t;  // no blend: the reference is continuous at t_exec
-  } else {
-    blend_into(a, switch_t);
+  } else if (!blend_into(a, switch_t)) {
+    // A plan start we cannot join within the blend limits before the chunk runs out (a sender
+    // that believes we fly 3 m/s where we hover) is not trusted either: decoded from ours.
+    if (v.reanchored) {
+      v.reason = blend_refusal(a);
+      return v;
+    }
+    v.reanchor_reason = blend_refusal(a);
+    if (const auto ok = trajectory::validate_chunk(chunk.rows, ours, spec, settings_.yaw, settings_.limits); !ok.ok) {
+      v.reason = invalid_reason(ok);
+      return v;
+    }
+    a = decoded(chunk, ours, t_obs, t_exec);
+    v.reanchored = true;
+    if (!blend_into(a, switch_t)) {
+      v.reason = blend_refusal(a);
+      return v;
+    }
   }
   if (v.reason = refusal(a); !v.reason.empty()) return v;
   return install(std::move(a), v);
@@ -289,22 +319,44 @@ std::string TrajectoryManager::refusal(const Active& a) const {
   return "";
 }
 
-void TrajectoryManager::blend_into(Active& a, double t0) const {
-  // Blend from the reference being flown at t0 to the new one at the end of the blend. A large
-  // gap (a late chunk whose plan has moved on, an estimate far from the reference) gets a longer
-  // blend, so that the blend itself stays within the vehicle's acceleration limit.
+std::string TrajectoryManager::blend_refusal(const Active& a) const {
+  const auto gap = a.correction.sample(0);
+  return "infeasible switch: closing its gap to the reference being flown (" + text(gap.p.norm()) + " m, " +
+         text(gap.v.norm()) + " m/s, " + text(gap.a.norm()) + " m/s^2) adds " + text(a.blend_peak_accel) +
+         " m/s^2 and " + text(a.blend_peak_jerk) + " m/s^3 even over " + text(a.blend_end - a.switch_t) +
+         " s (limits " + text(settings_.blend_max_accel) + " m/s^2, " + text(settings_.blend_max_jerk) + " m/s^3)";
+}
+
+bool TrajectoryManager::blend_into(Active& a, double t0) const {
+  // The new chunk is flown from t0 with a correction: a quintic from the gap between the
+  // reference being flown and the chunk at t0 (p, v, a) to zero at the end of the blend, so the
+  // reference is continuous in p, v and a and is the chunk's own after the blend. A large gap
+  // (the first chunk after a hold planned on top of one that never arrived, a late chunk whose
+  // plan has moved on, an estimate far from the reference) gets a longer blend, so that the
+  // correction stays within what a switch may add to the chunk's own demands: acceleration and
+  // jerk (jerk is tilt rate: closing a 1 m/s gap in 0.2 s asks for ~200 m/s^3, which the MPC,
+  // tilting at its 8 rad/s rate limit, overshot to a 70 degree tilt).
   const auto from = sample(t0);
+  const auto at = a.reference.sample(t0 - a.origin);
   a.switch_t = t0;
+  a.blend_yaw_offset = trajectory::wrap_angle(from.yaw - at.yaw);
   const double longest = a.chunk_end - t0;
-  for (double T = std::min(settings_.blend_time_s, longest);; T = std::min(1.5 * T, longest)) {
+  for (double T = std::min(settings_.blend_time_s, longest);; T = std::min(1.2 * T, longest)) {
     a.blend_end = t0 + T;
-    const auto to = a.reference.sample(a.blend_end - a.origin);
-    a.blend = trajectory::Quintic3D::from_boundary(from.p, from.v, from.a, to.kin.p, to.kin.v, to.kin.a, T);
-    a.blend_yaw0 = from.yaw;
-    a.blend_yaw1 = to.yaw;
-    double peak = 0;
-    for (int i = 0; i <= 16; ++i) peak = std::max(peak, a.blend.sample(T * i / 16.0).a.norm());
-    if (peak <= settings_.limits.max_accel || T >= longest) break;
+    a.correction = trajectory::Quintic3D::from_boundary(from.p - at.kin.p, from.v - at.kin.v, from.a - at.kin.a,
+                                                        Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), T);
+    // What closing the gap adds to the chunk's own demands: no more acceleration than the gap
+    // itself starts with or the blend limit, no more jerk than the limit.
+    a.blend_peak_accel = a.blend_peak_jerk = 0;
+    for (int i = 0; i <= 32; ++i) {
+      const auto k = a.correction.sample(T * i / 32.0);
+      a.blend_peak_accel = std::max(a.blend_peak_accel, k.a.norm());
+      a.blend_peak_jerk = std::max(a.blend_peak_jerk, k.j.norm());
+    }
+    const bool within = a.blend_peak_accel <= std::max(settings_.blend_max_accel, (from.a - at.kin.a).norm()) + 1e-9 &&
+                        a.blend_peak_jerk <= settings_.blend_max_jerk;
+    if (within) return true;
+    if (T >= longest) return false;
   }
 }
 
@@ -378,7 +430,10 @@ HandoffVerdict TrajectoryManager::accept(double now, const ChunkInput& chunk) {
   Active a = decoded(chunk, anchor, t_obs, t_obs);
   v.skipped_actions = static_cast<int>(std::floor((now - t_obs) / spec.t_data));
   v.skipped_actions = std::clamp(v.skipped_actions, 0, static_cast<int>(spec.num_actions));
-  blend_into(a, now);
+  if (!blend_into(a, now)) {
+    v.reason = blend_refusal(a);
+    return v;
+  }
   if (v.reason = refusal(a); !v.reason.empty()) return v;
   return install(std::move(a), v);
 }

@@ -53,7 +53,7 @@ void TrackerNode::on_mode(const aeroact_msgs::msg::FlightMode& msg) {
   const bool policy = mode_ == aeroact_msgs::msg::FlightMode_Constants::POLICY;
   if (policy && !in_control_ && state_) {
     // Take over where the vehicle is; chunks move it from there.
-    tracker_.manager().hold(last_state_t_, state_->p, state_yaw_);
+    tracker_.manager().hold(last_state_t_, state_->p, state_yaw_, state_->v);
     log::info(kLog, "in control (policy mode), holding at the current position until the first chunk");
   }
   if (!policy && in_control_) log::info(kLog, "control handed back (mode ", static_cast<int>(mode_), ")");
@@ -156,7 +156,7 @@ void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg, const tran
     reason = precheck(msg);
   }
   if (reason.empty()) {
-    if (state_ && tracker_.manager().reanchor_if_far(now, state_->p, state_yaw_))
+    if (state_ && tracker_.manager().reanchor_if_far(now, state_->p, state_yaw_, state_->v))
       log::warn(kLog, "the vehicle is more than ", tracker_.settings().handoff.reanchor_distance_m,
                 " m from its reference: holding where it is; chunk ", msg.sequence_number(), " starts there");
     const ChunkInput c = chunk_input(msg);
@@ -167,7 +167,7 @@ void TrackerNode::on_chunk(const aeroact_msgs::msg::ActionChunk& msg, const tran
       if (pending_reports_.size() > 64) pending_reports_.pop_front();
       log::debug(kLog, "chunk ", c.sequence, " accepted (switch in ", v.switch_t - now, " s, ", v.skipped_actions,
                  " actions already past, plan start ", v.plan_mismatch_m, " m from the committed reference",
-                 v.reanchored ? ": re-anchored on it" : "", ")");
+                 v.reanchored ? ": re-anchored on it, " + v.reanchor_reason : std::string(), ")");
       return;
     }
     reason = v.reason;
@@ -200,7 +200,7 @@ void TrackerNode::on_state(const aeroact_msgs::msg::StateSnapshot& msg) {
   state_yaw_ = trajectory::heading_of(s.R);
   last_state_t_ = t;
   if (!in_control_ && mode_ == aeroact_msgs::msg::FlightMode_Constants::POLICY) {
-    tracker_.manager().hold(t, s.p, state_yaw_);
+    tracker_.manager().hold(t, s.p, state_yaw_, s.v);
     in_control_ = true;
   }
   if (t - last_step_t_ < 1.0 / tracker_.settings().rate_hz - 1e-6) return;

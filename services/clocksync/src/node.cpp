@@ -21,6 +21,7 @@ ClockSyncSettings ClockSyncSettings::from_config(const config::Config& cfg) {
   s.estimator.window_s = config::get_number(cfg, b + "window_s", Bound::Positive);
   s.estimator.bins = static_cast<int>(config::get_number(cfg, b + "bins", Bound::Positive));
   s.estimator.step_threshold_s = config::get_number(cfg, b + "step_threshold_s", Bound::Positive);
+  s.estimator.max_drift = 1e-6 * config::get_number(cfg, b + "max_drift_ppm", Bound::Positive);
   s.estimator.step_confirmations = static_cast<int>(config::get_number(cfg, b + "step_confirmations", Bound::Positive));
   s.inject_offset_s = config::get_number(cfg, b + "server.inject_offset_s");
   s.inject_drift_ppm = config::get_number(cfg, b + "server.inject_drift_ppm");

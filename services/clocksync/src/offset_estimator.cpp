@@ -26,7 +26,8 @@ std::optional<StepReport> OffsetEstimator::add(const Exchange& e, bool* accepted
     const double deviation = e.offset_s() - predicted;
     // Only quick exchanges vote: a slow one is off by its asymmetry, not by a step.
     const bool quick = e.delay_s() <= 2 * min_delay_ + 1e-4;
-    if (quick && std::abs(deviation) > settings_.step_threshold_s + residual_) {
+    const double asymmetry = 0.5 * std::max(0.0, e.delay_s() - min_delay_);
+    if (quick && std::abs(deviation) > settings_.step_threshold_s + residual_ + asymmetry) {
       pending_step_size_ = deviation;
       if (++pending_step_ >= settings_.step_confirmations) {
         step = StepReport{e.t4_ns, pending_step_size_};
@@ -74,7 +75,7 @@ void OffsetEstimator::refit() {
   double sxx = 0, sxy = 0;
   for (const auto& [x, y] : pts) sxx += (x - mx) * (x - mx), sxy += (x - mx) * (y - my);
   // Drift needs a time base: with all points at (nearly) one instant it stays 0.
-  drift_ = pts.size() >= 2 && sxx > 1.0 ? sxy / sxx : 0.0;
+  drift_ = pts.size() >= 2 && sxx > 1.0 ? std::clamp(sxy / sxx, -settings_.max_drift, settings_.max_drift) : 0.0;
   offset_ = my - drift_ * mx;
   double r2 = 0;
   for (const auto& [x, y] : pts) r2 += std::pow(y - (offset_ + drift_ * x), 2);

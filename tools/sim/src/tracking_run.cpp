@@ -44,6 +44,17 @@ PathCase circle_case(double speed, double radius, double duration) {
           duration};
 }
 
+PathCase line_case(double speed, double duration) {
+  return {"line " + std::to_string(speed).substr(0, 3) + " m/s",
+          [=](double t) {
+            trajectory::TrajectoryPoint q;
+            q.p = Vec3(speed * t, 0, 1.5);
+            q.v = Vec3(speed, 0, 0);
+            return q;
+          },
+          duration};
+}
+
 PathCase figure8_case(double speed, double duration) {
   const double a = 3.0, w = speed / (a * 1.2);  // mean speed ~ speed
   return {"figure-8 " + std::to_string(speed).substr(0, 3) + " m/s",
@@ -106,9 +117,10 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   e.scene.objects.push_back(far);
   e.target = "far";
   Simulator sim(sim_settings, e);
-  sim.mutable_truth().v = p0.v;  // already moving along the path, as a policy hand-over mid-flight
+  if (!delivery.start_at_rest) sim.mutable_truth().v = p0.v;  // moving along the path: a hand-over mid-flight
   tracker::Tracker tracker(tracker_settings);
-  tracker.manager().hold(0, e.start_position, p0.yaw);  // the tracker takes over where the vehicle is
+  // The tracker takes over where the vehicle is, braking it to rest until the first chunk.
+  tracker.manager().hold(0, e.start_position, p0.yaw, sim.truth().v);
   tracker::DelayedDelivery delivered;
   std::optional<trajectory::SentChunk> last_sent;
   const auto& spec = tracker_settings.handoff.spec;
@@ -121,14 +133,14 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
   std::deque<Pending> commands;
   int n = 0;
   long tick = 0;
+  uint64_t sent = 0;
   const double dt = 1.0 / tracker_settings.rate_hz;
   while (sim.time() < path.duration - 1e-9 && !sim.events().terminated) {
     const double t = sim.time();
     if (delivery.period > 0 && t + 1e-9 >= next_observation) {
       // The stand-in policy: the path's plan from now, in the frame of the observed vehicle.
       tracker::ChunkInput c;
-      c.sequence =
-          static_cast<uint64_t>(delivered.accepted + delivered.refused + static_cast<int>(delivered.in_flight()) + 1);
+      c.sequence = ++sent;
       c.t_obs = t;
       const double yaw = trajectory::heading_of(sim.truth().q.toRotationMatrix());
       // Like a closed-loop policy it plans from where it sees the vehicle: the path plus the
@@ -167,7 +179,7 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       }
       c.observed.p = sim.truth().p, c.observed.v = sim.truth().v, c.observed.a = sim.acceleration();
       c.observed.yaw = yaw;
-      delivered.send(t + delivery.latency, c);
+      if (sent > static_cast<uint64_t>(delivery.lose_first)) delivered.send(t + delivery.latency, c);
       next_observation += delivery.period;
     }
     delivered.deliver(t, tracker.manager(), delivery.compensate);
@@ -195,6 +207,8 @@ TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::Trac
       commands.pop_front();
     }
     sim.advance_to(tick * dt);
+    const double tilt_now = std::acos(std::clamp((sim.truth().q * Vec3::UnitZ()).z(), -1.0, 1.0));
+    r.max_tilt_deg = std::max(r.max_tilt_deg, tilt_now * 180 / M_PI);
     if (sim.time() >= 1.0) {
       const auto ref = tracker.manager().sample(sim.time());
       const Vec3 thrust_dir = (delivery.period > 0 ? ref.a : direct(sim.time()).a) + Vec3(0, 0, sim_settings.gravity);

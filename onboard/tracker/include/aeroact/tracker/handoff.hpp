@@ -20,10 +20,12 @@
 //     reference that was being flown at t_obs (so consecutive chunks agree where they overlap);
 //     `estimated` from the state the policy saw (the chunk's StateSnapshot). The local frame's
 //     yaw is the observed one in both: the actions are expressed in it.
-//   - Switch: the new reference is joined to the one being flown by a quintic over blend_time_s
-//     (longer when the gap needs it to stay within the acceleration limit) from the old
-//     reference's (p, v, a) at the switch to the new one's at the end of the blend: position,
-//     velocity and acceleration are continuous.
+//   - Switch: the new chunk is flown from the switch plus a correction that closes the gap to
+//     the reference being flown (a quintic from the gap in p, v, a to zero over blend_time_s):
+//     position, velocity and acceleration are continuous, and after the blend the reference is
+//     the chunk's own. A gap that cannot be closed within blend_max_accel and blend_max_jerk
+//     added to the chunk's own (jerk is tilt rate) gets a longer blend, up to the chunk's end; a
+//     chunk that cannot be joined within them even then is refused (an infeasible switch).
 //   - Run-out: after the chunk's last action window the reference brakes to rest over
 //     stop_time_s (a quintic to zero velocity and acceleration) and then hovers.
 //   - Refused, each with the rule it broke (well-formed but wrong input included): a chunk that
@@ -33,7 +35,8 @@
 //     frame); one whose reference, brake included, leaves the fence or goes below its floor
 //     clearance (the predictive check: a chunk that flies into the floor never starts). A plan
 //     start more than plan_start_tolerance_m from our committed reference is not trusted: the
-//     chunk is decoded from ours (re-anchored).
+//     chunk is decoded from ours (re-anchored); so is one the blend cannot join within its
+//     limits before the chunk runs out.
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,6 +67,8 @@ struct Fence {
 struct HandoffSettings {
   enum class Anchor { Committed, Estimated } anchor = Anchor::Committed;
   double blend_time_s = 0.2;
+  double blend_max_accel = 4.0;  // m/s^2, peak the blend adds to the chunk's own
+  double blend_max_jerk = 30.0;  // m/s^3, peak the blend adds to the chunk's own
   double stop_time_s = 2.0;
   double late_tolerance_s = 0.02;  // a planned chunk may switch this long after its t_exec
   // t_obs's clock minus ours: 0 when the camera stamps frames on our (onboard) clock.
@@ -102,8 +107,9 @@ struct HandoffVerdict {
   bool late = false;        // refused for arriving after its t_exec
   double switch_t = 0;      // when it becomes the reference (ours)
   SwitchGap gap;
-  double plan_mismatch_m = 0;  // |plan start the service used - committed reference at t_exec|
-  bool reanchored = false;     // decoded from our committed reference, not the sender's plan start
+  double plan_mismatch_m = 0;   // |plan start the service used - committed reference at t_exec|
+  bool reanchored = false;      // decoded from our committed reference, not the sender's plan start
+  std::string reanchor_reason;  // why: too far, or a gap no blend within the limits closes
 };
 
 enum class ReferenceState { Idle, Blending, Tracking, Decelerating, Hover };
@@ -113,13 +119,14 @@ class TrajectoryManager {
  public:
   explicit TrajectoryManager(HandoffSettings settings);
 
-  // Hover at a point (when the tracker takes over, e.g. entering policy mode).
-  void hold(double t, const Vec3& p, double yaw);
+  // Hover at a point (when the tracker takes over, e.g. entering policy mode); a vehicle moving
+  // at v is braked to rest over stop_time_s first, 0.5 stop_time_s v further on.
+  void hold(double t, const Vec3& p, double yaw, const Vec3& v = Vec3::Zero());
   HandoffVerdict accept(double now, const ChunkInput& chunk);
   // Before a chunk: a vehicle more than reanchor_distance_m from the reference it should be on
   // (pushed off, stuck, a reference it cannot follow) must not have chunks chained onto that
   // reference: it holds where the vehicle is, and the next chunk starts there. True if it did.
-  bool reanchor_if_far(double now, const Vec3& vehicle_p, double vehicle_yaw);
+  bool reanchor_if_far(double now, const Vec3& vehicle_p, double vehicle_yaw, const Vec3& vehicle_v = Vec3::Zero());
 
   trajectory::FlatOutput sample(double t) const;
   ReferenceState state(double t) const;
@@ -136,8 +143,9 @@ class TrajectoryManager {
     double origin = 0;  // ours: t_exec, or t_obs for an observation-anchored chunk
     trajectory::ChunkReference reference;
     double switch_t = 0, blend_end = 0;
-    trajectory::Quintic3D blend;
-    double blend_yaw0 = 0, blend_yaw1 = 0;
+    trajectory::Quintic3D correction;                  // added to the chunk over [switch_t, blend_end): gap -> 0
+    double blend_yaw_offset = 0;                       // likewise the yaw's, closed linearly
+    double blend_peak_accel = 0, blend_peak_jerk = 0;  // of the correction
     double chunk_end = 0, stop_end = 0;
     trajectory::Quintic3D stop;
     double stop_yaw = 0;
@@ -149,8 +157,10 @@ class TrajectoryManager {
   // Adds the brake to rest after the chunk's last action window and installs `a` (switch_t set)
   // as the newest chunk; returns v accepted, with the switch's time and gap.
   HandoffVerdict install(Active a, HandoffVerdict v);
-  // Joins `a` to the reference being flown at t0 (its switch) by a quintic blend.
-  void blend_into(Active& a, double t0) const;
+  // Joins `a` to the reference being flown at t0 (its switch) by a quintic blend, the shortest
+  // from blend_time_s up that keeps within the blend limits; false when even the longest does not.
+  bool blend_into(Active& a, double t0) const;
+  std::string blend_refusal(const Active& a) const;  // why blend_into failed, with the numbers
   // The refusal (empty: none) of `a`, switching at its switch_t: too old, too little left, or a
   // reference (blend, chunk and brake) that leaves the fence.
   std::string refusal(const Active& a) const;
@@ -162,7 +172,9 @@ class TrajectoryManager {
   HandoffSettings settings_;
   std::optional<Active> active_;
   std::vector<Active> history_;
-  Vec3 hover_p_ = Vec3::Zero();
+  Vec3 hover_p_ = Vec3::Zero();  // where the hold comes to rest
+  double hold_t_ = 0, hold_end_ = 0;
+  trajectory::Quintic3D hold_brake_;  // over [hold_t_, hold_end_): a moving vehicle braked to rest
   double hover_yaw_ = 0;
   bool holding_ = false;
 };

@@ -7,9 +7,12 @@
 // exchanges are trusted (min-RTT filtering): the window is cut into bins by time, each bin keeps
 // its lowest-delay exchange, and a line offset(t) = offset + drift (t - t_ref) is fitted through
 // those. The uncertainty is the larger of half the minimum round trip (the asymmetry bound) and
-// the fit's residual. An exchange that disagrees with the fit beyond the step threshold, with a
-// quick round trip, `step_confirmations` times in a row is a clock step: the window restarts
-// from it and the step is reported.
+// the fit's residual. An exchange that disagrees with the fit beyond the step threshold plus
+// what its own round trip's excess over the quickest can explain (half of it: the asymmetry it
+// may carry), with a quick round trip, `step_confirmations` times in a row is a clock step: the
+// window restarts from it and the step is reported. (On a 100 ms link with 30 % jitter every
+// exchange is within twice the quickest, and asymmetries of 30 ms once voted for steps that
+// never happened.) A drift beyond max_drift is noise of a short window, not a clock: clamped.
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -27,7 +30,8 @@ struct EstimatorSettings {
   int bins = 8;
   double step_threshold_s = 0.005;  // deviation from the fit that counts towards a step
   int step_confirmations = 3;
-  int min_samples = 3;  // before the first estimate
+  double max_drift = 500e-6;  // crystal clocks drift tens of ppm; NTP slews at most 500 ppm
+  int min_samples = 3;        // before the first estimate
 };
 
 struct OffsetEstimate {

@@ -21,6 +21,7 @@ struct PathCase {
 // Hover, circle, figure-8 and random smooth paths (seeded) at a given speed.
 PathCase hover_case(double duration = 8);
 PathCase circle_case(double speed, double radius = 2.0, double duration = 12);
+PathCase line_case(double speed, double duration = 8);  // straight along +x, 1.5 m up (a search's dash)
 PathCase figure8_case(double speed, double duration = 16);
 PathCase random_case(double speed, uint64_t seed, double duration = 12);
 
@@ -39,6 +40,12 @@ struct Delivery {
   // Each control command reaches the flight controller this long after it was computed (the
   // transport and the safety monitor's forwarding in the live stack).
   double command_delay_s = 0;
+  // The first this many chunks are planned (the stand-in chains the next onto them) but never
+  // arrive: lost on the link, sent before the tracker's reader matched.
+  int lose_first = 0;
+  // The vehicle starts hovering where the path starts (a hand-over from a hover) instead of
+  // already moving along it.
+  bool start_at_rest = false;
 };
 
 struct TrackingResult {
@@ -53,6 +60,7 @@ struct TrackingResult {
   // Attitude: the largest tilt beyond what the reference demands (the tilt of its a + g), and the
   // RMS body rate about x and y, after the first second - a limit cycle shows in both.
   double max_tilt_excess_deg = 0, rms_roll_pitch_rate = 0;
+  double max_tilt_deg = 0;  // the vehicle's largest tilt, from the start
 };
 
 TrackingResult run_tracking(const SimSettings& sim_settings, const tracker::TrackerSettings& tracker_settings,
