@@ -2,6 +2,8 @@
 // follow references; chunks delivered with latency are followed when compensated.
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "aeroact/config/config.hpp"
 #include "aeroact/sim/tracking_run.hpp"
 
@@ -110,6 +112,9 @@ TEST(TrackerClosedLoop, AChunkPlannedOnOneThatNeverArrivedIsJoinedWithinTheVehic
   settings.handoff.blend_max_jerk = 1e9;
   const auto unlimited = sim::run_tracking(sim_settings, settings, path, lost);
   EXPECT_GT(unlimited.max_tilt_deg, 45);
+  std::cout << "first chunk lost: max tilt " << r.max_tilt_deg << " deg, reference RMSE " << r.reference_rmse
+            << " m; with the blend as it was: " << unlimited.max_tilt_deg << " deg, " << unlimited.reference_rmse
+            << " m\n";
 }
 
 }  // namespace
