@@ -220,7 +220,7 @@ target_link_libraries(faults_tests PRIVATE aeroact_trajectory_config aeroact_fau
 gtest_discover_tests(faults_tests DISCOVERY_TIMEOUT 60)
 set(AEROACT_FAULT_CASES baseline inference_killed_restarted inference_killed inference_stopped tracker_killed
   tracker_stopped estimator_killed safety_killed mocap_dropout_0.2s mocap_dropout_1s mocap_lost hostile_chunks
-  operator_misuse host_freeze inference_crash_loop)
+  operator_misuse host_freeze inference_crash_loop safety_killed_restarted)
 set(domain 170)
 foreach(case ${AEROACT_FAULT_CASES})
   add_test(NAME FaultMatrix.${case}

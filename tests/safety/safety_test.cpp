@@ -358,6 +358,32 @@ TEST(Safety, StartsInHoverForAirborneSitlEpisodes) {
 
 }  // namespace
 
+// A monitor restarted in the air (its process died mid-flight; the launcher or systemd started a
+// new one) starts disarmed. It sends nothing until a pose says where the vehicle is - a disarm
+// then would drop a vehicle the FC's failsafe is still carrying - and holds where it is.
+TEST(Safety, AMonitorRestartedInTheAirHoldsInsteadOfDisarming) {
+  Rig rig({}, /*airborne=*/true);
+  ASSERT_EQ(rig.monitor->mode(), Mode::Disarmed);
+  rig.feed_mocap = false;
+  rig.run(0.2);
+  EXPECT_EQ(rig.commands_sent, 0) << "nothing before a pose";
+  EXPECT_EQ(rig.monitor->mode(), Mode::Disarmed);
+  rig.feed_mocap = true;
+  rig.run(0.3);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hold) << rig.monitor->reason();
+  EXPECT_NE(rig.monitor->reason().find("started with the vehicle airborne"), std::string::npos)
+      << rig.monitor->reason();
+  rig.run(3.0);
+  EXPECT_GT(rig.sim->truth().p.z(), 0.9) << "held in the air";
+  EXPECT_FALSE(rig.sim->events().collided);
+  // On the ground the same start is an ordinary disarmed one, sending disarms.
+  Rig ground;
+  ground.run(0.3);
+  EXPECT_EQ(ground.monitor->mode(), Mode::Disarmed);
+  EXPECT_GT(ground.commands_sent, 20);
+  EXPECT_TRUE(ground.op(OperatorRequest::Arm).accepted);
+}
+
 TEST(Safety, ForwardingOnReceiptSendsTheTrackersCommandOnceAndOnlyInPolicy) {
   Rig rig;
   rig.monitor->set_forward_on_receipt(true);

@@ -138,6 +138,7 @@ SafetyMonitor::SafetyMonitor(SafetySettings settings)
       mode_(settings_.initial_mode),
       previous_mode_(settings_.initial_mode) {
   reason_ = std::string("initial mode ") + to_string(mode_);
+  ground_known_ = mode_ != Mode::Disarmed;  // an airborne start (hover) is configured as one
 }
 
 bool SafetyMonitor::land_before_stopping(double t) {
@@ -513,6 +514,24 @@ StepResult SafetyMonitor::step(double t) {
   check_triggers(t, s);
   trajectory::FlatOutput ref;
   ref.yaw = yaw_;
+  if (mode_ == Mode::Disarmed && !ground_known_) {
+    // A monitor that starts disarmed (a restart: systemd, the launcher) does not know that the
+    // vehicle is on the ground: a disarm sent to one in the air (in the FC's failsafe after the
+    // monitor it replaces died) drops it. Nothing is sent until a pose says where it is; one above
+    // the arming height holds there instead.
+    if (!s.initialized) {
+      out.mode_changed = mode_ != before;
+      return out;
+    }
+    ground_known_ = true;
+    if (measured.p.z() > settings_.arm_max_height) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "started with the vehicle airborne (z " << measured.p.z() << " m, " << measured.v.norm()
+          << " m/s; a restart in flight): holding where it is";
+      transition(t, Mode::Hold, why.str());
+    }
+  }
   switch (mode_) {
     case Mode::Disarmed:
     case Mode::Killed:

@@ -108,6 +108,20 @@ std::vector<Case> default_matrix() {
         ->launch_vars = {{"safety_on_exit", "ignore"}};
   }
   {
+    // Restarted in the air (the launcher here; systemd restarts the whole onboard launch on a
+    // real aircraft): the new monitor starts disarmed, and a disarm sent then would drop the
+    // vehicle out of the FC's failsafe descent. It sends nothing until a pose says where the
+    // vehicle is, then holds there (the operator lands it). It starts in "disarmed", so no
+    // transition leaves "policy": no failsafe to judge, the reason is.
+    Expect e = expect({"policy", "hold", "land", "disarmed"}, "", 0);
+    e.no_mode = {"killed"};
+    e.reasons = {"started with the vehicle airborne"};
+    e.min_restarts = 1;
+    add("safety_killed_restarted", "SIGKILL the safety monitor; the launcher restarts it in the air",
+        fault(FaultKind::Kill, "safety"), e)
+        ->launch_vars = {{"safety_on_exit", "restart"}};
+  }
+  {
     Expect e = nominal;
     add("mocap_dropout_0.2s", "the mocap stream stops for 0.2 s (below the 0.3 s timeout)",
         fault(FaultKind::MocapDropout, "", 4, 0.2), e);

@@ -190,6 +190,7 @@ class SafetyMonitor {
   double impact_t_ = -1e9, rest_since_ = -1;
   bool estimator_lost_ = true;
   bool started_ = false;
+  bool ground_known_ = false;  // a pose has said whether a monitor started disarmed is on the ground
   bool hold_planned_ = false;  // segment_ holds a plan (takeoff or hold)
   double reference_age_ = 0;
   std::optional<TrackerCommandInput> tracker_command_;
