@@ -15,6 +15,10 @@ if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# The onboard computer's share alone (deploy/arm64/build.sh: the arm64 cross-build): the shared
+# runtime, the onboard processes, the launcher, clock sync and their unit tests.
+option(AEROACT_ONBOARD_ONLY "build only what runs on the onboard computer" OFF)
+
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(CycloneDDS REQUIRED)
@@ -35,6 +39,8 @@ enable_testing()
 
 add_subdirectory(services)
 add_subdirectory(onboard)
-add_subdirectory(offboard)
+if(NOT AEROACT_ONBOARD_ONLY)
+  add_subdirectory(offboard)
+endif()
 add_subdirectory(tools)
 add_subdirectory(tests)

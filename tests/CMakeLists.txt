@@ -9,6 +9,50 @@ include(GoogleTest)
 add_library(aeroact_test_support STATIC support/src/test_files.cpp)
 target_include_directories(aeroact_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aeroact_test_support PUBLIC GTest::gtest_main PRIVATE aeroact_warnings)
+
+# The onboard computer's unit tests first: with AEROACT_ONBOARD_ONLY (the arm64 cross-build,
+# deploy/arm64/build.sh) they are all there is, run under qemu-user.
+add_executable(config_tests config/config_test.cpp)
+target_link_libraries(config_tests PRIVATE aeroact_config aeroact_control_config aeroact_transport aeroact_time aeroact_test_support aeroact_warnings)
+gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(trajectory_tests trajectory/quintic_frames_test.cpp trajectory/chunk_test.cpp
+  trajectory/flatness_validity_test.cpp)
+target_link_libraries(trajectory_tests PRIVATE aeroact_trajectory_config aeroact_trajectory aeroact_config aeroact_test_support aeroact_warnings)
+gtest_discover_tests(trajectory_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(estimation_tests estimation/estimator_test.cpp)
+target_link_libraries(estimation_tests PRIVATE aeroact_estimation aeroact_sim aeroact_config aeroact_test_support
+  aeroact_warnings)
+target_compile_definitions(estimation_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+gtest_discover_tests(estimation_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(safety_tests safety/safety_test.cpp)
+target_link_libraries(safety_tests PRIVATE aeroact_safety aeroact_sim aeroact_config aeroact_test_support aeroact_warnings)
+gtest_discover_tests(safety_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(tracker_tests tracker/handoff_test.cpp tracker/closed_loop_test.cpp)
+target_link_libraries(tracker_tests PRIVATE aeroact_tracker aeroact_sim_tracking aeroact_config aeroact_test_support aeroact_warnings)
+gtest_discover_tests(tracker_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(clocksync_tests clocksync/offset_estimator_test.cpp)
+target_link_libraries(clocksync_tests PRIVATE aeroact_clocksync aeroact_test_support aeroact_warnings)
+gtest_discover_tests(clocksync_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(mocap_tests mocap/natnet_codec_test.cpp mocap/server_clock_axes_test.cpp mocap/vrpn_codec_test.cpp)
+target_link_libraries(mocap_tests PRIVATE aeroact_mocap aeroact_mocap_node aeroact_test_support aeroact_warnings)
+target_compile_definitions(mocap_tests PRIVATE AEROACT_NATNET_DATA="${CMAKE_CURRENT_SOURCE_DIR}/mocap/data/natnet-v3/test_data")
+gtest_discover_tests(mocap_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(fc_tests fc/msp_test.cpp fc/crsf_test.cpp fc/px4_test.cpp)
+target_link_libraries(fc_tests PRIVATE aeroact_fc aeroact_px4_messages aeroact_transport aeroact_time
+  aeroact_test_support aeroact_warnings)
+gtest_discover_tests(fc_tests DISCOVERY_TIMEOUT 60)
+
+if(AEROACT_ONBOARD_ONLY)
+  return()
+endif()
+
 add_executable(transport_tests
   transport/cdr_test.cpp
   transport/naming_test.cpp
@@ -23,15 +67,6 @@ target_compile_definitions(transport_tests PRIVATE AEROACT_DDS_PEER="$<TARGET_FI
   AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(transport_tests aeroact-dds-peer)
 gtest_discover_tests(transport_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
-
-add_executable(config_tests config/config_test.cpp)
-target_link_libraries(config_tests PRIVATE aeroact_config aeroact_control_config aeroact_transport aeroact_time aeroact_test_support aeroact_warnings)
-gtest_discover_tests(config_tests DISCOVERY_TIMEOUT 60)
-
-add_executable(trajectory_tests trajectory/quintic_frames_test.cpp trajectory/chunk_test.cpp
-  trajectory/flatness_validity_test.cpp)
-target_link_libraries(trajectory_tests PRIVATE aeroact_trajectory_config aeroact_trajectory aeroact_config aeroact_test_support aeroact_warnings)
-gtest_discover_tests(trajectory_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(chunk_cli_tests trajectory/chunk_cli_test.cpp)
 target_link_libraries(chunk_cli_tests PRIVATE aeroact_trajectory_config aeroact_chunk_tool aeroact_config aeroact_process aeroact_test_support
@@ -54,12 +89,6 @@ target_compile_definitions(sim_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE
 add_dependencies(sim_process_tests aeroact-sim aeroact-sim-pilot)
 gtest_discover_tests(sim_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)
 
-add_executable(estimation_tests estimation/estimator_test.cpp)
-target_link_libraries(estimation_tests PRIVATE aeroact_estimation aeroact_sim aeroact_config aeroact_test_support
-  aeroact_warnings)
-target_compile_definitions(estimation_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-gtest_discover_tests(estimation_tests DISCOVERY_TIMEOUT 60)
-
 add_executable(estimation_process_tests estimation/estimator_process_test.cpp)
 target_link_libraries(estimation_process_tests PRIVATE aeroact_transport aeroact_messages aeroact_time aeroact_process
   aeroact_test_support aeroact_warnings)
@@ -67,10 +96,6 @@ target_compile_definitions(estimation_process_tests PRIVATE AEROACT_SIM_BIN="$<T
   AEROACT_ESTIMATOR_BIN="$<TARGET_FILE:aeroact-estimator>")
 add_dependencies(estimation_process_tests aeroact-sim aeroact-estimator)
 gtest_discover_tests(estimation_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
-
-add_executable(safety_tests safety/safety_test.cpp)
-target_link_libraries(safety_tests PRIVATE aeroact_safety aeroact_sim aeroact_config aeroact_test_support aeroact_warnings)
-gtest_discover_tests(safety_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(safety_process_tests safety/safety_process_test.cpp)
 target_link_libraries(safety_process_tests PRIVATE aeroact_transport aeroact_process aeroact_test_support aeroact_warnings)
@@ -86,10 +111,6 @@ add_executable(control_tests control/mpc_test.cpp)
 target_link_libraries(control_tests PRIVATE aeroact_trajectory_config aeroact_control_config aeroact_control aeroact_sim aeroact_config PkgConfig::IPOPT aeroact_test_support
   aeroact_warnings)
 gtest_discover_tests(control_tests DISCOVERY_TIMEOUT 60)
-
-add_executable(tracker_tests tracker/handoff_test.cpp tracker/closed_loop_test.cpp)
-target_link_libraries(tracker_tests PRIVATE aeroact_tracker aeroact_sim_tracking aeroact_config aeroact_test_support aeroact_warnings)
-gtest_discover_tests(tracker_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(tracker_process_tests tracker/tracker_process_test.cpp)
 target_link_libraries(tracker_process_tests PRIVATE aeroact_transport aeroact_process aeroact_trajectory aeroact_time
@@ -177,10 +198,6 @@ target_compile_definitions(mission_eval_tests PRIVATE AEROACT_SCENARIOS="${CMAKE
 add_dependencies(mission_eval_tests aeroact-mission-eval)
 gtest_discover_tests(mission_eval_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
-add_executable(clocksync_tests clocksync/offset_estimator_test.cpp)
-target_link_libraries(clocksync_tests PRIVATE aeroact_clocksync aeroact_test_support aeroact_warnings)
-gtest_discover_tests(clocksync_tests DISCOVERY_TIMEOUT 60)
-
 add_executable(clocksync_process_tests clocksync/clocksync_process_test.cpp)
 target_link_libraries(clocksync_process_tests PRIVATE aeroact_clocksync_node aeroact_process aeroact_transport
   aeroact_test_support aeroact_warnings)
@@ -253,10 +270,6 @@ add_subdirectory(fuzz)
 
 # Motion capture: the NatNet codec against real Motive packets, the VRPN codec, the clock, stamp
 # and axis mappings; the client processes against the fake Motive and VRPN servers over loopback.
-add_executable(mocap_tests mocap/natnet_codec_test.cpp mocap/server_clock_axes_test.cpp mocap/vrpn_codec_test.cpp)
-target_link_libraries(mocap_tests PRIVATE aeroact_mocap aeroact_mocap_node aeroact_test_support aeroact_warnings)
-target_compile_definitions(mocap_tests PRIVATE AEROACT_NATNET_DATA="${CMAKE_CURRENT_SOURCE_DIR}/mocap/data/natnet-v3/test_data")
-gtest_discover_tests(mocap_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(mocap_process_tests mocap/natnet_process_test.cpp mocap/vrpn_process_test.cpp)
 target_link_libraries(mocap_process_tests PRIVATE aeroact_natnet_server aeroact_transport aeroact_messages aeroact_time
@@ -270,10 +283,6 @@ gtest_discover_tests(mocap_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT
 # Flight-controller bridges: the MSP and CRSF codecs, thrust and rate maps, the command guard, PX4's frames,
 # CDR layouts and topic names; the MSP bridge process over a pty and TCP to the fake Betaflight
 # process; the PX4 bridge process over DDS to the fake PX4 (tests/fc/fake_px4.hpp).
-add_executable(fc_tests fc/msp_test.cpp fc/crsf_test.cpp fc/px4_test.cpp)
-target_link_libraries(fc_tests PRIVATE aeroact_fc aeroact_px4_messages aeroact_transport aeroact_time
-  aeroact_test_support aeroact_warnings)
-gtest_discover_tests(fc_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(fc_process_tests fc/msp_bridge_process_test.cpp fc/px4_bridge_process_test.cpp fc/fake_px4.cpp)
 target_link_libraries(fc_process_tests PRIVATE aeroact_fc aeroact_px4_messages aeroact_link aeroact_transport

@@ -1,3 +1,12 @@
+# Onboard only: the simulator's physics (the closed-loop unit tests), the launcher, clock sync,
+# the tracker's benchmark.
+if(AEROACT_ONBOARD_ONLY)
+  add_subdirectory(sim)
+  add_subdirectory(launch)
+  add_subdirectory(clocksync)
+  add_subdirectory(bench)
+  return()
+endif()
 add_subdirectory(chunk)
 add_subdirectory(sim)
 add_subdirectory(operator)

@@ -43,6 +43,21 @@ TEST(Launcher, OneEndingStopsEverythingAndItsExitCodeDecides) {
   EXPECT_NE(table.find("exited 3"), std::string::npos) << table;
 }
 
+// --wrapper: every program runs as WRAPPER... PROGRAM ARGS (qemu-user for the arm64 build).
+TEST(Launcher, AWrapperRunsEveryProgram) {
+  const fs::path dir = test::temp_dir("launch_wrapper");
+  launch::Launcher l(file_with(dir, R"(
+  - {name: shown, program: /bin/sh, args: [-c, "echo wrapped=$AEROACT_WRAPPED"]}
+)"),
+                     {});
+  l.set_wrapper({"/usr/bin/env", "AEROACT_WRAPPED=yes"});
+  std::atomic<bool> stop{false};
+  const auto r = l.run(stop);
+  EXPECT_EQ(r.exit_code, 0) << r.reason;
+  EXPECT_NE(test::read_file(dir / "shown.log").find("wrapped=yes"), std::string::npos)
+      << test::read_file(dir / "shown.log");
+}
+
 TEST(Launcher, RestartsUpToTheLimitKeepsLogsThenFails) {
   const fs::path dir = test::temp_dir("launch_restart");
   const auto runs = dir / "runs.txt";

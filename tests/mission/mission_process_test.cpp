@@ -14,7 +14,10 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
@@ -195,6 +198,10 @@ struct SplitMission {
   bool nominal = true;
   std::string ground_args;       // more of the ground's dds_args (e.g. its clock's offset)
   std::function<void()> during;  // runs while it flies (both launchers started)
+  // Set: the onboard processes run from this build tree (the arm64 one), each as
+  // onboard_wrapper PROGRAM (qemu-user), by a third launcher beside the simulator's.
+  std::string onboard_programs, onboard_wrapper, onboard_args;
+  fs::path onboard_dir() const { return dir / (onboard_programs.empty() ? "vehicle" : "onboard"); }
 };
 
 // The vehicle's latency reports as the ground recorded them.
@@ -224,7 +231,8 @@ void fly_split_mission(const SplitMission& m, Reports* reports = nullptr) {
   const std::string peers =
       "[" + m.vehicle_address + (m.ground_address != m.vehicle_address ? "," + m.ground_address : "") + "]";
   auto launcher = [&](const std::string& host, const std::string& ns, const std::string& address,
-                      const std::vector<std::string>& groups, const std::string& more_dds_args) {
+                      const std::vector<std::string>& groups, const std::string& more_dds_args,
+                      const std::vector<std::string>& more_launch_args = {}) {
     // Run from the source tree: the launch file's paths (configs, the operator script) are relative.
     std::vector<std::string> argv;
     if (!ns.empty()) argv = {"/usr/sbin/ip", "netns", "exec", ns};
@@ -253,6 +261,7 @@ void fly_split_mission(const SplitMission& m, Reports* reports = nullptr) {
         "dds_args=--set transport.interface=" + address + " --set transport.peers=" + peers + more_dds_args};
     argv.insert(argv.end(), launch.begin(), launch.end());
     for (const auto& g : groups) argv.insert(argv.end(), {"--group", g});
+    argv.insert(argv.end(), more_launch_args.begin(), more_launch_args.end());
     return std::make_unique<process::ChildProcess>(
         argv,
         std::map<std::string, std::string>{{"ROS_DOMAIN_ID", std::to_string(m.domain)},
@@ -260,10 +269,16 @@ void fly_split_mission(const SplitMission& m, Reports* reports = nullptr) {
         (dir / (host + ".log")).string());
   };
   auto ground = launcher("ground", m.ground_ns, m.ground_address, {"offboard", "tools"}, m.ground_args);
-  auto vehicle = launcher("vehicle", m.vehicle_ns, m.vehicle_address, {"sim", "onboard"}, "");
+  std::unique_ptr<process::ChildProcess> onboard;
+  if (!m.onboard_programs.empty())
+    onboard = launcher("onboard", m.vehicle_ns, m.vehicle_address, {"onboard"}, m.onboard_args,
+                       {"--programs", m.onboard_programs, "--wrapper", m.onboard_wrapper});
+  auto vehicle = launcher("vehicle", m.vehicle_ns, m.vehicle_address,
+                          onboard ? std::vector<std::string>{"sim"} : std::vector<std::string>{"sim", "onboard"}, "");
   if (m.during) m.during();
   // The vehicle's launch ends with its simulator (after the landing); the ground's never would.
-  const auto code = vehicle->wait(std::chrono::seconds(150));
+  const auto code = vehicle->wait(std::chrono::seconds(onboard ? 240 : 150));
+  if (onboard) onboard->stop(std::chrono::seconds(45));
   ground->stop(std::chrono::seconds(10));
   ASSERT_TRUE(code.has_value()) << test::read_file(dir / "vehicle.log");
   EXPECT_EQ(*code, 0) << test::read_file(dir / "vehicle.log");
@@ -272,7 +287,7 @@ void fly_split_mission(const SplitMission& m, Reports* reports = nullptr) {
     EXPECT_NE(results.find("\"success\": true"), std::string::npos) << results << test::read_file(dir / "ground.log");
   }
   EXPECT_NE(results.find("\"collided\": false"), std::string::npos) << results;
-  const std::string safety = test::read_file(dir / "vehicle" / "safety.log");
+  const std::string safety = test::read_file(m.onboard_dir() / "safety.log");
   EXPECT_NE(safety.find("hover -> policy"), std::string::npos) << safety;
   if (m.nominal) {
     EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << "a failsafe interrupted the mission:\n" << safety;
@@ -299,11 +314,93 @@ void fly_split_mission(const SplitMission& m, Reports* reports = nullptr) {
   if (reports) *reports = std::move(recorded);
 }
 
+// What the onboard share costs while the policy flies: the estimator's and the tracker's CPU (a
+// share of one core, over 8 s from the policy's start, from /proc) and the tracker's MPC solve
+// times (its TrackerStatus, as the ground recorded it). Sampled by `during`, printed after.
+struct OnboardLoad {
+  double estimator_cpu = NAN, tracker_cpu = NAN;
+  void sample(const SplitMission& m) {
+    const auto safety = m.onboard_dir() / "safety.log";
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+    while (test::read_file(safety).find("-> policy") == std::string::npos) {
+      if (std::chrono::steady_clock::now() > give_up) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    std::map<std::string, int> pids;
+    std::istringstream status(test::read_file(m.onboard_dir() / "status.txt"));
+    for (std::string line; std::getline(status, line);) {
+      std::istringstream words(line);
+      std::string name, group;
+      int pid = 0;
+      if (words >> name >> group >> pid) pids[name] = pid;
+    }
+    auto ticks = [](int pid) {
+      std::istringstream stat(test::read_file("/proc/" + std::to_string(pid) + "/stat"));
+      std::string field;
+      double sum = 0;
+      for (int i = 1; i <= 15 && stat >> field; ++i)
+        if (i == 14 || i == 15) sum += std::stod(field);  // utime, stime (after "(comm)": no spaces in ours)
+      return sum;
+    };
+    const double e0 = ticks(pids["estimator"]), t0 = ticks(pids["tracker"]);
+    std::this_thread::sleep_for(std::chrono::seconds(8));
+    const double hz = static_cast<double>(sysconf(_SC_CLK_TCK));
+    estimator_cpu = (ticks(pids["estimator"]) - e0) / hz / 8;
+    tracker_cpu = (ticks(pids["tracker"]) - t0) / hz / 8;
+  }
+  void print(const SplitMission& m, const std::string& label) const {
+    std::vector<double> solve;
+    const auto file = recording::read_mcap((m.dir / "ground" / "flight.mcap").string());
+    for (const auto& msg : file.messages) {
+      if (file.channels.at(msg.channel_id).topic != "/drone0/tracker/status") continue;
+      aeroact_msgs::msg::TrackerStatus st;
+      if (transport::deserialize(msg.data, st).empty() && st.solve_time_s() > 0) solve.push_back(st.solve_time_s());
+    }
+    std::sort(solve.begin(), solve.end());
+    const auto at = [&](double q) {
+      return solve.empty() ? NAN : 1e3 * solve[static_cast<size_t>(q * (solve.size() - 1))];
+    };
+    std::cout << label << ": estimator CPU " << 100 * estimator_cpu << " %, tracker CPU " << 100 * tracker_cpu
+              << " % (of one core, 8 s of policy flight); MPC solve p50 " << at(0.5) << " ms, p99 " << at(0.99)
+              << " ms over " << solve.size() << " ticks\n";
+  }
+};
+
 TEST(MissionProcess, TwoLaunchersByHostGroupOverUnicastDiscovery) {
   SplitMission m;
   m.dir = test::temp_dir("mission-split");
   m.domain = test::kMissionSplit;
+  OnboardLoad load;
+  m.during = [&] { load.sample(m); };
   fly_split_mission(m);
+  load.print(m, "native amd64");
+}
+
+// The onboard share as the arm64 build (deploy/arm64/build.sh) under qemu-user, the simulator and
+// the offboard share native: the search mission flies as it does on one host.
+TEST(MissionProcess, OnboardProcessesAsArm64BinariesUnderQemu) {
+  const char* env = std::getenv("AEROACT_ARM64_BUILD_DIR");
+  const fs::path arm64 = env ? env : AEROACT_SOURCE_DIR "/build-arm64";
+  const fs::path tracker = arm64 / "onboard" / "tracker" / "aeroact-tracker";
+  if (!fs::exists(tracker)) GTEST_SKIP() << "no arm64 build in " << arm64 << " (deploy/arm64/build.sh)";
+  // They are arm64 programs: ELF e_machine 183 (EM_AARCH64).
+  const std::string elf = test::read_file(tracker).substr(0, 20);
+  ASSERT_EQ(elf.size(), 20u);
+  EXPECT_EQ(static_cast<unsigned char>(elf[18]) | static_cast<unsigned char>(elf[19]) << 8, 183);
+  SplitMission m;
+  m.dir = test::temp_dir("mission-arm64");
+  m.domain = test::kMissionArm64;
+  m.onboard_programs = arm64.string();
+  m.onboard_wrapper = "qemu-aarch64-static -L /";
+  // qemu emulates the arm64 floating point in software: the OM-MPC's 20-step solve takes 2.9 ms
+  // (aeroact-bench-tracker under qemu; 75 us native) and 16 ms in this loaded mission, over its
+  // 10 ms tick on 2 cores. A 10-step horizon at 50 Hz fits; a board runs the defaults natively.
+  m.onboard_args = " --set tracker.rate_hz=50 --set tracker.mpc.horizon=10 --set tracker.mpc.max_iterations=30";
+  if (const char* extra = std::getenv("AEROACT_ARM64_ONBOARD_ARGS")) m.onboard_args = extra;
+  OnboardLoad load;
+  m.during = [&] { load.sample(m); };
+  fly_split_mission(m);
+  load.print(m, "arm64 under qemu-user");
 }
 
 SplitMission in_namespaces(const test::NamespacePair& hosts, const std::string& name, uint32_t domain) {

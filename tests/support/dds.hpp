@@ -64,6 +64,7 @@ enum Domain : uint32_t {
   kMissionImpairedTrack = 205,
   kMissionImpairedHeavy = 206,
   kMissionLinkCut = 207,
+  kMissionArm64 = 208,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

@@ -1,15 +1,23 @@
 # SITL simulator: a transport-free library (dynamics, flight controller, sensors, metrics,
 # batch runner; the scene and scenarios are services/world), the renderer (OSMesa + libturbojpeg) kept in its own
 # library, and the processes: aeroact-sim (DDS), aeroact-sim-pilot, aeroact-sim-eval.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
-
 add_library(aeroact_sim STATIC src/vehicle.cpp src/flight_controller.cpp src/camera.cpp
   src/sensors.cpp src/metrics.cpp src/simulator.cpp src/pilot.cpp src/wire.cpp src/batch.cpp)
 target_include_directories(aeroact_sim PUBLIC include)
 target_link_libraries(aeroact_sim PUBLIC aeroact_world aeroact_trajectory aeroact_control aeroact_control_config aeroact_messages aeroact_time
   PRIVATE aeroact_config yaml-cpp aeroact_warnings)
+
+# Closed-loop tracking runs (tracker + simulator, batch): for tests and aeroact-bench-tracker.
+add_library(aeroact_sim_tracking STATIC src/tracking_run.cpp)
+target_include_directories(aeroact_sim_tracking PUBLIC include)
+target_link_libraries(aeroact_sim_tracking PUBLIC aeroact_sim aeroact_tracker PRIVATE aeroact_warnings)
+if(AEROACT_ONBOARD_ONLY)
+  return()
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
 add_library(aeroact_sim_render STATIC src/renderer.cpp)
 target_include_directories(aeroact_sim_render PUBLIC include)
@@ -30,7 +38,3 @@ foreach(program sim sim-pilot sim-eval)
   target_compile_definitions(aeroact-${program} PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
 
-# Closed-loop tracking runs (tracker + simulator, batch): for tests and aeroact-bench-tracker.
-add_library(aeroact_sim_tracking STATIC src/tracking_run.cpp)
-target_include_directories(aeroact_sim_tracking PUBLIC include)
-target_link_libraries(aeroact_sim_tracking PUBLIC aeroact_sim aeroact_tracker PRIVATE aeroact_warnings)

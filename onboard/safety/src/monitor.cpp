@@ -394,10 +394,12 @@ void SafetyMonitor::check_triggers(double t, const estimation::Estimate& s) {
     if (on(Trigger::TrackerCommand) &&
         (tracker_command_invalid_ ||
          silence(t, std::max(last_tracker_command_t_, policy_since_), tc.timeout_s) > tc.timeout_s))
-      fired.push_back({Trigger::TrackerCommand,
-                       tracker_command_invalid_
-                           ? "tracker command: invalid (non-finite or out of bounds)"
-                           : "tracker command: none for " + std::to_string(t - last_tracker_command_t_) + " s"});
+      fired.push_back(
+          {Trigger::TrackerCommand,
+           tracker_command_invalid_ ? "tracker command: invalid (non-finite or out of bounds)"
+           : last_tracker_command_t_ < policy_since_
+               ? "tracker command: none since the policy started " + std::to_string(t - policy_since_) + " s ago"
+               : "tracker command: none for " + std::to_string(t - last_tracker_command_t_) + " s"});
   }
   // The most severe action wins; every firing trigger is reported.
   const Fired* worst = nullptr;

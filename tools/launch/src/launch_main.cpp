@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "aeroact/launch/launcher.hpp"
 
@@ -27,6 +28,10 @@ Format: deploy/launch/README.md; examples: deploy/launch/*.yaml.
 
   --var NAME=VALUE   override a variable the file declares (${NAME} in its args)
   --group GROUP      start only the processes of GROUP (repeatable): one host's share of a file
+  --programs DIR     look bare program names up in the build tree DIR instead of this launcher's
+                     (e.g. build-arm64: deploy/arm64/build.sh)
+  --wrapper "CMD"    run every program as CMD PROGRAM ARGS (split on spaces; e.g.
+                     "qemu-aarch64-static -L /" for arm64 programs on an amd64 host)
   --check            parse FILE and find every program, start nothing (exit 0, or 3 naming the problem)
   --status LOG_DIR   print the status table of a launch (running or finished) and exit
 
@@ -42,6 +47,8 @@ int main(int argc, char** argv) {
   std::map<std::string, std::string> vars;
   std::vector<std::string> groups;
   bool check = false;
+  std::string programs_dir;
+  std::vector<std::string> wrapper;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -59,6 +66,19 @@ int main(int argc, char** argv) {
       check = true;
     } else if (a == "--group" && i + 1 < argc) {
       groups.push_back(argv[++i]);
+    } else if (a == "--programs" && i + 1 < argc) {
+      programs_dir = argv[++i];
+      if (!std::filesystem::is_directory(programs_dir)) {
+        std::cerr << "aeroact-launch: --programs '" << programs_dir << "' is not a directory\n";
+        return 2;
+      }
+    } else if (a == "--wrapper" && i + 1 < argc) {
+      std::istringstream words(argv[++i]);
+      for (std::string w; words >> w;) wrapper.push_back(w);
+      if (wrapper.empty()) {
+        std::cerr << "aeroact-launch: --wrapper needs a command\n";
+        return 2;
+      }
     } else if (a == "--status" && i + 1 < argc) {
       status_dir = argv[++i];
     } else if (!a.empty() && a[0] != '-' && file.empty()) {
@@ -85,7 +105,9 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   try {
     auto launch = launch::LaunchFile::load(file, vars).only_groups(groups);
-    const auto build_root = std::filesystem::path(process::executable_dir()).parent_path().parent_path();
+    const auto build_root = programs_dir.empty()
+                                ? std::filesystem::path(process::executable_dir()).parent_path().parent_path()
+                                : std::filesystem::path(programs_dir);
     if (check) {
       std::cout << "aeroact-launch: " << launch.name << ": " << launch.processes.size() << " processes:";
       for (const auto& p : launch.processes) {
@@ -96,6 +118,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     launch::Launcher launcher(launch, {build_root.string()});
+    if (!wrapper.empty()) wrapper.front() = launch::find_program(wrapper.front(), {});  // from PATH
+    launcher.set_wrapper(wrapper);
     std::cout << "aeroact-launch: " << launch.name << ", " << launch.processes.size() << " processes, logs in "
               << launch.log_dir << std::endl;
     const auto result = launcher.run(g_stop);

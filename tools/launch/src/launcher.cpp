@@ -249,7 +249,8 @@ std::string find_program(const std::string& program, const std::vector<std::stri
 }
 
 void Launcher::start(Running& r) {
-  std::vector<std::string> argv = {resolve(r.spec.program)};
+  std::vector<std::string> argv = wrapper_;
+  argv.push_back(resolve(r.spec.program));
   for (const auto& c : r.spec.configs) argv.insert(argv.end(), {"--config", c});
   if (!r.spec.implementation.empty()) argv.insert(argv.end(), {"--implementation", r.spec.implementation});
   argv.insert(argv.end(), r.spec.args.begin(), r.spec.args.end());

@@ -77,6 +77,9 @@ class Launcher {
   LaunchResult run(const std::atomic<bool>& stop);
   std::vector<ProcessStatus> status() const;
   std::string resolve(const std::string& program) const;
+  // Every program runs as WRAPPER... PROGRAM ARGS (e.g. qemu-aarch64-static -L / for the arm64
+  // build on an amd64 host; valgrind, perf).
+  void set_wrapper(std::vector<std::string> wrapper) { wrapper_ = std::move(wrapper); }
 
  private:
   struct Running;
@@ -86,6 +89,7 @@ class Launcher {
 
   LaunchFile file_;
   std::vector<std::string> program_dirs_;
+  std::vector<std::string> wrapper_;
   std::vector<std::unique_ptr<Running>> procs_;
 };
 
