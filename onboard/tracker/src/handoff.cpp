@@ -241,36 +241,37 @@ HandoffVerdict TrajectoryManager::accept_planned(double now, const ChunkInput& c
     v.reanchor_reason = "plan start " + text(v.plan_mismatch_m) + " m from the committed reference (max " +
                         text(settings_.plan_start_tolerance_m) + " m)";
   }
-  const auto verdict = trajectory::validate_chunk(chunk.rows, anchor, spec, settings_.yaw, settings_.limits);
-  if (!verdict.ok) {
-    v.reason = invalid_reason(verdict);
-    return v;
-  }
-  Active a = decoded(chunk, anchor, t_obs, t_exec);
-  const bool agrees = v.plan_mismatch_m < 1e-4 && (anchor.v - committed.v).norm() < 1e-3 &&
-                      (anchor.a - committed.a).norm() < 1e-2 &&
-                      std::abs(trajectory::wrap_angle(anchor.yaw - committed.yaw)) < 1e-3;
-  if (agrees) {
-    a.switch_t = switch_t;
-    a.blend_end = switch_t;  // no blend: the reference is continuous at t_exec
-  } else if (!blend_into(a, switch_t)) {
+  // The chunk decoded from `from` and joined to the reference being flown at the switch: with no
+  // blend where `from` is our committed reference (the normal case), else (a re-anchored chunk
+  // always) by a blend. Empty: done; else why not.
+  Active a;
+  bool infeasible = false;  // the last join failed on the blend limits (not on the chunk itself)
+  const auto join = [&](const trajectory::Anchor& from) -> std::string {
+    if (const auto ok = trajectory::validate_chunk(chunk.rows, from, spec, settings_.yaw, settings_.limits); !ok.ok)
+      return invalid_reason(ok);
+    a = decoded(chunk, from, t_obs, t_exec);
+    const bool agrees = !v.reanchored && (from.p - committed.p).norm() < 1e-4 && (from.v - committed.v).norm() < 1e-3 &&
+                        (from.a - committed.a).norm() < 1e-2 &&
+                        std::abs(trajectory::wrap_angle(from.yaw - committed.yaw)) < 1e-3;
+    if (agrees) {
+      a.switch_t = switch_t;
+      a.blend_end = switch_t;  // no blend: the reference is continuous at t_exec
+      return "";
+    }
+    infeasible = !blend_into(a, switch_t);
+    return infeasible ? blend_refusal(a) : "";
+  };
+  std::string why = join(anchor);
+  if (infeasible && !v.reanchored) {
     // A plan start we cannot join within the blend limits before the chunk runs out (a sender
     // that believes we fly 3 m/s where we hover) is not trusted either: decoded from ours.
-    if (v.reanchored) {
-      v.reason = blend_refusal(a);
-      return v;
-    }
-    v.reanchor_reason = blend_refusal(a);
-    if (const auto ok = trajectory::validate_chunk(chunk.rows, ours, spec, settings_.yaw, settings_.limits); !ok.ok) {
-      v.reason = invalid_reason(ok);
-      return v;
-    }
-    a = decoded(chunk, ours, t_obs, t_exec);
+    v.reanchor_reason = why;
     v.reanchored = true;
-    if (!blend_into(a, switch_t)) {
-      v.reason = blend_refusal(a);
-      return v;
-    }
+    why = join(ours);
+  }
+  if (!why.empty()) {
+    v.reason = why;
+    return v;
   }
   if (v.reason = refusal(a); !v.reason.empty()) return v;
   return install(std::move(a), v);
