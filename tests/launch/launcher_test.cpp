@@ -43,6 +43,33 @@ TEST(Launcher, OneEndingStopsEverythingAndItsExitCodeDecides) {
   EXPECT_NE(table.find("exited 3"), std::string::npos) << table;
 }
 
+// status.txt reads back as it was written, a name longer than its column and a two-word state
+// ("exited 3") included.
+TEST(Launcher, TheStatusFileReadsBack) {
+  const fs::path dir = test::temp_dir("launch_status");
+  launch::Launcher l(file_with(dir, R"(
+  - {name: clocksync-client, group: onboard, program: /bin/sh, args: [-c, "sleep 30"], on_exit: ignore}
+  - {name: short, program: /bin/sh, args: [-c, "sleep 0.3; exit 3"]}
+)"),
+                     {});
+  std::atomic<bool> stop{false};
+  (void)l.run(stop);
+  const auto written = l.status();
+  const auto read = launch::read_status((dir / "status.txt").string());
+  ASSERT_EQ(read.size(), 2u) << test::read_file(dir / "status.txt");
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(read[i].name, written[i].name);
+    EXPECT_EQ(read[i].group, written[i].group);
+    EXPECT_EQ(read[i].pid, written[i].pid);
+    EXPECT_EQ(read[i].state, written[i].state);
+    EXPECT_EQ(read[i].restarts, written[i].restarts);
+    EXPECT_EQ(read[i].log, written[i].log);
+  }
+  EXPECT_EQ(read[0].group, "onboard");
+  EXPECT_EQ(read[1].state, "exited 3");
+  EXPECT_TRUE(launch::read_status((dir / "none.txt").string()).empty());
+}
+
 // --wrapper: every program runs as WRAPPER... PROGRAM ARGS (qemu-user for the arm64 build).
 TEST(Launcher, AWrapperRunsEveryProgram) {
   const fs::path dir = test::temp_dir("launch_wrapper");

@@ -19,6 +19,7 @@
 
 #include <unistd.h>
 
+#include "aeroact/launch/launcher.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
@@ -327,13 +328,7 @@ struct OnboardLoad {
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
     std::map<std::string, int> pids;
-    std::istringstream status(test::read_file(m.onboard_dir() / "status.txt"));
-    for (std::string line; std::getline(status, line);) {
-      std::istringstream words(line);
-      std::string name, group;
-      int pid = 0;
-      if (words >> name >> group >> pid) pids[name] = pid;
-    }
+    for (const auto& p : launch::read_status((m.onboard_dir() / "status.txt").string())) pids[p.name] = p.pid;
     auto ticks = [](int pid) {
       std::istringstream stat(test::read_file("/proc/" + std::to_string(pid) + "/stat"));
       std::string field;

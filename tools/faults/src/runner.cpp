@@ -15,6 +15,7 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/faults/hostile.hpp"
+#include "aeroact/launch/launcher.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
@@ -45,27 +46,10 @@ bool outside_world(const trajectory::Vec3& p) {
   return std::abs(p.x()) > 45 || std::abs(p.y()) > 45 || p.z() > 4;
 }
 
-// Per process: pid and restarts from the launcher's status.txt (fixed columns, launcher.cpp).
-struct Launched {
-  int pid = -1, restarts = 0;
-};
-std::map<std::string, Launched> read_status(const fs::path& file) {
-  std::map<std::string, Launched> out;
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);  // "launch NAME at TIME"
-  std::getline(in, line);  // the header
-  while (std::getline(in, line)) {
-    if (line.size() < 54) continue;
-    std::istringstream name(line.substr(0, 14));
-    std::string n;
-    name >> n;
-    Launched l;
-    const std::string pid = line.substr(24, 9), restarts = line.substr(45, 9);
-    l.pid = std::atoi(pid.c_str());
-    l.restarts = std::atoi(restarts.c_str());
-    if (!n.empty()) out[n] = l;
-  }
+// Per process, by name: pid, state and restarts from the launcher's status.txt.
+std::map<std::string, launch::ProcessStatus> launched(const fs::path& file) {
+  std::map<std::string, launch::ProcessStatus> out;
+  for (auto& p : launch::read_status(file.string())) out[p.name] = std::move(p);
   return out;
 }
 
@@ -316,7 +300,7 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
 
   auto finish = [&](const std::string& error) {
     rec.error = error;
-    const auto status = read_status(out / "status.txt");
+    const auto status = launched(out / "status.txt");
     for (const auto& [name, l] : status) rec.restarts[name] = l.restarts;
     if (const auto s = obs.sim()) {
       rec.on_ground = s->on_ground();
@@ -420,7 +404,7 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
       rec.fault_t = t;
       if (c.fault.kind == FaultKind::Kill || c.fault.kind == FaultKind::Stop ||
           c.fault.kind == FaultKind::KillRepeatedly) {
-        const auto status = read_status(out / "status.txt");
+        const auto status = launched(out / "status.txt");
         const auto it = status.find(c.fault.process);
         if (it == status.end() || it->second.pid <= 0) return finish("no pid for " + c.fault.process);
         const int sig = c.fault.kind == FaultKind::Stop ? SIGSTOP : SIGKILL;
@@ -430,7 +414,7 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
             std::to_string(it->second.pid) + ")");
       } else if (c.fault.kind == FaultKind::HostFreeze) {
         // The one continued first goes first in the list.
-        const auto status = read_status(out / "status.txt");
+        const auto status = launched(out / "status.txt");
         const auto first = status.find(c.fault.process);
         if (first == status.end() || first->second.pid <= 0) return finish("no pid for " + c.fault.process);
         stopped_pids = {first->second.pid};

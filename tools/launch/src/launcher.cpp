@@ -377,11 +377,34 @@ std::string format_status(const std::vector<ProcessStatus>& status) {
   s << std::left << std::setw(14) << "process" << std::setw(10) << "group" << std::setw(9) << "pid" << std::setw(12)
     << "state" << std::setw(9) << "restarts"
     << "log\n";
-  for (const auto& p : status)
-    s << std::left << std::setw(14) << p.name << std::setw(10) << p.group << std::setw(9)
+  for (const auto& p : status)  // a name as long as its column still ends with a space
+    s << std::left << std::setw(13) << p.name << ' ' << std::setw(10) << p.group << std::setw(9)
       << (p.pid > 0 ? std::to_string(p.pid) : "-") << std::setw(12) << p.state << std::setw(9) << p.restarts << p.log
       << "\n";
   return s.str();
+}
+
+std::vector<ProcessStatus> read_status(const std::string& status_file) {
+  std::vector<ProcessStatus> out;
+  std::ifstream in(status_file);
+  std::string line;
+  std::getline(in, line);  // "launch NAME at TIME"
+  std::getline(in, line);  // the header
+  while (std::getline(in, line)) {
+    // name group pid state... restarts log: the state may be two words ("exited 3").
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string x; words >> x;) w.push_back(x);
+    if (w.size() < 6) continue;
+    ProcessStatus p;
+    p.name = w[0], p.group = w[1];
+    p.pid = w[2] == "-" ? -1 : std::atoi(w[2].c_str());
+    for (size_t i = 3; i + 2 < w.size(); ++i) p.state += (i > 3 ? " " : "") + w[i];
+    p.restarts = std::atoi(w[w.size() - 2].c_str());
+    p.log = w.back();
+    out.push_back(std::move(p));
+  }
+  return out;
 }
 
 void Launcher::write_status() const {

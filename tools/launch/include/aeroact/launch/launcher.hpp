@@ -99,5 +99,8 @@ std::string find_program(const std::string& program, const std::vector<std::stri
 
 // Formats a status table (as written to status.txt).
 std::string format_status(const std::vector<ProcessStatus>& status);
+// Reads a launch's status.txt back (name, group, pid, state, restarts, log; exit_code unset);
+// empty when there is none.
+std::vector<ProcessStatus> read_status(const std::string& status_file);
 
 }  // namespace aeroact::launch
