@@ -5,19 +5,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="${AEROACT_BUILD_DIR:-$ROOT/build}"
 
-mapfile -t packages < <(grep -v '^\s*#' "$ROOT/deploy/debian-packages.txt" | sed '/^\s*$/d')
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "setup: installing Debian packages: ${missing[*]}"
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
+"$ROOT/deploy/install-packages.sh" "$ROOT/deploy/debian-packages.txt"
 
 # The official MCAP reader the recording tests check our files with (tests/mcap: @mcap/core and
 # Foxglove's IDL decoder, versions pinned by package-lock.json), from the npm registry. Node.js:

@@ -22,20 +22,7 @@ for a in "$@"; do
   esac
 done
 
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-mapfile -t packages < <(grep -v '^\s*#' "$ROOT/deploy/arm64/debian-packages.txt" | sed '/^\s*$/d')
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "arm64: installing Debian packages: ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  if ! dpkg --print-foreign-architectures | grep -qx arm64; then $SUDO dpkg --add-architecture arm64; fi
-  { $SUDO apt-get update -qq && $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null; } || {
-    echo "arm64: could not install ${missing[*]}" >&2; exit 3; }
-fi
+"$ROOT/deploy/install-packages.sh" "$ROOT/deploy/arm64/debian-packages.txt" --arch arm64 --label arm64 || exit 3
 
 mkdir -p "$BUILD_DIR"
 if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then

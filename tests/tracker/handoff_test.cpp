@@ -250,6 +250,12 @@ struct Sender {
   }
 };
 
+// `m` flying the circle on `sender`'s first planned chunk (observed at 9 s, planned 0.8 s ahead).
+void fly_first_planned_chunk(TrajectoryManager& m, Sender& sender) {
+  m.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
+  ASSERT_TRUE(m.accept(9.3, sender.next(9.0, 0.8, 1)).accepted);
+}
+
 }  // namespace
 
 TEST(Handoff, PlannedChunksSwitchAtTheirExecutionTimeWithZeroGap) {
@@ -362,9 +368,8 @@ TEST(Handoff, AChunkThatCannotBeJoinedWithinTheBlendLimitsIsRefusedOrReanchored)
   // A planned chunk whose start claims 4 m/s where the reference being flown is: re-anchored.
   const auto p = settings();
   TrajectoryManager planned(p);
-  planned.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
   Sender sender{p, {}};
-  ASSERT_TRUE(planned.accept(9.3, sender.next(9.0, 0.8, 1)).accepted);
+  ASSERT_NO_FATAL_FAILURE(fly_first_planned_chunk(planned, sender));
   auto fast = sender.next(9.5, 0.8, 2);
   fast.planned->v += Vec3(4, 0, 0);
   const auto r = planned.accept(10.0, fast);
@@ -491,9 +496,8 @@ TEST(Handoff, PredictiveFenceRefusesAChunkIntoTheFloorOrOutOfTheBox) {
 TEST(Handoff, AFlippedPlanStartIsRefusedAndOneFarFromOursIsReanchored) {
   const auto s = settings();
   TrajectoryManager m(s);
-  m.hold(9.0, circle(9.0).p, circle(9.0).yaw, circle(9.0).v);
   Sender sender{s, {}};
-  ASSERT_TRUE(m.accept(9.3, sender.next(9.0, 0.8, 1)).accepted);
+  ASSERT_NO_FATAL_FAILURE(fly_first_planned_chunk(m, sender));
   // The plan start's yaw flipped by 180 deg: its actions would fly in the mirrored frame.
   auto flipped = sender.next(9.5, 0.8, 2);
   flipped.planned->yaw += M_PI;
