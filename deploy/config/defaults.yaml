@@ -327,6 +327,12 @@ inference:
   # instead of one up to a frame period old (the "queue" stage of the latency reports).
   frame_fresh_s: 0.01
   frame_wait_s: 0.11
+  # Several vehicles: those due at once are sampled together, each model call made once for all
+  # of them (a GPU answers a batch in about the time of one), and after its first chunk every
+  # vehicle's slots fall on one grid of 1 / rate_hz so that they coincide. A batch starts on each
+  # vehicle's newest frame (no fresh-frame wait: their cameras are not in phase). false: one
+  # vehicle at a time, each in its own slots.
+  batch: true
   history:
     frames: 9                    # h (the paper compares 1 and 9)
     stride: 3                    # Delta, in actions (t_data each): 9 x 3 x 0.1 s = 2.4 s of context

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <regex>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/model/builtin.hpp"
@@ -224,6 +225,17 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
   stream({&a}, milliseconds(800));
   EXPECT_TRUE(a.chunks->take().has_value());
   EXPECT_EQ(service.stop(), 0);
+  // Both vehicles' slots fell on one grid: most of their chunks came from shared model calls.
+  const std::string log = test::read_file(dir / "inference.log");
+  for (const char* ns : {"drone0", "drone7"}) {
+    const std::smatch m = [&] {
+      std::smatch out;
+      std::regex_search(log, out, std::regex(std::string(ns) + R"(: (\d+) chunks \((\d+) batched\))"));
+      return out;
+    }();
+    ASSERT_EQ(m.size(), 3u) << log;
+    EXPECT_GE(std::stoi(m[2]), 5) << ns << ": " << m[0];
+  }
 }
 
 TEST(InferenceProcess, ReportsAnAbsentWorkerAndUsesItOnceItIsUp) {

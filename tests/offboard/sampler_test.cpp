@@ -196,4 +196,68 @@ TEST(Sampler, RefusesBadFieldOutputAndRtcWithoutVjp) {
   EXPECT_LT((r.chunk.topRows(4) - prev.topRows(4)).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// Three vehicles' samples in lock step, each with its own field (context), guidance and noise:
+// every item comes out as it does sampled alone, the model is called once per step for all of
+// them (not once per item), and an item whose field output is bad fails alone.
+TEST(Sampler, ABatchSamplesEachItemAsAloneWithOneCallPerStep) {
+  std::mt19937_64 rng(21);
+  std::vector<MixtureField> fields;
+  for (int i = 0; i < 3; ++i)
+    fields.emplace_back(std::vector<MixtureComponent>{{random_chunk(rng), 0.2, 0.5}, {random_chunk(rng), 0.1, 0.5}});
+  const Chunk prev0 = random_chunk(rng), prev2 = random_chunk(rng);
+  std::vector<BatchItem> items = {
+      {gaussian_noise(24, 9, rng), Guidance{GuidanceMode::Self, &prev0, {3, 2}}},
+      {gaussian_noise(24, 9, rng), Guidance{}},
+      {gaussian_noise(24, 9, rng), Guidance{GuidanceMode::Rtc, &prev2, {3, 5}}},
+  };
+  int velocity_calls = 0, vjp_calls = 0;
+  std::vector<size_t> vjp_items;
+  int poison = -1;  // an item whose velocity comes back NaN
+  BatchFlowField batch;
+  batch.velocity = [&](const BatchFlowField::Items& which, const std::vector<Chunk>& xs, double sigma) {
+    ++velocity_calls;
+    std::vector<Chunk> out;
+    for (size_t k = 0; k < which.size(); ++k) {
+      out.push_back(fields[which[k]].velocity(xs[k], sigma));
+      if (static_cast<int>(which[k]) == poison) out.back()(0, 0) = std::nan("");
+    }
+    return out;
+  };
+  batch.vjp = [&](const BatchFlowField::Items& which, const std::vector<Chunk>& xs, double sigma,
+                  const std::vector<Chunk>& es) {
+    ++vjp_calls;
+    vjp_items = which;
+    std::vector<Chunk> out;
+    for (size_t k = 0; k < which.size(); ++k) out.push_back(fields[which[k]].vjp(xs[k], sigma, es[k]));
+    return out;
+  };
+  const SamplerSettings settings{4, 5.0};
+  const auto got = sample_batch(batch, items, settings);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(velocity_calls, 4);
+  EXPECT_EQ(vjp_calls, 4);
+  EXPECT_EQ(vjp_items, (std::vector<size_t>{2}));  // only the RTC-guided item needs the Jacobian
+  for (size_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(got[i].error.empty()) << got[i].error;
+    const auto alone = sample(fields[i].field(), items[i].x0, items[i].guidance, settings);
+    EXPECT_LT((got[i].result.chunk - alone.chunk).cwiseAbs().maxCoeff(), 1e-12) << "item " << i;
+    EXPECT_EQ(got[i].result.applied, alone.applied);
+    EXPECT_EQ(got[i].result.guided_prefix, alone.guided_prefix);
+    EXPECT_EQ(got[i].result.field_evaluations, 4);
+  }
+  EXPECT_GT((got[0].result.chunk - got[1].result.chunk).cwiseAbs().maxCoeff(),
+            0.1);  // distinct fields, distinct chunks
+
+  poison = 1;
+  velocity_calls = 0;
+  const auto bad = sample_batch(batch, items, settings);
+  EXPECT_NE(bad[1].error.find("velocity at sigma 0"), std::string::npos) << bad[1].error;
+  EXPECT_NE(bad[1].error.find("not finite"), std::string::npos) << bad[1].error;
+  for (size_t i : {0u, 2u}) {
+    ASSERT_TRUE(bad[i].error.empty()) << bad[i].error;
+    EXPECT_LT((bad[i].result.chunk - got[i].result.chunk).cwiseAbs().maxCoeff(), 1e-12) << "item " << i;
+  }
+  EXPECT_EQ(velocity_calls, 4);
+}
+
 }  // namespace

@@ -199,4 +199,77 @@ TEST(Worker, ModelExceptionsComeBackAsErrorsAndTheWorkerKeepsServing) {
   EXPECT_LT((v - sampler::Chunk::Constant(24, 9, -2.0)).cwiseAbs().maxCoeff(), 1e-12);  // (0 - 1) / (1 - 0.5)
 }
 
+// Several vehicles' calls in one Batch request each: the answers equal the C++ mixture field
+// item by item, the worker's (emulated, 0.3 s) encoder runs once for the batch instead of once
+// per vehicle, and a bad item fails the call with its position named.
+TEST(Worker, BatchedCallsAnswerAllVehiclesInOneRequest) {
+  const fs::path dir = test::temp_dir("worker_batch");
+  const std::string endpoint = "ipc://" + (dir / "w.sock").string();
+  const fs::path log = dir / "worker.log";
+  auto proc = start_python({"-m", "aeroact_worker.example", "--endpoint", endpoint, "--delay", "0.3"}, log);
+  ASSERT_TRUE(process::wait_for_text(log.string(), "serving", milliseconds(10000))) << test::read_file(log);
+  worker::WorkerModel w(settings_for(endpoint));
+  std::vector<observation::Observation> obs;
+  for (uint32_t id = 0; id < 3; ++id) {
+    auto o = some_observation();
+    o.vehicle_id = id;
+    auto f = std::make_shared<observation::Frame>(*o.frames[0]);
+    f->stamp_ns += id;
+    o.frames = {f, f};
+    obs.push_back(o);
+  }
+  (void)w.info();
+  double before = w.remote_compute_s();
+  auto ctxs = w.encode_batch(obs);
+  ASSERT_EQ(ctxs.size(), 3u);
+  const double batch_encode = w.remote_compute_s() - before;
+  before = w.remote_compute_s();
+  for (const auto& o : obs) (void)w.encode(o);
+  const double single_encodes = w.remote_compute_s() - before;
+  EXPECT_GE(batch_encode, 0.3);
+  EXPECT_LT(batch_encode, 0.6) << "the batch ran the encoder more than once";
+  EXPECT_GE(single_encodes, 0.9);
+
+  sampler::MixtureField reference({{drift_chunk(+1), 0.02, 0.5}, {drift_chunk(-1), 0.02, 0.5}});
+  std::vector<model::ModelContext*> raw;
+  for (auto& c : ctxs) raw.push_back(c.get());
+  std::mt19937_64 rng(5);
+  std::vector<sampler::Chunk> xs, es;
+  for (int i = 0; i < 3; ++i)
+    xs.push_back(sampler::gaussian_noise(24, 9, rng)), es.push_back(sampler::gaussian_noise(24, 9, rng));
+  const auto v = w.velocity_batch(raw, xs, 0.25);
+  const auto j = w.vjp_batch(raw, xs, 0.25, es);
+  ASSERT_EQ(v.size(), 3u);
+  ASSERT_EQ(j.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT((v[i] - reference.velocity(xs[i], 0.25)).cwiseAbs().maxCoeff(), 1e-9) << i;
+    EXPECT_LT((j[i] - reference.vjp(xs[i], 0.25, es[i])).cwiseAbs().maxCoeff(), 1e-8) << i;
+  }
+  // A whole batched sample through the worker equals the in-process one.
+  model::MixtureModel local("local", {{drift_chunk(+1), 0.02, 0.5}, {drift_chunk(-1), 0.02, 0.5}});
+  auto local_ctxs = local.encode_batch(obs);
+  std::vector<model::ModelContext*> local_raw;
+  for (auto& c : local_ctxs) local_raw.push_back(c.get());
+  const sampler::Chunk prev = drift_chunk(-1);
+  std::vector<sampler::BatchItem> items;
+  for (int i = 0; i < 3; ++i)
+    items.push_back({sampler::gaussian_noise(24, 9, rng),
+                     sampler::Guidance{i == 1 ? sampler::GuidanceMode::None : sampler::GuidanceMode::Rtc, &prev,
+                                       sampler::rtc_overlap(0.3, 0.5, 0.1, 24)}});
+  const auto a = sampler::sample_batch(model::bind_batch(w, raw, true), items, {});
+  const auto b = sampler::sample_batch(model::bind_batch(local, local_raw, true), items, {});
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(a[i].error.empty()) << a[i].error;
+    EXPECT_LT((a[i].result.chunk - b[i].result.chunk).cwiseAbs().maxCoeff(), 1e-9) << i;
+  }
+  try {
+    (void)w.velocity_batch(raw, {xs[0], sampler::Chunk::Zero(24, 8), xs[2]}, 0.5);
+    FAIL() << "accepted a 24x8 chunk in a batch";
+  } catch (const model::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("216"), std::string::npos) << e.what();
+  }
+  // The worker serves on after it.
+  EXPECT_EQ(w.velocity_batch(raw, xs, 0.25).size(), 3u);
+}
+
 }  // namespace

@@ -36,6 +36,7 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
   s.rate_hz = config::get_number(cfg, b + "rate_hz", Bound::NonNegative);
   s.frame_fresh_s = config::get_number(cfg, b + "frame_fresh_s", Bound::NonNegative);
   s.frame_wait_s = config::get_number(cfg, b + "frame_wait_s", Bound::NonNegative);
+  s.batch = cfg.get<bool>(b + "batch");
   const auto traj = trajectory::TrajectorySettings::from_config(cfg);
   s.num_actions = static_cast<int>(traj.spec.num_actions);
   s.t_data = traj.spec.t_data;
@@ -195,89 +196,124 @@ std::variant<ChunkResult, std::string> InferenceEngine::infer(VehicleChannel& ch
 }
 
 std::variant<ChunkResult, std::string> InferenceEngine::run(const Job& job, std::mt19937_64& rng) {
-  observation::Observation obs = job.obs;  // frames are shared, the copy is small
-  ChunkResult r;
-  r.start_ns = clock_.now_ns();
-  r.t_obs_ns = obs.t_obs_ns;
-  r.state = obs.state;
-  r.padded_frames = obs.padded;
+  return std::move(run_batch({&job}, {&rng}).front());
+}
+
+std::vector<std::variant<ChunkResult, std::string>> InferenceEngine::run_batch(
+    const std::vector<const Job*>& jobs, const std::vector<std::mt19937_64*>& rngs) {
+  const size_t n = jobs.size();
+  std::vector<std::variant<ChunkResult, std::string>> out(n);
+  std::vector<ChunkResult> results(n);
+  std::vector<observation::Observation> observations(n);
+  std::vector<sampler::BatchItem> items(n);
+  const int64_t start_ns = clock_.now_ns();
+  auto fail_all = [&](const std::string& why) {
+    for (auto& o : out) o = why;
+    return out;
+  };
   try {
     const auto info = model_.info();
-    r.model_id = info.id;
-    // Guidance from the previous chunk of this vehicle, by the shared index arithmetic.
-    sampler::Guidance g;
-    g.mode = settings_.guidance;
-    if (g.mode == sampler::GuidanceMode::Rtc && !info.supports_vjp)
-      return "guidance rtc needs a VJP and model '" + info.id + "' has none (use rtc_hard)";
-    const double t_infer = settings_.guidance_latency_s > 0 ? settings_.guidance_latency_s : job.expected_latency_s;
-    const trajectory::Anchor observed{0, obs.state.position, obs.state.velocity, obs.state.acceleration,
-                                      trajectory::heading_of(obs.state.orientation.toRotationMatrix())};
-    r.start = observed;
-    if (settings_.plan_ahead) {
-      // Planned from where the vehicle will be at t_exec: the reference the previous chunk sets
-      // there, else the observed state carried forward.
-      const auto ps = trajectory::plan_start(obs.t_obs_ns, observed, job.expected_latency_s, job.previous_sent,
-                                             settings_.spec(), settings_.yaw);
-      r.t_exec_ns = ps.t_exec_ns;
-      r.start = ps.start;
-      obs.plan = {true, ps.t_exec_ns, ps.start.p, ps.start.v, ps.start.a, ps.start.yaw};
-      if (ps.shift >= 0 && job.previous && g.mode != sampler::GuidanceMode::None) {
-        // Both chunks are expressed from consecutive points of one reference: new action i and
-        // previous action shift + i start (within a fraction of t_data) at the same time.
+    if (settings_.guidance == sampler::GuidanceMode::Rtc && !info.supports_vjp)
+      return fail_all("guidance rtc needs a VJP and model '" + info.id + "' has none (use rtc_hard)");
+    for (size_t i = 0; i < n; ++i) {
+      const Job& job = *jobs[i];
+      observation::Observation& obs = observations[i] = job.obs;  // frames are shared, the copy is small
+      ChunkResult& r = results[i];
+      r.start_ns = start_ns;
+      r.t_obs_ns = obs.t_obs_ns;
+      r.state = obs.state;
+      r.padded_frames = obs.padded;
+      r.model_id = info.id;
+      // Guidance from the previous chunk of this vehicle, by the shared index arithmetic.
+      sampler::Guidance& g = items[i].guidance;
+      g.mode = settings_.guidance;
+      const double t_infer = settings_.guidance_latency_s > 0 ? settings_.guidance_latency_s : job.expected_latency_s;
+      const trajectory::Anchor observed{0, obs.state.position, obs.state.velocity, obs.state.acceleration,
+                                        trajectory::heading_of(obs.state.orientation.toRotationMatrix())};
+      r.start = observed;
+      if (settings_.plan_ahead) {
+        // Planned from where the vehicle will be at t_exec: the reference the previous chunk sets
+        // there, else the observed state carried forward.
+        const auto ps = trajectory::plan_start(obs.t_obs_ns, observed, job.expected_latency_s, job.previous_sent,
+                                               settings_.spec(), settings_.yaw);
+        r.t_exec_ns = ps.t_exec_ns;
+        r.start = ps.start;
+        obs.plan = {true, ps.t_exec_ns, ps.start.p, ps.start.v, ps.start.a, ps.start.yaw};
+        if (ps.shift >= 0 && job.previous && g.mode != sampler::GuidanceMode::None) {
+          // Both chunks are expressed from consecutive points of one reference: new action i and
+          // previous action shift + i start (within a fraction of t_data) at the same time.
+          g.previous = &*job.previous;
+          g.overlap = sampler::planned_overlap(g.mode, t_infer, ps.shift, settings_.t_data, settings_.num_actions,
+                                               settings_.guidance_max_prefix);
+        }
+      } else if (job.previous && g.mode != sampler::GuidanceMode::None) {
+        const double interval = static_cast<double>(obs.t_obs_ns - job.previous_t_obs_ns) * 1e-9;
         g.previous = &*job.previous;
-        g.overlap = sampler::planned_overlap(g.mode, t_infer, ps.shift, settings_.t_data, settings_.num_actions,
-                                             settings_.guidance_max_prefix);
+        g.overlap = g.mode == sampler::GuidanceMode::Self
+                        ? sampler::self_guidance_overlap(t_infer, interval, settings_.t_data, settings_.num_actions)
+                        : sampler::rtc_overlap(t_infer, interval, settings_.t_data, settings_.num_actions);
       }
-    } else if (job.previous && g.mode != sampler::GuidanceMode::None) {
-      const double interval = static_cast<double>(obs.t_obs_ns - job.previous_t_obs_ns) * 1e-9;
-      g.previous = &*job.previous;
-      g.overlap = g.mode == sampler::GuidanceMode::Self
-                      ? sampler::self_guidance_overlap(t_infer, interval, settings_.t_data, settings_.num_actions)
-                      : sampler::rtc_overlap(t_infer, interval, settings_.t_data, settings_.num_actions);
+      items[i].x0 = sampler::gaussian_noise(settings_.num_actions, settings_.action_dim, *rngs[i]);
     }
-    // Model time: what a worker reports computing, or the calls timed here for in-process models.
+    // Model time: what a worker reports computing, or the calls timed here for in-process models
+    // (the batch's, shared by its chunks: each waited for all of it).
     const double remote_before = model_.remote_compute_s();
     double local_s = 0;
     auto timed = [&local_s](auto&& call) {
       const auto t0 = std::chrono::steady_clock::now();
-      auto out = call();
+      auto result = call();
       local_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return out;
+      return result;
     };
-    auto ctx = timed([&] { return model_.encode(obs); });
-    const auto bound = model::bind(model_, *ctx, g.mode == sampler::GuidanceMode::Rtc);
-    sampler::FlowField field;
-    field.velocity = [&](const sampler::Chunk& x, double sigma) {
-      return timed([&] { return bound.velocity(x, sigma); });
-    };
+    auto contexts = timed([&] { return model_.encode_batch(observations); });
+    if (contexts.size() != n) return fail_all("model error: encode_batch returned a wrong number of contexts");
+    std::vector<model::ModelContext*> ctxs;
+    for (auto& c : contexts) ctxs.push_back(c.get());
+    const auto bound = model::bind_batch(model_, ctxs, settings_.guidance == sampler::GuidanceMode::Rtc);
+    sampler::BatchFlowField field;
+    field.velocity = [&](const sampler::BatchFlowField::Items& which, const std::vector<sampler::Chunk>& xs,
+                         double sigma) { return timed([&] { return bound.velocity(which, xs, sigma); }); };
     if (bound.vjp)
-      field.vjp = [&](const sampler::Chunk& x, double sigma, const sampler::Chunk& e) {
-        return timed([&] { return bound.vjp(x, sigma, e); });
+      field.vjp = [&](const sampler::BatchFlowField::Items& which, const std::vector<sampler::Chunk>& xs, double sigma,
+                      const std::vector<sampler::Chunk>& es) {
+        return timed([&] { return bound.vjp(which, xs, sigma, es); });
       };
-    const auto x0 = sampler::gaussian_noise(settings_.num_actions, settings_.action_dim, rng);
-    auto s = sampler::sample(field, x0, g, settings_.sampler);
-    r.model_s = remote_before >= 0 ? model_.remote_compute_s() - remote_before : local_s;
-    r.actions = std::move(s.chunk);
-    // Actions in their canonical ranges (same endpoints): the onboard checks refuse e.g. psi = 3.145.
-    for (Eigen::Index k = 0; k < r.actions.rows(); ++k) {
-      trajectory::Vec9 a = r.actions.row(k).transpose();
-      if (!a.allFinite()) continue;  // left for the onboard check to refuse, with the action named
-      r.actions.row(k) = trajectory::Action::from_vector(a).canonical().to_vector().transpose();
+    auto samples = sampler::sample_batch(field, items, settings_.sampler);
+    const double model_s = remote_before >= 0 ? model_.remote_compute_s() - remote_before : local_s;
+    for (size_t i = 0; i < n; ++i) {
+      if (!samples[i].error.empty()) {
+        out[i] = "sampler refused the model's output: " + samples[i].error;
+        continue;
+      }
+      ChunkResult& r = results[i];
+      r.model_s = model_s;
+      r.actions = std::move(samples[i].result.chunk);
+      // Actions in their canonical ranges (same endpoints): the onboard checks refuse e.g. psi = 3.145.
+      for (Eigen::Index k = 0; k < r.actions.rows(); ++k) {
+        trajectory::Vec9 a = r.actions.row(k).transpose();
+        if (!a.allFinite()) continue;  // left for the onboard check to refuse, with the action named
+        r.actions.row(k) = trajectory::Action::from_vector(a).canonical().to_vector().transpose();
+      }
+      r.guidance = samples[i].result.applied;
+      r.guided_prefix = samples[i].result.guided_prefix;
+      out[i] = std::move(r);
     }
-    r.guidance = s.applied;
-    r.guided_prefix = s.guided_prefix;
   } catch (const model::ModelError& e) {
-    return std::string("model error: ") + e.what();
+    return fail_all(std::string("model error: ") + e.what());
   } catch (const sampler::SamplerError& e) {
-    return std::string("sampler refused the model's output: ") + e.what();
+    return fail_all(std::string("sampler refused the model's output: ") + e.what());
   }
   if (settings_.emulated_latency_s > 0) {
     const auto t0 = std::chrono::steady_clock::now();
-    wait_until(r.start_ns + time::from_seconds(settings_.emulated_latency_s));
-    r.emulated_wait_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wait_until(start_ns + time::from_seconds(settings_.emulated_latency_s));
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (auto& o : out)
+      if (auto* r = std::get_if<ChunkResult>(&o)) r->emulated_wait_s = waited;
   }
-  r.end_ns = clock_.now_ns();
-  return r;
+  const int64_t end_ns = clock_.now_ns();
+  for (auto& o : out)
+    if (auto* r = std::get_if<ChunkResult>(&o)) r->end_ns = end_ns;
+  return out;
 }
 
 }  // namespace aeroact::inference

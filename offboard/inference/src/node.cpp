@@ -198,21 +198,20 @@ VehicleStats InferenceNode::stats(uint32_t vehicle_id) const {
   return {};
 }
 
-bool InferenceNode::run_one(Vehicle& v) {
-  // The model runs without the vehicle's lock: callbacks keep filling the history meanwhile.
-  std::variant<Job, std::string> job;
-  {
-    std::lock_guard lock(v.mutex);
-    v.waiting = v.channel.not_ready();
-    if (!v.waiting.empty() || !v.channel.has_new_frame()) return false;
-    job = v.channel.prepare();
-    if (auto* why = std::get_if<std::string>(&job)) {
-      v.waiting = *why;  // e.g. no state near the newest frame: waiting, not failing
-      return false;
-    }
+std::optional<Job> InferenceNode::take_job(Vehicle& v) {
+  std::lock_guard lock(v.mutex);
+  v.waiting = v.channel.not_ready();
+  if (!v.waiting.empty() || !v.channel.has_new_frame()) return std::nullopt;
+  auto job = v.channel.prepare();
+  if (auto* why = std::get_if<std::string>(&job)) {
+    v.waiting = *why;  // e.g. no state near the newest frame: waiting, not failing
+    return std::nullopt;
   }
-  const auto started = std::chrono::steady_clock::now();
-  auto out = engine_->run(std::get<Job>(job), v.channel.rng());
+  return std::move(std::get<Job>(job));
+}
+
+bool InferenceNode::publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out,
+                                   std::chrono::steady_clock::time_point started) {
   std::lock_guard lock(v.mutex);
   if (auto* why = std::get_if<std::string>(&out)) {
     ++v.stats.failures;
@@ -222,7 +221,7 @@ bool InferenceNode::run_one(Vehicle& v) {
   }
   auto& result = std::get<ChunkResult>(out);
   result.sequence = v.channel.commit(result);
-  const auto& r = std::get<ChunkResult>(out);
+  const auto& r = result;
   if (!v.stats.last_error.empty()) log::info(kLog, v.channel.entry().ns, ": model answers again");
   v.stats.last_error.clear();
   auto c = chunk_message(r, v.channel.entry().id, settings_, now_ns());
@@ -235,6 +234,7 @@ bool InferenceNode::run_one(Vehicle& v) {
   else
     v.chunk_pub->publish(c);
   ++v.stats.chunks;
+  if (batch_size_ > 1) ++v.stats.batched;
   const auto published = std::chrono::steady_clock::now();
   ChunkTiming timing;
   timing.start_to_publish_s = std::chrono::duration<double>(published - started).count();
@@ -243,9 +243,23 @@ bool InferenceNode::run_one(Vehicle& v) {
     timing.receive_to_publish_s = std::chrono::duration<double>(published - arrival->at).count();
   timing.model_s = r.model_s;
   timing.emulated_wait_s = r.emulated_wait_s;
+  timing.batch_size = batch_size_;
   if (v.timings.size() >= 10000) v.timings.erase(v.timings.begin());
   v.timings.push_back(timing);
   return true;
+}
+
+bool InferenceNode::waits_for_fresh_frame(Vehicle& v, int64_t now) const {
+  if (now - v.next_due_ns >= time::from_seconds(settings_.frame_wait_s)) return false;  // waited long enough
+  // Due: start on a fresh frame (the next one is at most a frame period away) rather than on
+  // one that has waited for this slot.
+  std::chrono::steady_clock::time_point newest{};
+  {
+    std::lock_guard lock(v.mutex);
+    if (!v.arrivals.empty()) newest = v.arrivals.back().at;
+  }
+  const double age = std::chrono::duration<double>(std::chrono::steady_clock::now() - newest).count();
+  return newest != std::chrono::steady_clock::time_point{} && age > settings_.frame_fresh_s;
 }
 
 void InferenceNode::schedule_loop() {
@@ -261,30 +275,41 @@ void InferenceNode::schedule_loop() {
       }
       if (!v->held.empty()) next_release = std::min(next_release, v->held.front().first);
     }
-    for (auto& v : vehicles_) {
+    const int64_t now = now_ns();
+    std::vector<Vehicle*> due;
+    for (auto& v : vehicles_)
+      if (period == 0 || now >= v->next_due_ns) due.push_back(v.get());
+    // A lone vehicle waits for a fresh frame (rate mode, real time); a batch starts on each
+    // one's newest (several cameras are not in phase: waiting for all costs as much).
+    const bool batched = settings_.batch && due.size() > 1;
+    if (period > 0 && !clock_.simulated() && !batched)
+      std::erase_if(due, [&](Vehicle* v) { return waits_for_fresh_frame(*v, now); });
+    std::vector<Vehicle*> members;
+    std::vector<Job> jobs;
+    for (Vehicle* v : due) {
       if (stop_) break;
-      const int64_t now = now_ns();
-      if (period > 0 && now < v->next_due_ns) continue;
-      if (period > 0 && !clock_.simulated() && now - v->next_due_ns < time::from_seconds(settings_.frame_wait_s)) {
-        // Due: start on a fresh frame (the next one is at most a frame period away) rather than
-        // on one that has waited for this slot.
-        std::chrono::steady_clock::time_point newest{};
-        {
-          std::lock_guard lock(v->mutex);
-          if (!v->arrivals.empty()) newest = v->arrivals.back().at;
+      if (auto job = take_job(*v)) members.push_back(v), jobs.push_back(std::move(*job));
+    }
+    // One model call per step for the batch, or one vehicle after the other.
+    const size_t group = settings_.batch ? std::max<size_t>(members.size(), 1) : 1;
+    for (size_t first = 0; first < members.size() && !stop_; first += group) {
+      const size_t n = std::min(group, members.size() - first);
+      std::vector<const Job*> batch_jobs;
+      std::vector<std::mt19937_64*> rngs;
+      for (size_t i = first; i < first + n; ++i)
+        batch_jobs.push_back(&jobs[i]), rngs.push_back(&members[i]->channel.rng());
+      const auto started = std::chrono::steady_clock::now();
+      auto results = engine_->run_batch(batch_jobs, rngs);
+      batch_size_ = n;
+      for (size_t i = 0; i < n; ++i) {
+        Vehicle& v = *members[first + i];
+        const uint64_t failures_before = v.stats.failures;
+        if (publish_result(v, results[i], started)) {
+          ran = true;
+          v.next_due_ns = next_slot(v.next_due_ns, now, period);
+        } else if (v.stats.failures != failures_before) {
+          v.next_due_ns = now + std::max<int64_t>(period, 100'000'000);  // a failing model is retried calmly
         }
-        const double age = std::chrono::duration<double>(std::chrono::steady_clock::now() - newest).count();
-        if (newest != std::chrono::steady_clock::time_point{} && age > settings_.frame_fresh_s) continue;
-      }
-      const uint64_t failures_before = v->stats.failures;
-      if (run_one(*v)) {
-        ran = true;
-        // The next one is due a period after this one was (not after it finished); a late
-        // start does not pile up.
-        v->next_due_ns = std::max(v->next_due_ns + period, now_ns() - period / 2);
-        if (v->next_due_ns < now) v->next_due_ns = now + period;
-      } else if (v->stats.failures != failures_before) {
-        v->next_due_ns = now + std::max<int64_t>(period, 100'000'000);  // a failing model is retried calmly
       }
     }
     if (!ran) {
@@ -307,6 +332,23 @@ void InferenceNode::schedule_loop() {
       frame_pending_ = false;
     }
   }
+}
+
+int64_t InferenceNode::next_slot(int64_t due_ns, int64_t pass_ns, int64_t period) const {
+  if (period == 0) return 0;
+  if (!settings_.batch) {
+    // The next one is due a period after this one was (not after it finished); a late start
+    // does not pile up.
+    int64_t next = std::max(due_ns + period, now_ns() - period / 2);
+    if (next < pass_ns) next = pass_ns + period;
+    return next;
+  }
+  // On the shared grid (multiples of the period on the node's clock), so that every vehicle's
+  // slots coincide: the slot after this one, or for a first chunk the grid point at least half
+  // a period away; a late start skips to the next point rather than piling up.
+  int64_t next = std::max(due_ns + period, now_ns() - period / 2);
+  if (next < pass_ns) next = pass_ns + period / 2;
+  return (next + period - 1) / period * period;
 }
 
 void InferenceNode::heartbeat_loop() {

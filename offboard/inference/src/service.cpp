@@ -101,8 +101,9 @@ options:
       std::string out;
       for (const auto& v : settings.vehicles) {
         const auto s = service->stats(v.id);
-        out += (out.empty() ? "" : "; ") + v.ns + ": " + std::to_string(s.chunks) + " chunks, " +
-               std::to_string(s.failures) + " failures, " + std::to_string(s.frames_refused) + " frames refused";
+        out += (out.empty() ? "" : "; ") + v.ns + ": " + std::to_string(s.chunks) + " chunks (" +
+               std::to_string(s.batched) + " batched), " + std::to_string(s.failures) + " failures, " +
+               std::to_string(s.frames_refused) + " frames refused";
       }
       return out;
     };

@@ -111,12 +111,24 @@ Chunk gaussian_noise(int rows, int cols, std::mt19937_64& rng) {
   return x;
 }
 
-SampleResult sample(const FlowField& field, const Chunk& x0, const Guidance& guidance,
-                    const SamplerSettings& settings) {
-  if (settings.steps < 1) throw SamplerError("sampler steps must be at least 1, got " + std::to_string(settings.steps));
-  if (!field.velocity) throw SamplerError("no velocity field");
+namespace {
+
+// One sample of a lock-step batch: its guidance resolved once, its state between steps.
+struct Lane {
+  Chunk x0, x, target;
+  GuidanceMode mode = GuidanceMode::None;
+  int d = 0;
+  Eigen::VectorXd mask;
+  SampleResult result;
+  bool hard_prefix() const { return mode == GuidanceMode::Self || mode == GuidanceMode::RtcHard; }
+};
+
+// The checks of `sample` for one item (throws SamplerError naming the problem).
+Lane make_lane(const BatchItem& item, bool has_vjp) {
+  const Chunk& x0 = item.x0;
+  const Guidance& guidance = item.guidance;
   const int H = static_cast<int>(x0.rows());
-  SampleResult r;
+  Lane l;
   GuidanceMode mode = guidance.mode;
   if (guidance.previous == nullptr) mode = GuidanceMode::None;
   if (mode != GuidanceMode::None) {
@@ -127,48 +139,130 @@ SampleResult sample(const FlowField& field, const Chunk& x0, const Guidance& gui
     if (!prev.allFinite()) throw SamplerError("previous chunk is not finite");
     if (guidance.overlap.executed >= H || guidance.overlap.prefix <= 0) mode = GuidanceMode::None;
   }
-  if (mode == GuidanceMode::Rtc && !field.vjp)
+  if (mode == GuidanceMode::Rtc && !has_vjp)
     throw SamplerError("guidance rtc needs the model's vector-Jacobian product; use rtc_hard for models without one");
-  r.applied = mode;
-
-  const int d = mode == GuidanceMode::None ? 0 : guidance.overlap.prefix;
+  l.mode = l.result.applied = mode;
+  l.d = l.result.guided_prefix = mode == GuidanceMode::None ? 0 : guidance.overlap.prefix;
   const int s = guidance.overlap.executed;
   // Target rows: the previous chunk shifted by the executed actions (rows past its end unused).
-  Chunk target = Chunk::Zero(x0.rows(), x0.cols());
+  l.target = Chunk::Zero(x0.rows(), x0.cols());
   if (mode != GuidanceMode::None)
-    for (int i = 0; i + s < H; ++i) target.row(i) = guidance.previous->row(i + s);
-  const bool hard_prefix = mode == GuidanceMode::Self || mode == GuidanceMode::RtcHard;
-  const Eigen::VectorXd mask =
-      (mode == GuidanceMode::Rtc || mode == GuidanceMode::RtcHard) ? rtc_mask(H, guidance.overlap) : Eigen::VectorXd();
-  r.guided_prefix = d;
+    for (int i = 0; i + s < H; ++i) l.target.row(i) = guidance.previous->row(i + s);
+  if (mode == GuidanceMode::Rtc || mode == GuidanceMode::RtcHard) l.mask = rtc_mask(H, guidance.overlap);
+  l.x0 = l.x = x0;
+  return l;
+}
 
-  Chunk x = x0;
-  const double step = 1.0 / settings.steps;
-  for (int i = 0; i < settings.steps; ++i) {
-    const double sigma = i * step;
-    Chunk v = field.velocity(x, sigma);
-    ++r.field_evaluations;
-    check_field_output(v, x, "velocity", sigma);
-    if (mode == GuidanceMode::Rtc || mode == GuidanceMode::RtcHard) {
-      const Chunk estimate = x + (1 - sigma) * v;  // one-step estimate of the clean chunk
-      const Chunk error = mask.asDiagonal() * (target - estimate);
-      Chunk g = error;
-      if (mode == GuidanceMode::Rtc) {
-        const Chunk jt = field.vjp(x, sigma, error);
-        ++r.vjp_evaluations;
-        check_field_output(jt, x, "vjp", sigma);
-        g += (1 - sigma) * jt;
-      }
-      v += rtc_weight(sigma, settings.rtc_beta) * g;
+}  // namespace
+
+std::vector<BatchResult> sample_batch(const BatchFlowField& field, const std::vector<BatchItem>& items,
+                                      const SamplerSettings& settings) {
+  if (settings.steps < 1) throw SamplerError("sampler steps must be at least 1, got " + std::to_string(settings.steps));
+  if (!field.velocity) throw SamplerError("no velocity field");
+  std::vector<BatchResult> out(items.size());
+  std::vector<Lane> lanes(items.size());
+  std::vector<size_t> live;  // lanes still sampling (a failed one drops out, the others go on)
+  for (size_t i = 0; i < items.size(); ++i) {
+    try {
+      lanes[i] = make_lane(items[i], static_cast<bool>(field.vjp));
+      live.push_back(i);
+    } catch (const SamplerError& e) {
+      out[i].error = e.what();
     }
-    if (hard_prefix)
-      for (int k = 0; k < d; ++k) v.row(k) = target.row(k) - x0.row(k);  // straight to the previous suffix
-    x += step * v;
   }
-  if (hard_prefix)
-    for (int k = 0; k < d; ++k) x.row(k) = target.row(k);  // exact (Euler on a straight line, up to rounding)
-  r.chunk = std::move(x);
-  return r;
+  auto fail = [&](size_t lane, const SamplerError& e) {
+    out[lane].error = e.what();
+    live.erase(std::find(live.begin(), live.end(), lane));
+  };
+  const double step = 1.0 / settings.steps;
+  for (int k = 0; k < settings.steps && !live.empty(); ++k) {
+    const double sigma = k * step;
+    std::vector<Chunk> xs;
+    for (size_t i : live) xs.push_back(lanes[i].x);
+    const std::vector<Chunk> vs = field.velocity(live, xs, sigma);  // one call for the whole batch
+    if (vs.size() != xs.size())
+      throw SamplerError("the batched velocity returned " + std::to_string(vs.size()) + " chunks for " +
+                         std::to_string(xs.size()));
+    std::vector<Chunk> v(items.size());
+    for (size_t j = 0, n = live.size(); j < n; ++j) v[live[j]] = vs[j];
+    for (size_t i : std::vector<size_t>(live)) {
+      ++lanes[i].result.field_evaluations;
+      try {
+        check_field_output(v[i], lanes[i].x, "velocity", sigma);
+      } catch (const SamplerError& e) {
+        fail(i, e);
+      }
+    }
+    // RTC: the guidance error of every lane that needs the model's VJP, in one call too.
+    std::vector<Chunk> errors(items.size());
+    std::vector<size_t> with_vjp;
+    std::vector<Chunk> vjp_x, vjp_e;
+    for (size_t i : live) {
+      Lane& l = lanes[i];
+      if (l.mode != GuidanceMode::Rtc && l.mode != GuidanceMode::RtcHard) continue;
+      const Chunk estimate = l.x + (1 - sigma) * v[i];  // one-step estimate of the clean chunk
+      errors[i] = l.mask.asDiagonal() * (l.target - estimate);
+      if (l.mode == GuidanceMode::Rtc) with_vjp.push_back(i), vjp_x.push_back(l.x), vjp_e.push_back(errors[i]);
+    }
+    std::vector<Chunk> jts(items.size());
+    if (!with_vjp.empty()) {
+      const std::vector<Chunk> j = field.vjp(with_vjp, vjp_x, sigma, vjp_e);
+      if (j.size() != with_vjp.size())
+        throw SamplerError("the batched vjp returned " + std::to_string(j.size()) + " chunks for " +
+                           std::to_string(with_vjp.size()));
+      for (size_t n = 0; n < with_vjp.size(); ++n) jts[with_vjp[n]] = j[n];
+    }
+    for (size_t i : std::vector<size_t>(live)) {
+      Lane& l = lanes[i];
+      Chunk vi = v[i];
+      if (l.mode == GuidanceMode::Rtc || l.mode == GuidanceMode::RtcHard) {
+        Chunk g = errors[i];
+        if (l.mode == GuidanceMode::Rtc) {
+          ++l.result.vjp_evaluations;
+          try {
+            check_field_output(jts[i], l.x, "vjp", sigma);
+          } catch (const SamplerError& e) {
+            fail(i, e);
+            continue;
+          }
+          g += (1 - sigma) * jts[i];
+        }
+        vi += rtc_weight(sigma, settings.rtc_beta) * g;
+      }
+      if (l.hard_prefix())
+        for (int r = 0; r < l.d; ++r) vi.row(r) = l.target.row(r) - l.x0.row(r);  // straight to the previous suffix
+      l.x += step * vi;
+    }
+  }
+  for (size_t i : live) {
+    Lane& l = lanes[i];
+    if (l.hard_prefix())
+      for (int r = 0; r < l.d; ++r) l.x.row(r) = l.target.row(r);  // exact (Euler on a straight line, up to rounding)
+    l.result.chunk = std::move(l.x);
+    out[i].result = std::move(l.result);
+  }
+  return out;
+}
+
+SampleResult sample(const FlowField& field, const Chunk& x0, const Guidance& guidance,
+                    const SamplerSettings& settings) {
+  if (!field.velocity) throw SamplerError("no velocity field");
+  BatchFlowField batch;
+  batch.velocity = [&field](const BatchFlowField::Items&, const std::vector<Chunk>& xs, double sigma) {
+    std::vector<Chunk> v;
+    for (const auto& x : xs) v.push_back(field.velocity(x, sigma));
+    return v;
+  };
+  if (field.vjp)
+    batch.vjp = [&field](const BatchFlowField::Items&, const std::vector<Chunk>& xs, double sigma,
+                         const std::vector<Chunk>& es) {
+      std::vector<Chunk> j;
+      for (size_t i = 0; i < xs.size(); ++i) j.push_back(field.vjp(xs[i], sigma, es[i]));
+      return j;
+    };
+  auto r = sample_batch(batch, {BatchItem{x0, guidance}}, settings);
+  if (!r[0].error.empty()) throw SamplerError(r[0].error);
+  return std::move(r[0].result);
 }
 
 }  // namespace aeroact::sampler

@@ -19,6 +19,7 @@ struct WorkerModel::Impl {
   model::ModelInfo info;
   uint64_t next_id = 1;
   double compute_s = 0;  // cumulative, as the worker reports it
+  bool batches = false;  // the worker answers Batch requests
   // Frames the worker holds, per vehicle (each frame travels once per connection).
   std::map<uint32_t, std::set<int64_t>> sent_frames;
 
@@ -48,6 +49,8 @@ const char* call_name(pb::Request::CallCase c) {
       return "velocity";
     case pb::Request::kVjp:
       return "vjp";
+    case pb::Request::kBatch:
+      return "batch";
     default:
       return "?";
   }
@@ -147,41 +150,67 @@ model::ModelInfo WorkerModel::info() {
   }
   impl_->info.id = h.model_id();
   impl_->info.supports_vjp = h.supports_vjp();
+  impl_->batches = h.supports_batch();
   impl_->info.num_actions = settings_.num_actions;
   impl_->info.action_dim = settings_.action_dim;
   impl_->greeted = true;
   return impl_->info;
 }
 
+namespace {
+
+// One observation as an Encode, its frames sent only when the worker does not hold them yet.
+void fill_encode(pb::Encode* e, const observation::Observation& obs, const std::set<int64_t>& sent) {
+  e->set_vehicle_id(obs.vehicle_id);
+  e->set_t_obs_ns(obs.t_obs_ns);
+  std::set<int64_t> in_request;
+  for (const auto& f : obs.frames) {
+    e->add_history_ns(f->stamp_ns);
+    if (sent.count(f->stamp_ns) || !in_request.insert(f->stamp_ns).second) continue;
+    auto* pf = e->add_frames();
+    pf->set_stamp_ns(f->stamp_ns);
+    pf->set_width(static_cast<uint32_t>(f->width));
+    pf->set_height(static_cast<uint32_t>(f->height));
+    pf->set_jpeg(f->jpeg.data(), f->jpeg.size());
+  }
+  e->set_padded(static_cast<uint32_t>(obs.padded));
+  for (double v : obs.state.proprioception) e->add_proprioception(v);
+  const auto& s = obs.state;
+  for (int i = 0; i < 3; ++i) {
+    e->add_position(s.position[i]);
+    e->add_velocity(s.velocity[i]);
+    e->add_acceleration(s.acceleration[i]);
+  }
+  for (double q : {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()}) e->add_orientation(q);
+  e->set_instruction(obs.instruction);
+  e->set_task_kind(obs.task_kind);
+}
+
+bool lost_frames(const model::ModelError& err) {
+  return std::string(err.what()).find("not cached") != std::string::npos;
+}
+
+// The items of a batch reply, each checked like a reply of its own.
+std::vector<pb::Reply> batch_items(const pb::Reply& reply, size_t n, const std::string& what) {
+  if (!reply.has_batch() || static_cast<size_t>(reply.batch().replies_size()) != n)
+    throw model::ModelError(what + ": answered a batch of " +
+                            std::to_string(reply.has_batch() ? reply.batch().replies_size() : 0) + " for " +
+                            std::to_string(n) + " calls");
+  std::vector<pb::Reply> out(reply.batch().replies().begin(), reply.batch().replies().end());
+  for (size_t i = 0; i < n; ++i)
+    if (!out[i].error().empty())
+      throw model::ModelError(what + ", item " + std::to_string(i) + ": the worker reports: " + out[i].error());
+  return out;
+}
+
+}  // namespace
+
 std::unique_ptr<model::ModelContext> WorkerModel::encode(const observation::Observation& obs) {
   (void)info();
   for (int attempt = 0;; ++attempt) {
     auto& sent = impl_->sent_frames[obs.vehicle_id];
     pb::Request req;
-    auto* e = req.mutable_encode();
-    e->set_vehicle_id(obs.vehicle_id);
-    e->set_t_obs_ns(obs.t_obs_ns);
-    std::set<int64_t> in_request;
-    for (const auto& f : obs.frames) {
-      e->add_history_ns(f->stamp_ns);
-      if (sent.count(f->stamp_ns) || !in_request.insert(f->stamp_ns).second) continue;
-      auto* pf = e->add_frames();
-      pf->set_stamp_ns(f->stamp_ns);
-      pf->set_width(static_cast<uint32_t>(f->width));
-      pf->set_height(static_cast<uint32_t>(f->height));
-      pf->set_jpeg(f->jpeg.data(), f->jpeg.size());
-    }
-    e->set_padded(static_cast<uint32_t>(obs.padded));
-    for (double v : obs.state.proprioception) e->add_proprioception(v);
-    const auto& s = obs.state;
-    for (int i = 0; i < 3; ++i) {
-      e->add_position(s.position[i]);
-      e->add_velocity(s.velocity[i]);
-      e->add_acceleration(s.acceleration[i]);
-    }
-    for (double q : {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()}) e->add_orientation(q);
-    e->set_instruction(obs.instruction);
-    e->set_task_kind(obs.task_kind);
+    fill_encode(req.mutable_encode(), obs, sent);
     try {
       const auto reply = exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
                                   settings_.encode_timeout, impl_->compute_s);
@@ -194,7 +223,36 @@ std::unique_ptr<model::ModelContext> WorkerModel::encode(const observation::Obse
     } catch (const model::ModelError& err) {
       // A worker that lost its frames (restarted behind the same endpoint): send them all once more.
       impl_->sent_frames[obs.vehicle_id].clear();
-      if (attempt == 0 && std::string(err.what()).find("not cached") != std::string::npos) continue;
+      if (attempt == 0 && lost_frames(err)) continue;
+      throw;
+    }
+  }
+}
+
+std::vector<std::unique_ptr<model::ModelContext>> WorkerModel::encode_batch(
+    const std::vector<observation::Observation>& obs) {
+  (void)info();  // the handshake says whether the worker batches
+  if (obs.size() < 2 || !impl_->batches) return ActionModel::encode_batch(obs);
+  const std::string what = "worker at " + settings_.endpoint + ", call batch encode";
+  for (int attempt = 0;; ++attempt) {
+    pb::Request req;
+    for (const auto& o : obs) fill_encode(req.mutable_batch()->add_encode(), o, impl_->sent_frames[o.vehicle_id]);
+    try {
+      const auto reply = exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
+                                  settings_.encode_timeout, impl_->compute_s);
+      const auto items = batch_items(reply, obs.size(), what);
+      std::vector<std::unique_ptr<model::ModelContext>> out;
+      for (size_t i = 0; i < obs.size(); ++i) {
+        if (!items[i].has_encode()) throw model::ModelError(what + ", item " + std::to_string(i) + ": no context");
+        auto& sent = impl_->sent_frames[obs[i].vehicle_id];
+        sent.clear();
+        for (const auto& f : obs[i].frames) sent.insert(f->stamp_ns);
+        out.push_back(std::make_unique<WorkerContext>(items[i].encode().context_id()));
+      }
+      return out;
+    } catch (const model::ModelError& err) {
+      for (const auto& o : obs) impl_->sent_frames[o.vehicle_id].clear();
+      if (attempt == 0 && lost_frames(err)) continue;
       throw;
     }
   }
@@ -251,6 +309,45 @@ model::Chunk WorkerModel::vjp(model::ModelContext& ctx, const model::Chunk& x, d
   return take_array(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
                              settings_.call_timeout, impl_->compute_s),
                     settings_, "vjp");
+}
+
+std::vector<model::Chunk> WorkerModel::velocity_batch(const std::vector<model::ModelContext*>& ctxs,
+                                                      const std::vector<model::Chunk>& xs, double sigma) {
+  if (xs.size() < 2 || !impl_->batches) return ActionModel::velocity_batch(ctxs, xs, sigma);
+  pb::Request req;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    auto* v = req.mutable_batch()->add_velocity();
+    v->set_context_id(static_cast<WorkerContext&>(*ctxs.at(i)).id);
+    v->set_sigma(sigma);
+    put_chunk(v->mutable_x(), xs[i]);
+  }
+  const auto items = batch_items(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
+                                          settings_.call_timeout, impl_->compute_s),
+                                 xs.size(), "worker at " + settings_.endpoint + ", call batch velocity");
+  std::vector<model::Chunk> out;
+  for (const auto& r : items) out.push_back(take_array(r, settings_, "batch velocity"));
+  return out;
+}
+
+std::vector<model::Chunk> WorkerModel::vjp_batch(const std::vector<model::ModelContext*>& ctxs,
+                                                 const std::vector<model::Chunk>& xs, double sigma,
+                                                 const std::vector<model::Chunk>& es) {
+  if (xs.size() < 2 || !impl_->batches) return ActionModel::vjp_batch(ctxs, xs, sigma, es);
+  if (!info().supports_vjp) throw model::ModelError("worker model '" + impl_->info.id + "' provides no VJP");
+  pb::Request req;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    auto* v = req.mutable_batch()->add_vjp();
+    v->set_context_id(static_cast<WorkerContext&>(*ctxs.at(i)).id);
+    v->set_sigma(sigma);
+    put_chunk(v->mutable_x(), xs[i]);
+    put_chunk(v->mutable_cotangent(), es.at(i));
+  }
+  const auto items = batch_items(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
+                                          settings_.call_timeout, impl_->compute_s),
+                                 xs.size(), "worker at " + settings_.endpoint + ", call batch vjp");
+  std::vector<model::Chunk> out;
+  for (const auto& r : items) out.push_back(take_array(r, settings_, "batch vjp"));
+  return out;
 }
 
 }  // namespace aeroact::worker

@@ -29,7 +29,11 @@ class Observation:
 
 
 class Model:
-    """Subclass and override encode() and velocity() (and vjp() with supports_vjp = True)."""
+    """Subclass and override encode() and velocity() (and vjp() with supports_vjp = True).
+
+    The service batches the vehicles whose inference slots coincide: a model that can evaluate
+    several at once (one GPU forward pass) overrides encode_batch / velocity_batch / vjp_batch;
+    the defaults call the single forms in turn."""
 
     model_id = "unnamed-model"
     supports_vjp = False
@@ -44,3 +48,13 @@ class Model:
 
     def vjp(self, context: Any, x: np.ndarray, sigma: float, cotangent: np.ndarray) -> np.ndarray:
         raise NotImplementedError("this model provides no vector-Jacobian product")
+
+    def encode_batch(self, observations: List[Observation]) -> List[Any]:
+        return [self.encode(o) for o in observations]
+
+    def velocity_batch(self, contexts: List[Any], xs: List[np.ndarray], sigma: float) -> List[np.ndarray]:
+        return [self.velocity(c, x, sigma) for c, x in zip(contexts, xs)]
+
+    def vjp_batch(self, contexts: List[Any], xs: List[np.ndarray], sigma: float,
+                  cotangents: List[np.ndarray]) -> List[np.ndarray]:
+        return [self.vjp(c, x, sigma, e) for c, x, e in zip(contexts, xs, cotangents)]

@@ -70,31 +70,14 @@ class _Handler:
                 reply.hello.supports_vjp = bool(self.model.supports_vjp)
                 reply.hello.num_actions = self.model.num_actions
                 reply.hello.action_dim = self.model.action_dim
+                reply.hello.supports_batch = True
             elif kind == "encode":
-                if self.delay_s > 0:
-                    time.sleep(self.delay_s)  # counted as compute: it emulates the encoder
-                obs = _observation(request.encode, self.frames.resolve(request.encode))
-                ctx = self.model.encode(obs)
-                cid = self.next_context
-                self.next_context += 1
-                self.contexts[cid] = ctx
-                while len(self.contexts) > MAX_CONTEXTS:
-                    self.contexts.popitem(last=False)
-                reply.encode.context_id = cid
+                reply.encode.context_id = self._encode([request.encode])[0]
             elif kind in ("velocity", "vjp"):
-                call = getattr(request, kind)
-                if call.context_id not in self.contexts:
-                    raise KeyError(f"unknown context {call.context_id} (expired or from before a restart)")
-                ctx = self.contexts[call.context_id]
-                x = _chunk(call.x, self.model)
-                if kind == "velocity":
-                    out = self.model.velocity(ctx, x, call.sigma)
-                else:
-                    out = self.model.vjp(ctx, x, call.sigma, _chunk(call.cotangent, self.model))
-                out = np.asarray(out, dtype=np.float64)
-                if out.shape != x.shape:
-                    raise ValueError(f"model returned shape {out.shape}, expected {x.shape}")
+                out = self._field(kind, [getattr(request, kind)])[0]
                 reply.array.values.extend(out.ravel().tolist())
+            elif kind == "batch":
+                self._batch(request.batch, reply.batch)
             else:
                 raise ValueError(f"unknown call '{kind}'")
         except Exception as exc:  # the service sees why; the worker keeps serving
@@ -102,6 +85,59 @@ class _Handler:
             reply.error = f"{type(exc).__name__}: {exc}"
         reply.compute_s = time.perf_counter() - started
         return reply
+
+    def _encode(self, calls):
+        """Contexts for Encode calls, the model's encode_batch called once (one emulated delay)."""
+        if self.delay_s > 0:
+            time.sleep(self.delay_s)  # counted as compute: it emulates the encoder (a batch in one pass)
+        observations = [_observation(e, self.frames.resolve(e)) for e in calls]
+        contexts = self.model.encode_batch(observations)
+        ids = []
+        for ctx in contexts:
+            cid = self.next_context
+            self.next_context += 1
+            self.contexts[cid] = ctx
+            ids.append(cid)
+        while len(self.contexts) > max(MAX_CONTEXTS, 2 * len(calls)):
+            self.contexts.popitem(last=False)
+        return ids
+
+    def _field(self, kind, calls):
+        """Velocity (or VJP) calls answered with one call of the model's batched form."""
+        contexts = []
+        for call in calls:
+            if call.context_id not in self.contexts:
+                raise KeyError(f"unknown context {call.context_id} (expired or from before a restart)")
+            contexts.append(self.contexts[call.context_id])
+        xs = [_chunk(call.x, self.model) for call in calls]
+        sigma = calls[0].sigma
+        if any(call.sigma != sigma for call in calls):
+            raise ValueError("a batch mixes sigma values")
+        if kind == "velocity":
+            outs = self.model.velocity_batch(contexts, xs, sigma)
+        else:
+            outs = self.model.vjp_batch(contexts, xs, sigma, [_chunk(c.cotangent, self.model) for c in calls])
+        outs = [np.asarray(o, dtype=np.float64) for o in outs]
+        if len(outs) != len(xs):
+            raise ValueError(f"model returned {len(outs)} chunks for a batch of {len(xs)}")
+        for o, x in zip(outs, xs):
+            if o.shape != x.shape:
+                raise ValueError(f"model returned shape {o.shape}, expected {x.shape}")
+        return outs
+
+    def _batch(self, batch, out):
+        """A Batch: one Reply per item; a failing model call fails every item with its reason."""
+        lists = [(name, list(getattr(batch, name))) for name in ("encode", "velocity", "vjp")]
+        filled = [(name, calls) for name, calls in lists if calls]
+        if len(filled) != 1:
+            raise ValueError("a batch must fill exactly one of encode, velocity, vjp")
+        name, calls = filled[0]
+        if name == "encode":
+            for cid in self._encode(calls):
+                out.replies.add().encode.context_id = cid
+        else:
+            for o in self._field(name, calls):
+                out.replies.add().array.values.extend(o.ravel().tolist())
 
 
 def serve(model, endpoint, delay_s=0.0, log=lambda *a: print(*a, file=sys.stderr, flush=True), max_requests=None):

@@ -33,6 +33,9 @@ struct InferenceSettings {
   std::vector<VehicleEntry> vehicles;
   double rate_hz = 2.0;  // inference frequency per vehicle; 0: back to back (as soon as a new frame)
   double frame_fresh_s = 0.01, frame_wait_s = 0.11;  // rate mode: wait for a fresh frame, this long at most
+  // Vehicles due at once share one model call per step (InferenceEngine::run_batch), and their
+  // slots share one grid (rate mode) so that they coincide; false: one vehicle at a time.
+  bool batch = true;
   observation::HistorySettings history;
   double state_tolerance_s = 0.1;  // the state used must be this close to the newest frame
   sampler::SamplerSettings sampler;
@@ -150,6 +153,11 @@ class InferenceEngine {
   std::variant<ChunkResult, std::string> infer(VehicleChannel& channel);
   // The same in steps, for callers that hold a lock around prepare and commit only.
   std::variant<ChunkResult, std::string> run(const Job& job, std::mt19937_64& rng);
+  // Several vehicles' jobs (each with its vehicle's generator) sampled in lock step, each model
+  // call made once for all of them (ActionModel's batched forms). One result per job, in order;
+  // a model error fails them all, a bad output only its own.
+  std::vector<std::variant<ChunkResult, std::string>> run_batch(const std::vector<const Job*>& jobs,
+                                                                const std::vector<std::mt19937_64*>& rngs);
   const InferenceSettings& settings() const { return settings_; }
   // Waits on the engine's clock (wall or simulation time).
   void wait_until(int64_t t_ns) const;

@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "aeroact/inference/engine.hpp"
@@ -20,6 +21,7 @@ namespace aeroact::inference {
 
 struct VehicleStats {
   uint64_t chunks = 0, failures = 0, frames_refused = 0;
+  uint64_t batched = 0;  // chunks sampled together with other vehicles' (one model call per step)
   std::string last_error;
 };
 
@@ -29,6 +31,7 @@ struct ChunkTiming {
   double start_to_publish_s = 0;    // inference start -> publish
   double model_s = 0;               // of which in the model
   double emulated_wait_s = 0;       // of which emulated model latency
+  size_t batch_size = 1;            // vehicles in the model calls that made it
   // The service's own share: receive -> publish minus model and emulated time.
   double overhead_s() const { return receive_to_publish_s - model_s - emulated_wait_s; }
 };
@@ -55,12 +58,18 @@ class InferenceNode {
   struct Vehicle;
   void schedule_loop();
   void heartbeat_loop();
-  bool run_one(Vehicle& v);
+  std::optional<Job> take_job(Vehicle& v);  // the vehicle's next job, or none (waiting is set)
+  // Publishes (or holds) an inference's chunk, or counts its failure; true when published.
+  bool publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out,
+                      std::chrono::steady_clock::time_point started);
+  bool waits_for_fresh_frame(Vehicle& v, int64_t now) const;
+  int64_t next_slot(int64_t due_ns, int64_t pass_ns, int64_t period) const;  // rate mode
   int64_t now_ns() const;
 
   InferenceSettings settings_;
   time::Clock& clock_;  // the node's
   std::unique_ptr<InferenceEngine> engine_;
+  size_t batch_size_ = 1;  // the scheduler thread's: vehicles in the current model calls
   std::vector<std::unique_ptr<Vehicle>> vehicles_;
   std::atomic<bool> stop_{false};
   std::mutex wake_mutex_;

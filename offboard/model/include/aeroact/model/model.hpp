@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "aeroact/observation/observation.hpp"
 #include "aeroact/sampler/flow.hpp"
@@ -41,6 +42,14 @@ class ActionModel {
   virtual Chunk velocity(ModelContext& ctx, const Chunk& x, double sigma) = 0;
   // (dv/dx)^T cotangent; models without one throw ModelError (info().supports_vjp is false).
   virtual Chunk vjp(ModelContext& ctx, const Chunk& x, double sigma, const Chunk& cotangent);
+  // Batched forms: several vehicles' observations, or their samples at one sigma, in one call
+  // (the service batches vehicles whose inference slots coincide). The defaults call the single
+  // forms in turn; a model that batches for real (a GPU worker) overrides them.
+  virtual std::vector<std::unique_ptr<ModelContext>> encode_batch(const std::vector<observation::Observation>& obs);
+  virtual std::vector<Chunk> velocity_batch(const std::vector<ModelContext*>& ctxs, const std::vector<Chunk>& xs,
+                                            double sigma);
+  virtual std::vector<Chunk> vjp_batch(const std::vector<ModelContext*>& ctxs, const std::vector<Chunk>& xs,
+                                       double sigma, const std::vector<Chunk>& cotangents);
   // Seconds the model has spent computing in another process so far (cumulative), as that
   // process reports it; negative for in-process models (the service times their calls itself).
   // Lets the service tell its own overhead (transport, serialisation) from model compute.
@@ -53,5 +62,7 @@ std::vector<float> rows_of(const Chunk& chunk);
 
 // The sampler's view of a model for one context.
 sampler::FlowField bind(ActionModel& model, ModelContext& ctx, bool with_vjp);
+// The same for a batch of contexts (one per sample of sampler::sample_batch, in order).
+sampler::BatchFlowField bind_batch(ActionModel& model, std::vector<ModelContext*> ctxs, bool with_vjp);
 
 }  // namespace aeroact::model

@@ -26,6 +26,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace aeroact::sampler {
 
@@ -91,6 +92,31 @@ struct SampleResult {
 // Runs the Euler loop from x0 (the initial noise, rows x columns of the chunk). Throws SamplerError
 // when the field returns the wrong shape or non-finite values, or RTC is asked without a VJP.
 SampleResult sample(const FlowField& field, const Chunk& x0, const Guidance& guidance, const SamplerSettings& settings);
+
+// Several samples in lock step (e.g. one per vehicle whose inference slots coincide): every
+// Euler step evaluates all of them with one call of the batched field, so a model that batches
+// (a GPU) answers a fleet in about the time of one vehicle. The same arithmetic as `sample`,
+// item by item; a failing item (bad guidance input, non-finite or mis-shaped output) is dropped
+// with its reason while the others go on. A field that throws fails the whole batch.
+// `items` names the samples evaluated (their positions in the batch): those still running, and
+// for vjp those guided by RTC.
+struct BatchFlowField {
+  using Items = std::vector<size_t>;
+  std::function<std::vector<Chunk>(const Items& items, const std::vector<Chunk>& xs, double sigma)> velocity;
+  std::function<std::vector<Chunk>(const Items& items, const std::vector<Chunk>& xs, double sigma,
+                                   const std::vector<Chunk>& cotangents)>
+      vjp;  // empty: none
+};
+struct BatchItem {
+  Chunk x0;
+  Guidance guidance;
+};
+struct BatchResult {
+  SampleResult result;
+  std::string error;  // non-empty: this item failed, with why
+};
+std::vector<BatchResult> sample_batch(const BatchFlowField& field, const std::vector<BatchItem>& items,
+                                      const SamplerSettings& settings);
 
 // Standard normal noise of the given shape.
 Chunk gaussian_noise(int rows, int cols, std::mt19937_64& rng);

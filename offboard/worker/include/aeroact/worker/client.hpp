@@ -33,6 +33,14 @@ class WorkerModel : public model::ActionModel {
   std::unique_ptr<model::ModelContext> encode(const observation::Observation& obs) override;
   model::Chunk velocity(model::ModelContext& ctx, const model::Chunk& x, double sigma) override;
   model::Chunk vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) override;
+  // One Batch request each when the worker's hello says supports_batch (else one call per item).
+  std::vector<std::unique_ptr<model::ModelContext>> encode_batch(
+      const std::vector<observation::Observation>& obs) override;
+  std::vector<model::Chunk> velocity_batch(const std::vector<model::ModelContext*>& ctxs,
+                                           const std::vector<model::Chunk>& xs, double sigma) override;
+  std::vector<model::Chunk> vjp_batch(const std::vector<model::ModelContext*>& ctxs,
+                                      const std::vector<model::Chunk>& xs, double sigma,
+                                      const std::vector<model::Chunk>& cotangents) override;
   double remote_compute_s() const override;
   const WorkerSettings& settings() const { return settings_; }
   static uint32_t protocol_version();
