@@ -94,6 +94,13 @@ sim:
     mode: realtime
     tick_s: 0.01                  # lockstep tick and the period of the published clock
     lockstep_timeout_s: 2.0       # wall seconds to wait for a command before ticking on (warned)
+  # Several vehicles in one world (deploy/launch/sitl_fleet.yaml): one aeroact-sim per vehicle,
+  # the same scenario and seed, each hearing the others' sim/ground_truth. Another vehicle is a
+  # solid box of this size where its ground truth last put it: flown into, it is a collision
+  # (named after its namespace), and the camera sees it. Real time only.
+  fleet:
+    others: []                    # the other vehicles' namespaces, e.g. [drone1, drone2]
+    body_size: [0.4, 0.4, 0.15]   # m, x y z of each other vehicle's box
   # Flight controller in rate mode (Betaflight/PX4 style): body-rate loop, mixer, failsafe.
   fc:
     # Rate loop: commanded angular acceleration (w_cmd - w) / tau per axis; with the motor lag

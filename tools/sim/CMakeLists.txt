@@ -2,7 +2,7 @@
 # batch runner; the scene and scenarios are services/world), the renderer (OSMesa + libturbojpeg) kept in its own
 # library, and the processes: aeroact-sim (DDS), aeroact-sim-pilot, aeroact-sim-eval.
 add_library(aeroact_sim STATIC src/vehicle.cpp src/flight_controller.cpp src/camera.cpp
-  src/sensors.cpp src/metrics.cpp src/simulator.cpp src/pilot.cpp src/wire.cpp src/batch.cpp)
+  src/sensors.cpp src/metrics.cpp src/simulator.cpp src/pilot.cpp src/wire.cpp src/batch.cpp src/fleet.cpp)
 target_include_directories(aeroact_sim PUBLIC include)
 target_link_libraries(aeroact_sim PUBLIC aeroact_world aeroact_trajectory aeroact_control aeroact_control_config aeroact_messages aeroact_time
   PRIVATE aeroact_config yaml-cpp aeroact_warnings)

@@ -194,6 +194,11 @@ void ExpertModel::on_truth(uint32_t vehicle_id, int64_t stamp_ns, const EpisodeT
   k.stamp_ns = stamp_ns;
 }
 
+void ExpertModel::on_position(uint32_t vehicle_id, const trajectory::Vec3& position) {
+  std::lock_guard lock(truth_mutex_);
+  positions_[vehicle_id] = position;
+}
+
 std::pair<std::shared_ptr<const world::Episode>, double> ExpertModel::episode_for(const observation::Observation& obs) {
   std::lock_guard lock(truth_mutex_);
   auto it = known_.find(obs.vehicle_id);
@@ -238,6 +243,20 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     target_name = target->name;
   }
   std::erase_if(obstacles.objects, [&](const world::SceneObject& o) { return o.name == target_name; });
+  if (settings_.fleet_keepout_m > 0) {
+    // The other vehicles this service flies, where they are now (replanned every chunk).
+    std::lock_guard truth_lock(truth_mutex_);
+    for (const auto& [id, p] : positions_) {
+      if (id == obs.vehicle_id) continue;
+      world::SceneObject o;
+      o.name = "vehicle " + std::to_string(id);
+      o.category = "vehicle";
+      o.shape.kind = world::Shape::Kind::Cylinder;
+      o.shape.centre = p;
+      o.shape.size = Vec3(2 * settings_.fleet_keepout_m, 2 * settings_.fleet_keepout_m, 1.0);
+      obstacles.objects.push_back(o);
+    }
+  }
 
   std::vector<std::pair<std::vector<Vec3>, Flown>> flown;
   if (ep.task == world::Task::Search) {

@@ -46,21 +46,28 @@ bool ShiftedClock::wait_until(int64_t ns, std::chrono::milliseconds wall_timeout
   return true;
 }
 
-ClockSyncServer::ClockSyncServer(const time::Clock& clock, transport::Node& node) : clock_(clock) {
-  pong_pub_ = node.create_publisher(topics::kClockPong);
-  ping_sub_ = node.create_subscription(
-      topics::kClockPing.with_depth(20), [this](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) {
-        auto reply = m;
-        reply.t2(time::from_ns(clock_.now_ns()));  // receipt, as early as the callback allows
-        reply.header().stamp(reply.t2());
-        reply.t3(time::from_ns(clock_.now_ns()));  // and the reply, as late as possible
-        pong_pub_->publish(reply);
-        ++answered_;
-      });
+ClockSyncServer::ClockSyncServer(const time::Clock& clock, transport::Node& node,
+                                 const std::vector<std::string>& namespaces)
+    : clock_(clock) {
+  const std::vector<std::string> served = namespaces.empty() ? std::vector<std::string>{""} : namespaces;
+  for (const auto& ns : served) {
+    std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ClockSync>> pong =
+        node.create_publisher(topics::kClockPong.in_namespace(ns));  // "": the node's namespace
+    pong_pubs_.push_back(pong);
+    auto on_ping = [this, pong](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) {
+      auto reply = m;
+      reply.t2(time::from_ns(clock_.now_ns()));  // receipt, as early as the callback allows
+      reply.header().stamp(reply.t2());
+      reply.t3(time::from_ns(clock_.now_ns()));  // and the reply, as late as possible
+      pong->publish(reply);
+      ++answered_;
+    };
+    ping_subs_.push_back(node.create_subscription(topics::kClockPing.with_depth(20).in_namespace(ns), on_ping));
+  }
 }
 
 ClockSyncServer::~ClockSyncServer() {
-  ping_sub_.reset();
+  ping_subs_.clear();
 }
 
 ClockSyncClient::ClockSyncClient(const ClockSyncSettings& s, const time::Clock& clock, uint32_t vehicle_id,

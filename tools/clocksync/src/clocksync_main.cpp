@@ -26,6 +26,8 @@ options:
   --server | --client    the role (one is required)
   --vehicle-id N         this vehicle's id (default 0)
   --client-id N          distinguishes clients sharing the topics (default 1)
+  --namespace NS         server: answer the vehicle in namespace NS (repeatable: one server for a
+                         fleet; default transport.namespace)
 )";
 const char* kExitCodes = "\nexit codes: 0 stopped by SIGINT/SIGTERM, 2 usage, 3 configuration/DDS error\n";
 
@@ -35,6 +37,7 @@ int main(int argc, char** argv) {
   using namespace aeroact;
   std::string role;
   uint32_t vehicle_id = 0, client_id = 1;
+  std::vector<std::string> namespaces;
   cli::Args args("aeroact-clocksync", std::string(kUsage) + cli::kCommonHelp + kExitCodes, argc, argv);
   args.parse([&](const std::string& a) {
     if (a == "--server" || a == "--client") {
@@ -45,6 +48,10 @@ int main(int argc, char** argv) {
       vehicle_id = static_cast<uint32_t>(args.number());
       return true;
     }
+    if (a == "--namespace") {
+      namespaces.push_back(args.value());
+      return true;
+    }
     if (a == "--client-id") {
       client_id = static_cast<uint32_t>(args.number());
       return true;
@@ -52,6 +59,8 @@ int main(int argc, char** argv) {
     return false;
   });
   if (role.empty()) args.usage_error("give --server or --client");
+  if (role == "client" && !namespaces.empty())
+    args.usage_error("--namespace is the server's (a client pings in its own, transport.namespace)");
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
@@ -64,8 +73,8 @@ int main(int argc, char** argv) {
     time::SystemClock system(time::from_seconds(options.clock_offset_s));
     if (role == "server") {
       clocksync::ShiftedClock clock(system, settings.inject_offset_s, settings.inject_drift_ppm);
-      clocksync::ClockSyncServer server(clock, node);
-      std::cout << "aeroact-clocksync ready (server)" << std::endl;
+      clocksync::ClockSyncServer server(clock, node, namespaces);
+      std::cout << "aeroact-clocksync ready (server" << (namespaces.size() > 1 ? ", " + std::to_string(namespaces.size()) + " vehicles" : "") << ")" << std::endl;
       while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
       std::cout << "aeroact-clocksync: " << server.answered() << " pings answered" << std::endl;
       return 0;

@@ -75,19 +75,19 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
     }
   };
   f.name = req(root, "name", origin);
-  std::map<std::string, std::string> vars;
+  std::map<std::string, std::string> declared;
   if (root["variables"])
-    for (const auto& kv : root["variables"]) vars[kv.first.as<std::string>()] = kv.second.as<std::string>();
+    for (const auto& kv : root["variables"]) declared[kv.first.as<std::string>()] = kv.second.as<std::string>();
   for (const auto& [k, v] : overrides) {
-    if (!vars.count(k)) throw LaunchError(origin + ": --var " + k + ": the file declares no variable '" + k + "'");
-    vars[k] = v;
+    if (!declared.count(k)) throw LaunchError(origin + ": --var " + k + ": the file declares no variable '" + k + "'");
+    declared[k] = v;
   }
-  f.log_dir = root["log_dir"] ? substitute(root["log_dir"].as<std::string>(), vars, origin + ": log_dir") : "";
+  f.log_dir = root["log_dir"] ? substitute(root["log_dir"].as<std::string>(), declared, origin + ": log_dir") : "";
   if (f.log_dir.empty()) f.log_dir = "build/launch/" + f.name;
   if (root["environment"])
     for (const auto& kv : root["environment"])
       f.environment[kv.first.as<std::string>()] =
-          substitute(kv.second.as<std::string>(), vars, origin + ": environment");
+          substitute(kv.second.as<std::string>(), declared, origin + ": environment");
   if (!root["processes"] || !root["processes"].IsSequence() || root["processes"].size() == 0)
     throw LaunchError(origin + ": key 'processes' must list at least one process");
   for (size_t i = 0; i < root["processes"].size(); ++i) {
@@ -96,72 +96,92 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
     if (!p.IsMap()) throw LaunchError(where + ": expected a mapping");
     allow(p,
           {"name", "group", "program", "args", "implementation", "config", "on_exit", "max_restarts", "ready_text",
-           "ready_timeout_s", "start_delay_s", "stop_timeout_s", "enabled"},
+           "ready_timeout_s", "start_delay_s", "stop_timeout_s", "enabled", "for_each"},
           where);
-    ProcessSpec s;
-    s.name = req(p, "name", where);
-    for (const auto& other : f.processes)
-      if (other.name == s.name) throw LaunchError(where + ": name '" + s.name + "' used twice");
-    s.group = p["group"] ? p["group"].as<std::string>() : "default";
-    s.program = substitute(req(p, "program", where), vars, where + ".program");
-    if (p["args"])
-      for (const auto& a : p["args"]) {
-        if (a.IsMap()) {
-          // {split: TEXT}: TEXT's whitespace-separated words, none when it is empty.
-          if (!a["split"] || a.size() != 1) throw LaunchError(where + ".args: a mapping item must be {split: TEXT}");
-          std::stringstream words(substitute(a["split"].as<std::string>(), vars, where + ".args"));
-          for (std::string w; words >> w;) s.args.push_back(w);
-        } else {
-          s.args.push_back(substitute(a.as<std::string>(), vars, where + ".args"));
+    auto add = [&](const std::map<std::string, std::string>& vars) {
+      ProcessSpec s;
+      s.name = substitute(req(p, "name", where), vars, where + ".name");
+      for (const auto& other : f.processes)
+        if (other.name == s.name) throw LaunchError(where + ": name '" + s.name + "' used twice");
+      s.group = p["group"] ? p["group"].as<std::string>() : "default";
+      s.program = substitute(req(p, "program", where), vars, where + ".program");
+      if (p["args"])
+        for (const auto& a : p["args"]) {
+          if (a.IsMap()) {
+            // {split: TEXT}: TEXT's whitespace-separated words, none when it is empty.
+            if (!a["split"] || a.size() != 1) throw LaunchError(where + ".args: a mapping item must be {split: TEXT}");
+            std::stringstream words(substitute(a["split"].as<std::string>(), vars, where + ".args"));
+            for (std::string w; words >> w;) s.args.push_back(w);
+          } else {
+            s.args.push_back(substitute(a.as<std::string>(), vars, where + ".args"));
+          }
         }
+      if (p["implementation"]) {
+        s.implementation = p["implementation"].as<std::string>();
+        if (s.implementation != "fastdds" && s.implementation != "cyclonedds")
+          throw LaunchError(where + ".implementation: '" + s.implementation + "' is not fastdds | cyclonedds");
       }
-    if (p["implementation"]) {
-      s.implementation = p["implementation"].as<std::string>();
-      if (s.implementation != "fastdds" && s.implementation != "cyclonedds")
-        throw LaunchError(where + ".implementation: '" + s.implementation + "' is not fastdds | cyclonedds");
-    }
-    if (p["config"])
-      for (const auto& c : p["config"]) s.configs.push_back(substitute(c.as<std::string>(), vars, where + ".config"));
-    if (p["on_exit"]) {
-      const auto v = substitute(p["on_exit"].as<std::string>(), vars, where + ".on_exit");
-      if (v == "stop_all")
-        s.on_exit = OnExit::StopAll;
-      else if (v == "restart")
-        s.on_exit = OnExit::Restart;
-      else if (v == "stop_on_failure")
-        s.on_exit = OnExit::StopOnFailure;
-      else if (v == "ignore")
-        s.on_exit = OnExit::Ignore;
-      else
-        throw LaunchError(where + ".on_exit: '" + v + "' is not stop_all | restart | stop_on_failure | ignore");
-    }
-    // Numbers, or a variable that holds one ("${safety_stop_timeout}").
-    auto number = [&](const char* key, double& out) {
-      if (!p[key]) return;
-      const std::string value = substitute(p[key].as<std::string>(), vars, where + "." + key);
-      size_t used = 0;
-      try {
-        out = std::stod(value, &used);
-      } catch (const std::exception&) {
-        used = 0;
+      if (p["config"])
+        for (const auto& c : p["config"]) s.configs.push_back(substitute(c.as<std::string>(), vars, where + ".config"));
+      if (p["on_exit"]) {
+        const auto v = substitute(p["on_exit"].as<std::string>(), vars, where + ".on_exit");
+        if (v == "stop_all")
+          s.on_exit = OnExit::StopAll;
+        else if (v == "restart")
+          s.on_exit = OnExit::Restart;
+        else if (v == "stop_on_failure")
+          s.on_exit = OnExit::StopOnFailure;
+        else if (v == "ignore")
+          s.on_exit = OnExit::Ignore;
+        else if (v == "stop_all_after_last")
+          s.on_exit = OnExit::StopAllAfterLast;
+        else
+          throw LaunchError(where + ".on_exit: '" + v + "' is not stop_all | restart | stop_on_failure | ignore | stop_all_after_last");
       }
-      if (used == 0 || used != value.size()) throw LaunchError(where + "." + key + ": '" + value + "' is not a number");
+      // Numbers, or a variable that holds one ("${safety_stop_timeout}").
+      auto number = [&](const char* key, double& out) {
+        if (!p[key]) return;
+        const std::string value = substitute(p[key].as<std::string>(), vars, where + "." + key);
+        size_t used = 0;
+        try {
+          out = std::stod(value, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != value.size())
+          throw LaunchError(where + "." + key + ": '" + value + "' is not a number");
+      };
+      double max_restarts = s.max_restarts;
+      number("max_restarts", max_restarts);
+      s.max_restarts = static_cast<int>(max_restarts);
+      number("ready_timeout_s", s.ready_timeout_s);
+      number("start_delay_s", s.start_delay_s);
+      number("stop_timeout_s", s.stop_timeout_s);
+      if (!(s.stop_timeout_s > 0)) throw LaunchError(where + ".stop_timeout_s: must be above 0");
+      if (p["ready_text"]) s.ready_text = p["ready_text"].as<std::string>();
+      // enabled: "${var}" leaves a process out of a variant (checked like the others first).
+      if (p["enabled"]) {
+        const auto v = substitute(p["enabled"].as<std::string>(), vars, where + ".enabled");
+        if (v != "true" && v != "false") throw LaunchError(where + ".enabled: '" + v + "' is not true | false");
+        if (v == "false") return;
+      }
+      f.processes.push_back(std::move(s));
     };
-    double max_restarts = s.max_restarts;
-    number("max_restarts", max_restarts);
-    s.max_restarts = static_cast<int>(max_restarts);
-    number("ready_timeout_s", s.ready_timeout_s);
-    number("start_delay_s", s.start_delay_s);
-    number("stop_timeout_s", s.stop_timeout_s);
-    if (!(s.stop_timeout_s > 0)) throw LaunchError(where + ".stop_timeout_s: must be above 0");
-    if (p["ready_text"]) s.ready_text = p["ready_text"].as<std::string>();
-    // enabled: "${var}" leaves a process out of a variant (checked like the others first).
-    if (p["enabled"]) {
-      const auto v = substitute(p["enabled"].as<std::string>(), vars, where + ".enabled");
-      if (v != "true" && v != "false") throw LaunchError(where + ".enabled: '" + v + "' is not true | false");
-      if (v == "false") continue;
+    if (!p["for_each"]) {
+      add(declared);
+      continue;
     }
-    f.processes.push_back(std::move(s));
+    // for_each: "WORDS": one process per word, ${each} the word and ${index} its position (0, 1,
+    // ...) in this entry's keys, e.g. one tracker per vehicle of a fleet.
+    std::stringstream words(substitute(p["for_each"].as<std::string>(), declared, where + ".for_each"));
+    int index = 0;
+    for (std::string w; words >> w; ++index) {
+      auto each = declared;
+      each["each"] = w;
+      each["index"] = std::to_string(index);
+      add(each);
+    }
+    if (index == 0) throw LaunchError(where + ".for_each: names nothing to start");
   }
   return f;
 }
@@ -337,7 +357,12 @@ LaunchResult Launcher::run(const std::atomic<bool>& stop) {
         stop_all(result.reason);
         return result;
       }
-      if (r.spec.on_exit == OnExit::StopAll || (r.spec.on_exit == OnExit::StopOnFailure && code != 0)) {
+      const bool last_of_its_kind =
+          r.spec.on_exit == OnExit::StopAllAfterLast &&
+          std::all_of(procs_.begin(), procs_.end(),
+                      [](const auto& q) { return q->spec.on_exit != OnExit::StopAllAfterLast || q->ended; });
+      if (r.spec.on_exit == OnExit::StopAll || (r.spec.on_exit == OnExit::StopOnFailure && code != 0) ||
+          last_of_its_kind) {
         if (result.reason.empty()) result.reason = r.spec.name + " ended";
         stop_all(r.spec.name + " ended with " + std::to_string(code));
         return result;

@@ -32,6 +32,8 @@ options:
                          most the open chunk
   --list                 print the stack's topics and types, then exit
   --quiet                no progress line
+  --namespace NS         record the stack's topics of vehicle NS (repeatable: a fleet; default
+                         transport.namespace); with TOPICs, relative ones are taken in each
 )";
 const char* kExitCodes =
     "\nexit codes: 0 recorded (stopped by the duration or a signal), 2 usage, 3 configuration/DDS/file error\n";
@@ -44,7 +46,7 @@ int main(int argc, char** argv) {
   double duration = 0;
   double chunk_kb = 1024;
   bool list = false, quiet = false;
-  std::vector<std::string> specs;
+  std::vector<std::string> specs, namespaces;
   cli::Args args("aeroact-record", std::string(kUsage) + cli::kCommonHelp + kExitCodes, argc, argv);
   args.parse([&](const std::string& a) {
     if (a == "-o" || a == "--output")
@@ -57,6 +59,8 @@ int main(int argc, char** argv) {
       list = true;
     else if (a == "--quiet")
       quiet = true;
+    else if (a == "--namespace")
+      namespaces.push_back(args.value());
     else if (!a.empty() && a[0] != '-')
       specs.push_back(a);
     else
@@ -79,12 +83,32 @@ int main(int argc, char** argv) {
     std::vector<recording::CatalogTopic> topics;
     if (specs.empty()) topics = catalog;
     for (const auto& s : specs) topics.push_back(recording::parse_topic_spec(s, catalog));
+    if (!namespaces.empty()) {
+      // Each relative topic once per vehicle, as an absolute name; absolute ones (/clock) once.
+      std::vector<recording::CatalogTopic> per_vehicle;
+      for (const auto& t : topics) {
+        if (!t.topic.empty() && t.topic[0] == '/') {
+          per_vehicle.push_back(t);
+          continue;
+        }
+        for (const auto& ns : namespaces) {
+          auto copy = t;
+          copy.topic = "/" + ns + "/" + t.topic;
+          per_vehicle.push_back(copy);
+        }
+      }
+      topics = per_vehicle;
+    }
     auto options = transport::NodeOptions::from_config(cfg, "aeroact_record", transport::process_environment());
     transport::Node node(options);
     recording::McapWriterOptions wo;
     wo.chunk_size = static_cast<size_t>(chunk_kb * 1024);
     recording::McapWriter writer(output, wo);
-    writer.add_metadata("aeroact", {{"namespace", options.ns},
+    writer.add_metadata("aeroact", {{"namespace", namespaces.empty() ? options.ns : [&] {
+                                      std::string names;
+                                      for (const auto& ns : namespaces) names += (names.empty() ? "" : " ") + ns;
+                                      return names;
+                                    }()},
                                     {"domain_id", std::to_string(options.domain_id)},
                                     {"implementation", transport::to_string(options.implementation)}});
     uint64_t total = 0;

@@ -10,6 +10,7 @@
 #include "aeroact/sim/wire.hpp"
 #include "aeroact/time/time.hpp"
 #include "aeroact/topics/topics.hpp"
+#include "aeroact/trajectory/frames.hpp"
 
 namespace aeroact::sim {
 namespace {
@@ -31,6 +32,15 @@ SimNodeSettings SimNodeSettings::from_config(const config::Config& cfg) {
   if (!(s.tick_s >= 0.001 && s.tick_s <= 0.1))
     throw config::ConfigError("config key 'sim.clock.tick_s': must be 0.001..0.1 s");
   s.lockstep_timeout_s = cfg.get<double>("sim.clock.lockstep_timeout_s");
+  s.other_vehicles = cfg.get<std::vector<std::string>>("sim.fleet.others");
+  const auto body = cfg.get<std::vector<double>>("sim.fleet.body_size");
+  if (body.size() != 3 || !(body[0] > 0 && body[1] > 0 && body[2] > 0))
+    throw config::ConfigError("config key 'sim.fleet.body_size': three positive extents, m");
+  s.other_body_size = Vec3(body[0], body[1], body[2]);
+  if (!s.other_vehicles.empty() && s.mode == ClockMode::Lockstep)
+    throw config::ConfigError(
+        "config key 'sim.fleet.others': a fleet runs in real time (sim.clock.mode lockstep: each simulator would "
+        "publish its own /clock)");
   return s;
 }
 
@@ -59,6 +69,21 @@ SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim
   command_sub_ = node_.create_subscription(
       topics::kFcCommand,
       [this](const aeroact_msgs::msg::ControlCommand& msg, const transport::SampleInfo&) { on_command(msg); });
+  for (const auto& ns : settings_.other_vehicles) {
+    if (node_.resolve(topics::kGroundTruth.name, ns) == node_.resolve(topics::kGroundTruth.name))
+      throw config::ConfigError("config key 'sim.fleet.others': '" + ns + "' is this simulator's own namespace");
+    other_subs_.push_back(node_.create_subscription(
+        topics::kGroundTruth.in_namespace(ns), [this, ns](const nav_msgs::msg::Odometry& m, const transport::SampleInfo&) {
+          const auto& pose = m.pose().pose();
+          const Vec3 p(pose.position().x(), pose.position().y(), pose.position().z());
+          const Quat q(pose.orientation().w(), pose.orientation().x(), pose.orientation().y(), pose.orientation().z());
+          if (!p.allFinite() || !std::isfinite(q.w())) return;
+          std::lock_guard lock(mutex_);
+          others_[ns] = {p, trajectory::heading_of(q.normalized().toRotationMatrix()), true};
+        }));
+  }
+  if (!settings_.other_vehicles.empty())
+    log::info(kLog, "sharing the world with ", settings_.other_vehicles.size(), " other vehicle(s)");
   if (settings_.start_on_mission) {
     sim_.wait_for_mission();
     mission_sub_ = node_.create_subscription(
@@ -69,6 +94,7 @@ SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim
 }
 
 SimNode::~SimNode() {
+  other_subs_.clear();
   command_sub_.reset();
   mission_sub_.reset();
 }
@@ -106,7 +132,17 @@ void SimNode::publish_sensors() {
   for (const auto& s : sim_.imu().release()) imu_pub_->publish(imu_message(s, stamp_of(s.t), sim_.settings().imu));
 }
 
+void SimNode::place_others() {
+  std::lock_guard lock(mutex_);
+  for (auto& [ns, o] : others_)
+    if (o.fresh) {
+      sim_.place_other_vehicle(ns, o.p, o.yaw, settings_.other_body_size);
+      o.fresh = false;
+    }
+}
+
 void SimNode::apply_pending_command() {
+  if (!settings_.other_vehicles.empty()) place_others();
   std::lock_guard lock(mutex_);
   if (!pending_) return;
   const auto& w = pending_->body_rates();

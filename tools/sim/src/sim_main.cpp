@@ -1,9 +1,12 @@
 // aeroact-sim: the SITL simulator process (one vehicle, one episode) over DDS.
+#include <cmath>
 #include <fstream>
+#include <sstream>
 #include <iostream>
 
 #include "aeroact/runner/runner.hpp"
 #include "aeroact/sim/data_files.hpp"
+#include "aeroact/sim/fleet.hpp"
 #include "aeroact/sim/node.hpp"
 
 namespace {
@@ -16,6 +19,10 @@ struct SimFlags {
   double duration = -1;
   bool camera = true, on_ground = false, start_on_mission = false;
   std::vector<sim::DropoutWindow> dropouts;
+  std::vector<std::string> others;  // --other-vehicle
+  std::string target;               // --target
+  std::string fleet_file;           // --fleet
+  Eigen::Vector3d start_offset = Eigen::Vector3d::Zero();
 
   bool parse(cli::Args& args, const std::string& a) {
     if (a == "--scenario")
@@ -44,6 +51,20 @@ struct SimFlags {
       if (colon == std::string::npos || !(at >= 0) || !(length > 0))
         args.usage_error("--mocap-dropout wants AT:SECONDS (e.g. 5:1 or 5:inf), not '" + v + "'");
       dropouts.push_back({at, length});
+    } else if (a == "--other-vehicle")
+      others.push_back(args.value());
+    else if (a == "--fleet")
+      fleet_file = args.value();
+    else if (a == "--target")
+      target = args.value();
+    else if (a == "--start-offset") {
+      const std::string v = args.value();
+      double x = 0, y = 0, z = 0;
+      char c1 = 0, c2 = 0;
+      std::istringstream in(v);
+      if (!(in >> x >> c1 >> y >> c2 >> z) || c1 != ',' || c2 != ',' || !std::isfinite(x + y + z) || !in.eof())
+        args.usage_error("--start-offset wants X,Y,Z in metres (e.g. 0,3,0), not '" + v + "'");
+      start_offset = {x, y, z};
     } else if (a == "--snapshot")
       snapshot_file = args.value();
     else if (a == "--save-target-path")
@@ -53,10 +74,36 @@ struct SimFlags {
     return true;
   }
 
-  config::Config apply(config::Config cfg) const {
+  // --fleet: this vehicle's entry (by transport.namespace) sets the scenario, its target and
+  // start, and the others are the fleet's other vehicles.
+  void join_fleet(const config::Config& cfg) {
+    if (fleet_file.empty()) return;
+    const auto fleet = sim::Fleet::load(sim::cli::find_data_file(fleet_file));
+    const auto ns = cfg.get<std::string>("transport.namespace");
+    const auto* me = fleet.find(ns);
+    if (me == nullptr) throw world::ScenarioError(fleet_file + ": no vehicle with namespace '" + ns + "'");
+    if (me->id != cfg.get<uint32_t>("transport.vehicle_id"))
+      throw world::ScenarioError(fleet_file + ": " + ns + " is vehicle " + std::to_string(me->id) +
+                                 ", this simulator's transport.vehicle_id is " +
+                                 std::to_string(cfg.get<uint32_t>("transport.vehicle_id")));
+    if (scenario_file.empty()) scenario_file = fleet.scenario_file;
+    if (target.empty()) target = me->target;
+    start_offset += me->start_offset;
+    for (const auto& v : fleet.vehicles)
+      if (v.ns != ns) others.push_back(v.ns);
+    fleet_file.clear();  // joined once
+  }
+
+  config::Config apply(config::Config cfg) {
+    join_fleet(cfg);
     if (!mode.empty()) cfg.set("sim.clock.mode=" + mode);
     if (seed >= 0) cfg.set("sim.seed=" + std::to_string(seed));
     if (!camera) cfg.set("sim.camera.enabled=false");
+    if (!others.empty()) {
+      std::string list;
+      for (const auto& o : others) list += (list.empty() ? "" : ", ") + o;
+      cfg.set("sim.fleet.others=[" + list + "]");
+    }
     return cfg;
   }
 
@@ -66,6 +113,21 @@ struct SimFlags {
     auto e = scenario.make_episode(settings.seed);
     if (duration > 0) e.duration_s = duration;
     if (on_ground) e.airborne = false;
+    e.start_position += start_offset;
+    if (!target.empty()) {
+      // Another object of the same world to fly to (a fleet: one task per vehicle); the world
+      // itself, drawn from the seed, is unchanged.
+      if (e.task != world::Task::Search) throw world::ScenarioError("--target: only a search scenario has objects to pick");
+      const auto* o = e.scene.find(target);
+      if (o == nullptr || o->category == "wall") {
+        std::string names;
+        for (const auto& obj : e.scene.objects)
+          if (obj.category != "wall") names += (names.empty() ? "" : ", ") + obj.name;
+        throw world::ScenarioError("--target '" + target + "': the scenario has no such object (" + names + ")");
+      }
+      e.target = target;
+      e.instruction = "fly to the " + target;
+    }
     return e;
   }
 };
@@ -126,6 +188,14 @@ options:
   --start-on-mission     fly a mission: start on the floor and begin the episode (target motion,
                          scoring, duration) when the safety monitor starts the mission
   --results FILE         write the episode's metrics as JSON
+  --fleet FILE           fly as one vehicle of a fleet file (deploy/scenarios/fleet_*.yaml): its
+                         entry for transport.namespace gives the scenario, target and start, the
+                         other entries the other vehicles
+  --target NAME          search this object of the scene instead of the scenario's (the same
+                         world; the instruction becomes "fly to the NAME")
+  --start-offset X,Y,Z   start this far from the scenario's start, m (a fleet: apart)
+  --other-vehicle NS     another vehicle of this world, simulated by its own aeroact-sim: heard
+                         on NS/sim/ground_truth, it is a solid box here (repeatable; sim.fleet)
   --mocap-dropout AT:S   fault injection: no mocap from AT s after the episode start for S s
                          (S = inf: never back); repeatable
   --snapshot FILE        render the episode's first camera frame to FILE (JPEG) and exit

@@ -100,6 +100,26 @@ void Simulator::step() {
   if ((contact_now || step_count_ % metric_every_ == 0) && !waiting_for_mission_ && scoring_) sample_metrics();
 }
 
+void Simulator::place_other_vehicle(const std::string& name, const Vec3& position, double yaw, const Vec3& size) {
+  for (auto& o : scene_.objects)
+    if (o.name == name && o.category == "vehicle") {
+      o.shape.centre = position;
+      o.shape.yaw = yaw;
+      return;
+    }
+  world::SceneObject o;
+  o.name = name;
+  o.category = "vehicle";
+  o.colour_name = "black";
+  o.colour = {0.1, 0.1, 0.12};
+  o.shape.kind = world::Shape::Kind::Box;
+  o.shape.centre = position;
+  o.shape.size = size;
+  o.shape.yaw = yaw;
+  scene_.objects.push_back(o);
+  // The target's index is unchanged: objects are only ever appended.
+}
+
 void Simulator::start_mission() {
   if (!waiting_for_mission_) return;
   waiting_for_mission_ = false;

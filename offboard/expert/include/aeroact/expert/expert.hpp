@@ -75,6 +75,9 @@ class ExpertModel : public model::ActionModel {
   // The simulator's status for `vehicle_id` (thread-safe; the latest one is used, advanced to
   // each observation's t_obs).
   void on_truth(uint32_t vehicle_id, int64_t stamp_ns, const EpisodeTruth& truth);
+  // Where a served vehicle is (the simulator's ground truth; thread-safe). A fleet's plans keep
+  // fleet_keepout_m (plus clearance) from every other vehicle's latest position.
+  void on_position(uint32_t vehicle_id, const trajectory::Vec3& position);
   // The candidates for one observation (what encode builds the mixture from).
   std::vector<Candidate> candidates(const observation::Observation& obs);
   // The candidates the last encode() built its mixture from (for monitoring and tests).
@@ -92,6 +95,7 @@ class ExpertModel : public model::ActionModel {
   mutable std::mutex mutex_;        // last_, and one planning at a time
   mutable std::mutex truth_mutex_;  // known_
   std::map<uint32_t, Known> known_;
+  std::map<uint32_t, trajectory::Vec3> positions_;  // guarded by truth_mutex_
   std::vector<Candidate> last_;
 };
 

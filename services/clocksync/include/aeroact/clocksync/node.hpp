@@ -43,17 +43,19 @@ class ShiftedClock : public time::Clock {
   std::atomic<int64_t> extra_ns_{0};
 };
 
+// Answers the pings of the vehicles in `namespaces` (each on /<ns>/clock/ping, answered on its
+// /<ns>/clock/pong); empty: the node's own namespace. One offboard host serves a fleet.
 class ClockSyncServer {
  public:
-  ClockSyncServer(const time::Clock& clock, transport::Node& node);
+  ClockSyncServer(const time::Clock& clock, transport::Node& node, const std::vector<std::string>& namespaces = {});
   ~ClockSyncServer();
   uint64_t answered() const { return answered_.load(); }
 
  private:
   const time::Clock& clock_;
   std::atomic<uint64_t> answered_{0};
-  std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ClockSync>> pong_pub_;
-  std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockSync>> ping_sub_;
+  std::vector<std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ClockSync>>> pong_pubs_;
+  std::vector<std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockSync>>> ping_subs_;
 };
 
 class ClockSyncClient {

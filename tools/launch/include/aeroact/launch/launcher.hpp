@@ -25,7 +25,9 @@ class LaunchError : public std::runtime_error {
 
 // What happens when a process ends on its own: stop everything; restart it (any exit, up to
 // max_restarts, then the launch fails); stop everything only if it failed (non-zero exit); nothing.
-enum class OnExit { StopAll, Restart, StopOnFailure, Ignore };
+// StopAllAfterLast: the launch ends once every process with this policy has ended (a fleet's
+// simulators, each done with its own vehicle's episode).
+enum class OnExit { StopAll, Restart, StopOnFailure, Ignore, StopAllAfterLast };
 
 struct ProcessSpec {
   std::string name, group, program;

@@ -7,6 +7,7 @@
 //              so the distributed stack runs as fast as it computes and deterministically.
 #include <atomic>
 #include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -36,6 +37,9 @@ struct SimNodeSettings {
   bool start_on_mission = false;
   // Scripted mocap dropouts (fault injection), their starts in seconds after the episode's start.
   std::vector<DropoutWindow> mocap_dropouts;
+  // The other vehicles of this world (sim.fleet): their namespaces and body size.
+  std::vector<std::string> other_vehicles;
+  Vec3 other_body_size = Vec3(0.4, 0.4, 0.15);
   static SimNodeSettings from_config(const config::Config& cfg);  // `sim.clock`, `sim.topics`
 };
 
@@ -85,6 +89,14 @@ class SimNode {
   std::shared_ptr<transport::Publisher<rosgraph_msgs::msg::Clock>> clock_pub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ControlCommand>> command_sub_;
   std::shared_ptr<transport::Subscription<aeroact_msgs::msg::Instruction>> mission_sub_;
+  std::vector<std::shared_ptr<transport::Subscription<nav_msgs::msg::Odometry>>> other_subs_;
+  struct OtherPose {
+    Vec3 p;
+    double yaw;
+    bool fresh;  // not yet placed in the scene
+  };
+  std::map<std::string, OtherPose> others_;  // guarded by mutex_
+  void place_others();                      // the newest poses, into the simulator (its thread)
   std::atomic<bool> mission_started_{false};
 
   std::mutex mutex_;

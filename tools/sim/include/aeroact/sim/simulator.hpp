@@ -54,6 +54,10 @@ class Simulator {
     disturbance_force_ = force_world;
     disturbance_torque_ = torque_body;
   }
+  // Another vehicle of the same world (a fleet, one simulator each) where its own simulator put
+  // it: a solid box of `size` named `name` in this scene, so flying into it is a collision and
+  // the camera sees it. Called again it moves.
+  void place_other_vehicle(const std::string& name, const Vec3& position, double yaw, const Vec3& size);
   // Direct access to the true state, for tests and resets.
   RigidState& mutable_truth() { return vehicle_.state(); }
 
