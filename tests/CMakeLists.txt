@@ -169,7 +169,7 @@ gtest_discover_tests(expert_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(mission_process_tests mission/mission_process_test.cpp)
 find_package(Eigen3 REQUIRED NO_MODULE)
-target_link_libraries(mission_process_tests PRIVATE aeroact_launch aeroact_process aeroact_transport aeroact_recording aeroact_time
+target_link_libraries(mission_process_tests PRIVATE aeroact_launch aeroact_process aeroact_transport aeroact_recording aeroact_time aeroact_topics
   aeroact_test_support Eigen3::Eigen aeroact_warnings)
 target_compile_definitions(mission_process_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}")

@@ -211,6 +211,55 @@ TEST(Launcher, ProcessesEnabledByAVariable) {
   }
 }
 
+// for_each: one process per word of a variable, ${each} and ${index} in its keys (a fleet's
+// per-vehicle processes); an empty list is refused.
+TEST(Launcher, ForEachStartsOneProcessPerWord) {
+  const std::string text =
+      "name: t\nvariables: {vehicles: drone0 drone1 drone2}\nprocesses:\n"
+      "  - {name: sim, program: /bin/true}\n"
+      "  - {name: 'tracker-${each}', for_each: '${vehicles}', program: /bin/true,\n"
+      "     args: [--set, 'transport.namespace=${each}', --vehicle-id, '${index}']}\n";
+  const auto f = launch::LaunchFile::parse(text, "t.yaml");
+  ASSERT_EQ(f.processes.size(), 4u);
+  for (int k = 0; k < 3; ++k) {
+    const auto& p = f.processes[static_cast<size_t>(k) + 1];
+    EXPECT_EQ(p.name, "tracker-drone" + std::to_string(k));
+    EXPECT_EQ(p.args, (std::vector<std::string>{"--set", "transport.namespace=drone" + std::to_string(k), "--vehicle-id",
+                                                std::to_string(k)}));
+  }
+  EXPECT_EQ(launch::LaunchFile::parse(text, "t.yaml", {{"vehicles", "a"}}).processes.size(), 2u);
+  try {
+    launch::LaunchFile::parse(text, "t.yaml", {{"vehicles", " "}});
+    ADD_FAILURE() << "an empty for_each was accepted";
+  } catch (const launch::LaunchError& e) {
+    EXPECT_NE(std::string(e.what()).find("for_each: names nothing to start"), std::string::npos) << e.what();
+  }
+}
+
+// stop_all_after_last: the launch goes on while any of them runs and ends with the last one
+// (every vehicle's simulator of a fleet); the others are stopped then.
+TEST(Launcher, StopAllAfterLastEndsWithTheLastOfThem) {
+  const fs::path dir = test::temp_dir("launch_after_last");
+  launch::Launcher l(file_with(dir, R"(
+  - {name: a, program: /bin/sh, args: [-c, "sleep 0.2"], on_exit: stop_all_after_last}
+  - {name: b, program: /bin/sh, args: [-c, "sleep 1.2"], on_exit: stop_all_after_last}
+  - {name: other, program: /bin/sh, args: [-c, "sleep 30"], on_exit: ignore}
+)"),
+                     {});
+  std::atomic<bool> stop{false};
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = l.run(stop);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.exit_code, 0) << r.reason;
+  EXPECT_NE(r.reason.find("b ended"), std::string::npos) << r.reason;
+  EXPECT_GE(took, 1.1) << "ended with the first of them";
+  const auto st = l.status();
+  EXPECT_EQ(st[0].state, "exited 0");
+  EXPECT_EQ(st[1].state, "exited 0");
+  EXPECT_EQ(st[2].state, "stopped");
+  EXPECT_FALSE(alive(st[2].pid));
+}
+
 }  // namespace
 
 // One host's share of a file: --group selects processes by group; an unknown group is refused.

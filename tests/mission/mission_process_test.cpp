@@ -14,6 +14,8 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -21,11 +23,13 @@
 
 #include "aeroact/launch/launcher.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
+#include "aeroact/msg/eigen.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "aeroact/recording/mcap.hpp"
 #include "aeroact/time/time.hpp"
+#include "aeroact/topics/topics.hpp"
 #include "support/dds.hpp"
 #include "support/netns.hpp"
 #include "support/official_mcap.hpp"
@@ -560,6 +564,133 @@ TEST(MissionProcess, ALinkCutHoldsAndTheOperatorResumesOnceItIsBack) {
   EXPECT_GT(held_at - cut_at, 0.75);  // the 1 s timeout, less up to a heartbeat period (0.2 s)
   EXPECT_LT(held_at - cut_at, 1.1);
   EXPECT_NE(safety.find("hold -> policy"), std::string::npos) << safety;
+}
+
+// Three vehicles in one SITL world (deploy/fly_fleet.sh: a simulator and an onboard set each,
+// one inference service for all three): every vehicle reaches its object without a collision or
+// failsafe, the service batched their model calls, and nothing crossed between vehicles: every
+// chunk on /droneK/ is vehicle K's and was planned from where K was, every latency report on
+// /droneK/ is K's and names one of K's chunks, and a chunk of drone1 republished on drone0's
+// topic (a misrouted one) is refused by drone0's tracker with the reason.
+TEST(MissionProcess, ThreeVehiclesOneInferenceServiceAndNoCrossTalk) {
+  const fs::path dir = test::temp_dir("mission_fleet");
+  const uint32_t domain = test::kMissionFleet;
+  process::ChildProcess fleet({"/bin/bash", AEROACT_SOURCE_DIR "/deploy/fly_fleet.sh",
+                               AEROACT_SOURCE_DIR "/deploy/scenarios/fleet_search.yaml", "1", "20", "2", dir.string()},
+                              {{"ROS_DOMAIN_ID", std::to_string(domain)}, {"AEROACT_BUILD_DIR", AEROACT_BUILD_DIR}},
+                              (dir / "fleet.log").string());
+  // The misrouted chunk: once drone0 flies its policy, one of drone1's chunks goes to drone0.
+  {
+    transport::Node node(test::loopback_options("misroute", transport::Implementation::CycloneDds, domain));
+    auto drone1_chunks = node.create_subscription(topics::kActionChunk.in_namespace("drone1").with_depth(5));
+    auto to_drone0 = node.create_publisher(topics::kActionChunk.in_namespace("drone0"));
+    ASSERT_TRUE(test::eventually(
+        [&] { return test::read_file(dir / "safety-drone0.log").find("hover -> policy") != std::string::npos; },
+        std::chrono::seconds(90)))
+        << test::read_file(dir / "fleet.log") << test::read_file(dir / "launch.log");
+    std::optional<aeroact_msgs::msg::ActionChunk> theirs;
+    ASSERT_TRUE(test::eventually([&] { return (theirs = drone1_chunks->take()).has_value(); }, std::chrono::seconds(10)));
+    ASSERT_TRUE(test::eventually([&] { return to_drone0->status().matched > 0; }, std::chrono::seconds(5)));
+    to_drone0->publish(*theirs);
+    ASSERT_TRUE(test::eventually(
+        [&] {
+          return test::read_file(dir / "tracker-drone0.log").find("vehicle_id 1 is not this vehicle") !=
+                 std::string::npos;
+        },
+        std::chrono::seconds(5)))
+        << test::read_file(dir / "tracker-drone0.log");
+  }
+  const auto code = fleet.wait(std::chrono::seconds(150));
+  ASSERT_TRUE(code.has_value()) << test::read_file(dir / "fleet.log");
+  ASSERT_EQ(*code, 0) << test::read_file(dir / "fleet.log") << test::read_file(dir / "launch.log");
+  const std::vector<std::string> vehicles = {"drone0", "drone1", "drone2"};
+  for (const auto& ns : vehicles) {
+    const std::string results = test::read_file(dir / ("result-" + ns + ".json"));
+    EXPECT_NE(results.find("\"success\": true"), std::string::npos) << ns << ": " << results;
+    EXPECT_NE(results.find("\"collided\": false"), std::string::npos) << ns << ": " << results;
+    const std::string safety = test::read_file(dir / ("safety-" + ns + ".log"));
+    EXPECT_NE(safety.find("hover -> policy"), std::string::npos) << ns << ": " << safety;
+    EXPECT_EQ(safety.find("policy -> hold"), std::string::npos) << ns << ": a failsafe interrupted it:\n" << safety;
+    EXPECT_NE(safety.find("land -> disarmed"), std::string::npos) << ns << ": " << safety;
+  }
+  // The service batched: most of each vehicle's chunks came from shared model calls.
+  const std::string inference = test::read_file(dir / "inference.log");
+  for (const auto& ns : vehicles) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(inference, m, std::regex(ns + R"(: (\d+) chunks \((\d+) batched\), 0 failures)")))
+        << inference;
+    EXPECT_GE(std::stoi(m[1]), 30) << ns;
+    EXPECT_GE(2 * std::stoi(m[2]), std::stoi(m[1])) << ns << ": " << m[0];
+  }
+
+  // The recording: who sent what where.
+  const auto file = recording::read_mcap((dir / "flight.mcap").string());
+  std::map<std::string, std::vector<std::pair<int64_t, Eigen::Vector3d>>> truth;  // ns -> (stamp, position)
+  std::map<std::string, std::vector<aeroact_msgs::msg::ActionChunk>> chunks;
+  std::map<std::string, std::vector<aeroact_msgs::msg::LatencyReport>> reports;
+  for (const auto& msg : file.messages) {
+    const std::string& topic = file.channels.at(msg.channel_id).topic;
+    for (const auto& ns : vehicles) {
+      if (topic == "/" + ns + "/sim/ground_truth") {
+        nav_msgs::msg::Odometry o;
+        ASSERT_EQ(transport::deserialize(msg.data, o), "");
+        const auto& p = o.pose().pose().position();
+        truth[ns].emplace_back(time::to_ns(o.header().stamp()), Eigen::Vector3d(p.x(), p.y(), p.z()));
+      } else if (topic == "/" + ns + "/policy/action_chunk") {
+        aeroact_msgs::msg::ActionChunk c;
+        ASSERT_EQ(transport::deserialize(msg.data, c), "");
+        chunks[ns].push_back(c);
+      } else if (topic == "/" + ns + "/latency/report") {
+        aeroact_msgs::msg::LatencyReport r;
+        ASSERT_EQ(transport::deserialize(msg.data, r), "");
+        reports[ns].push_back(r);
+      }
+    }
+  }
+  auto where = [&](const std::string& ns, int64_t t) {
+    const auto& v = truth[ns];
+    auto it = std::lower_bound(v.begin(), v.end(), t, [](const auto& s, int64_t x) { return s.first < x; });
+    return it == v.end() ? v.back().second : it->second;
+  };
+  for (uint32_t k = 0; k < vehicles.size(); ++k) {
+    const std::string& ns = vehicles[k];
+    ASSERT_FALSE(truth[ns].empty()) << ns;
+    std::set<uint64_t> own;
+    int strangers = 0;
+    for (const auto& c : chunks[ns]) {
+      if (c.vehicle_id() != k) {
+        ++strangers;  // the misrouted one only
+        EXPECT_EQ(ns, "drone0");
+        EXPECT_EQ(c.vehicle_id(), 1u);
+        continue;
+      }
+      own.insert(c.sequence_number());
+      // Planned from this vehicle's state: nearest to it of the three at t_obs.
+      const Eigen::Vector3d state = msg::from_msg(c.state().position());
+      const int64_t t_obs = time::to_ns(c.t_obs());
+      for (const auto& other : vehicles)
+        if (other != ns) {
+          EXPECT_LT((state - where(ns, t_obs)).norm(), (state - where(other, t_obs)).norm())
+              << ns << " chunk " << c.sequence_number() << " looks planned from " << other;
+        }
+      EXPECT_LT((state - where(ns, t_obs)).norm(), 0.3) << ns << " chunk " << c.sequence_number();
+    }
+    EXPECT_EQ(strangers, ns == "drone0" ? 1 : 0) << ns;
+    EXPECT_GE(own.size(), 30u) << ns;
+    int accepted = 0, with_offset = 0;
+    for (const auto& r : reports[ns]) {
+      EXPECT_EQ(r.vehicle_id(), k) << ns;
+      with_offset += r.clock_offset_uncertainty_s() >= 0;  // the one clock-sync server answers every vehicle
+      if (!r.accepted()) continue;
+      ++accepted;
+      EXPECT_TRUE(own.count(r.chunk_sequence())) << ns << " accepted chunk " << r.chunk_sequence() << ", not one of its own";
+    }
+    EXPECT_GE(accepted, 25) << ns;
+    EXPECT_GE(with_offset, 20) << ns << ": no clock offset from the shared server";
+  }
+  // Per-vehicle latency in the report.
+  const std::string latency = test::read_file(dir / "latency-report.log");
+  for (int k = 0; k < 3; ++k) EXPECT_NE(latency.find("vehicle " + std::to_string(k) + ":"), std::string::npos) << latency;
 }
 
 }  // namespace

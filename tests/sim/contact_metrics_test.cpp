@@ -69,6 +69,33 @@ TEST(Contacts, NonSolidObjectsAreFlownThrough) {
   EXPECT_FALSE(sim.events().collided);
 }
 
+// Another vehicle of a fleet is a solid box where its simulator last put it: flown past at a
+// distance nothing happens, moved into the path it is a collision named after it.
+TEST(Contacts, AnotherVehicleIsSolidWhereItWasLastPlaced) {
+  auto settings = simtest::default_settings();
+  Simulator sim(settings, simtest::empty_episode(Vec3(0, 0, 2)));
+  const Vec3 body(0.4, 0.4, 0.15);
+  sim.place_other_vehicle("drone1", Vec3(1, 2, 2), 0, body);  // beside the path
+  sim.mutable_truth().v = Vec3(2, 0, 0);
+  for (int k = 0; k < 300; ++k) {
+    sim.command(settings.vehicle.mass * settings.gravity, Vec3::Zero(), true);
+    sim.step();
+  }
+  EXPECT_FALSE(sim.events().collided) << sim.events().collision_with;
+  const double x = sim.truth().p.x();
+  sim.place_other_vehicle("drone1", Vec3(x + 0.5, 0, sim.truth().p.z()), 0.3, body);  // moved ahead of it
+  int count = 0;
+  for (const auto& o : sim.scene().objects) count += o.name == "drone1";
+  EXPECT_EQ(count, 1) << "placing again moves it";
+  for (int k = 0; k < 600 && !sim.events().collided; ++k) {
+    sim.command(settings.vehicle.mass * settings.gravity, Vec3::Zero(), true);
+    sim.step();
+  }
+  ASSERT_TRUE(sim.events().collided);
+  EXPECT_EQ(sim.events().collision_with, "drone1");
+  EXPECT_LT(sim.truth().p.x(), x + 0.5);
+}
+
 TEST(Contacts, GentleLandingRestsHardImpactIsACrash) {
   const auto settings = simtest::default_settings();
   {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "aeroact/sim/batch.hpp"
+#include "aeroact/sim/fleet.hpp"
 #include "support/sim_episodes.hpp"
 
 namespace {
@@ -38,6 +39,42 @@ TEST(Scenario, RefusesMalformedFilesNamingTheKey) {
   expect_error(base + mat + "start: {position: [0, 0, x]}\n", "'start.position'");
   expect_error("[1, 2", "not YAML");
   EXPECT_THROW(Scenario::load("/nonexistent.yaml"), ScenarioError);
+}
+
+// Fleet files: the shipped one names objects of its scenario's world, its starts apart; bad
+// entries are refused naming the key.
+TEST(Fleet, TheShippedFleetFliesObjectsOfItsWorldAndBadFilesAreRefused) {
+  const auto fleet = Fleet::load(scenario_path("fleet_search.yaml"));
+  ASSERT_EQ(fleet.vehicles.size(), 3u);
+  const auto episode = Scenario::load(fleet.scenario_file).make_episode(1);
+  for (uint32_t k = 0; k < 3; ++k) {
+    const auto& v = fleet.vehicles[k];
+    EXPECT_EQ(v.id, k);
+    EXPECT_EQ(v.ns, "drone" + std::to_string(k));
+    EXPECT_NE(episode.scene.find(v.target), nullptr) << v.target;
+  }
+  EXPECT_EQ(fleet.find("drone1"), &fleet.vehicles[1]);
+  EXPECT_EQ(fleet.find("drone9"), nullptr);
+  auto refused = [](const std::string& yaml, const std::string& fragment) {
+    try {
+      Fleet::parse(yaml, "f.yaml", "");
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const ScenarioError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  const std::string one = "  - {namespace: a, id: 0}\n";
+  EXPECT_NO_THROW(Fleet::parse("scenario: s.yaml\nvehicles:\n" + one, "f.yaml", ""));
+  refused("vehicles:\n" + one, "'scenario': missing");
+  refused("scenario: s.yaml\nvehicles: []\n", "'vehicles': a list of at least one");
+  refused("scenario: s.yaml\nvehicles:\n" + one + "  - {namespace: a, id: 1, start_offset: [0, 5, 0]}\n",
+          "namespace 'a' / id 1 used twice");
+  refused("scenario: s.yaml\nvehicles:\n" + one + "  - {namespace: b, id: 1, start_offset: [0.5, 0, 0]}\n",
+          "'vehicles[1].start_offset': less than 1 m from a's start");
+  refused("scenario: s.yaml\nvehicles:\n  - {namespace: a, id: 0, start_offset: [1, 2]}\n",
+          "'vehicles[0].start_offset': three numbers");
+  refused("scenario: s.yaml\nvehicles:\n  - {namespace: a, id: 0, speed: 2}\n", "'vehicles[0].speed': unknown key");
+  refused("scenario: s.yaml\nvehicles:\n  - {namespace: a}\n", "needs namespace and id");
 }
 
 TEST(Scenario, SearchEpisodesAreSeededAndKeepObjectsApart) {

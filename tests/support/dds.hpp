@@ -65,6 +65,7 @@ enum Domain : uint32_t {
   kMissionImpairedHeavy = 206,
   kMissionLinkCut = 207,
   kMissionArm64 = 208,
+  kMissionFleet = 209,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

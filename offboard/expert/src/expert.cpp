@@ -245,9 +245,10 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
   std::erase_if(obstacles.objects, [&](const world::SceneObject& o) { return o.name == target_name; });
   if (settings_.fleet_keepout_m > 0) {
     // The other vehicles this service flies, where they are now (replanned every chunk).
+    // Where they are now, and the paths of those planned before this one (lower ids): a fleet
+    // plans in priority order, so two vehicles never both swerve into each other.
     std::lock_guard truth_lock(truth_mutex_);
-    for (const auto& [id, p] : positions_) {
-      if (id == obs.vehicle_id) continue;
+    auto keep_out = [&](uint32_t id, const Vec3& p) {
       world::SceneObject o;
       o.name = "vehicle " + std::to_string(id);
       o.category = "vehicle";
@@ -255,7 +256,12 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
       o.shape.centre = p;
       o.shape.size = Vec3(2 * settings_.fleet_keepout_m, 2 * settings_.fleet_keepout_m, 1.0);
       obstacles.objects.push_back(o);
-    }
+    };
+    for (const auto& [id, p] : positions_)
+      if (id != obs.vehicle_id) keep_out(id, p);
+    for (const auto& [id, plan] : planned_)
+      if (id < obs.vehicle_id && std::llabs(plan.t_obs_ns - obs.t_obs_ns) < 2'000'000'000LL)
+        for (const auto& p : plan.points) keep_out(id, p);
   }
 
   std::vector<std::pair<std::vector<Vec3>, Flown>> flown;
@@ -317,6 +323,7 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
   }
 
   std::vector<Candidate> out;
+  std::vector<Vec3> fleet_points;
   for (auto& [path, f] : flown) {
     // The flown trajectory must keep (most of) the clearance: the follower rounds corners.
     bool clear = true;
@@ -335,6 +342,13 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
     bool duplicate = false;
     for (const auto& o : out) duplicate |= (o.chunk - c.chunk).norm() < 0.05 * std::sqrt(216.0);
     if (!duplicate) out.push_back(std::move(c));
+    // Where this candidate flies next, for the vehicles planned after this one.
+    if (settings_.fleet_path_horizon_s > 0)
+      for (double t = 0; t <= settings_.fleet_path_horizon_s; t += 0.2) fleet_points.push_back(f.at(t).p);
+  }
+  if (settings_.fleet_keepout_m > 0) {
+    std::lock_guard truth_lock(truth_mutex_);
+    planned_[obs.vehicle_id] = {obs.t_obs_ns, std::move(fleet_points)};
   }
   return out;
 }

@@ -96,6 +96,13 @@ class ExpertModel : public model::ActionModel {
   mutable std::mutex truth_mutex_;  // known_
   std::map<uint32_t, Known> known_;
   std::map<uint32_t, trajectory::Vec3> positions_;  // guarded by truth_mutex_
+  // Each vehicle's candidate trajectories of its last plan, their next fleet_path_horizon_s
+  // (points ~0.25 m apart) and when they were planned (guarded by truth_mutex_).
+  struct Planned {
+    int64_t t_obs_ns = 0;
+    std::vector<trajectory::Vec3> points;
+  };
+  std::map<uint32_t, Planned> planned_;
   std::vector<Candidate> last_;
 };
 
