@@ -224,8 +224,8 @@ TEST(Launcher, ForEachStartsOneProcessPerWord) {
   for (int k = 0; k < 3; ++k) {
     const auto& p = f.processes[static_cast<size_t>(k) + 1];
     EXPECT_EQ(p.name, "tracker-drone" + std::to_string(k));
-    EXPECT_EQ(p.args, (std::vector<std::string>{"--set", "transport.namespace=drone" + std::to_string(k), "--vehicle-id",
-                                                std::to_string(k)}));
+    EXPECT_EQ(p.args, (std::vector<std::string>{"--set", "transport.namespace=drone" + std::to_string(k),
+                                                "--vehicle-id", std::to_string(k)}));
   }
   EXPECT_EQ(launch::LaunchFile::parse(text, "t.yaml", {{"vehicles", "a"}}).processes.size(), 2u);
   try {

@@ -589,7 +589,8 @@ TEST(MissionProcess, ThreeVehiclesOneInferenceServiceAndNoCrossTalk) {
         std::chrono::seconds(90)))
         << test::read_file(dir / "fleet.log") << test::read_file(dir / "launch.log");
     std::optional<aeroact_msgs::msg::ActionChunk> theirs;
-    ASSERT_TRUE(test::eventually([&] { return (theirs = drone1_chunks->take()).has_value(); }, std::chrono::seconds(10)));
+    ASSERT_TRUE(
+        test::eventually([&] { return (theirs = drone1_chunks->take()).has_value(); }, std::chrono::seconds(10)));
     ASSERT_TRUE(test::eventually([&] { return to_drone0->status().matched > 0; }, std::chrono::seconds(5)));
     to_drone0->publish(*theirs);
     ASSERT_TRUE(test::eventually(
@@ -683,14 +684,16 @@ TEST(MissionProcess, ThreeVehiclesOneInferenceServiceAndNoCrossTalk) {
       with_offset += r.clock_offset_uncertainty_s() >= 0;  // the one clock-sync server answers every vehicle
       if (!r.accepted()) continue;
       ++accepted;
-      EXPECT_TRUE(own.count(r.chunk_sequence())) << ns << " accepted chunk " << r.chunk_sequence() << ", not one of its own";
+      EXPECT_TRUE(own.count(r.chunk_sequence()))
+          << ns << " accepted chunk " << r.chunk_sequence() << ", not one of its own";
     }
     EXPECT_GE(accepted, 25) << ns;
     EXPECT_GE(with_offset, 20) << ns << ": no clock offset from the shared server";
   }
   // Per-vehicle latency in the report.
   const std::string latency = test::read_file(dir / "latency-report.log");
-  for (int k = 0; k < 3; ++k) EXPECT_NE(latency.find("vehicle " + std::to_string(k) + ":"), std::string::npos) << latency;
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NE(latency.find("vehicle " + std::to_string(k) + ":"), std::string::npos) << latency;
 }
 
 }  // namespace

@@ -119,4 +119,46 @@ TEST(PlannedGuidance, TheEngineGuidesByTheExpectedLatencyAndStartsAtTExec) {
   EXPECT_LT((r2.start.p - at.kin.p).norm(), 1e-12);
 }
 
+// A chunk the tracker refused is not chained onto: the next one starts from the observed state
+// carried over the latency (as a first chunk does), unguided, not from the refused plan, which
+// the vehicle never flew (chaining on it started every later chunk away from the vehicle).
+TEST(PlannedGuidance, AfterARefusalTheNextChunkIsPlannedFromTheVehicle) {
+  auto settings = inference::InferenceSettings::from_config(config::Config::defaults());
+  settings.plan_ahead = true;
+  settings.latency.fixed_s = 0.3;
+  const auto spec = settings.spec();
+  model::HoverModel hover(spec, settings.yaw);
+  time::SimClock clock;
+  inference::InferenceEngine engine(settings, hover, clock);
+  std::mt19937_64 rng(4);
+  inference::ChunkMemory memory(settings.latency);
+  inference::Job job;
+  job.obs.t_obs_ns = 20'000'000'000;
+  job.obs.state.position = Vec3(0, 0, 1.5);
+  job.obs.state.velocity = Vec3(1, 0, 0);
+  memory.fill(job);
+  const auto r1 = std::get<inference::ChunkResult>(engine.run(job, rng));
+  memory.commit(r1);
+  job.obs.t_obs_ns += 500'000'000;
+  job.obs.state.position = Vec3(2, 1, 1.5);  // the vehicle is elsewhere than the first plan
+  job.obs.state.velocity = Vec3(0, 0.5, 0);
+  memory.fill(job);
+  ASSERT_TRUE(job.previous_sent.has_value());  // chained: starts on r1's reference
+  memory.forget();
+  memory.fill(job);
+  EXPECT_FALSE(job.previous_sent.has_value());
+  EXPECT_FALSE(job.previous.has_value());
+  const auto r2 = std::get<inference::ChunkResult>(engine.run(job, rng));
+  EXPECT_EQ(r2.guided_prefix, 0);
+  EXPECT_EQ(r2.t_exec_ns, job.obs.t_obs_ns + 300'000'000);
+  EXPECT_LT((r2.start.p - (Vec3(2, 1, 1.5) + 0.3 * Vec3(0, 0.5, 0))).norm(), 1e-9);
+  // The channel forgets only for a refusal of the last chunk it sent (an older one's report
+  // comes after the next chunk was planned on what the vehicle then flew).
+  inference::VehicleChannel channel({0, "drone0"}, settings);
+  const uint64_t first = channel.commit(r1), second = channel.commit(r2);
+  EXPECT_FALSE(channel.on_refused(first));
+  EXPECT_FALSE(channel.on_refused(0));
+  EXPECT_TRUE(channel.on_refused(second));
+}
+
 }  // namespace

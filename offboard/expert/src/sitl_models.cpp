@@ -23,13 +23,13 @@ class FedExpert : public ExpertModel {
             on_truth(id, time::to_ns(m.header().stamp()), EpisodeTruth{m.scenario(), m.seed(), m.episode_time_s()});
           }));
       // Where each vehicle is: a fleet's plans keep clear of the others.
-      position_feeds_.push_back(site.node->create_subscription(
-          topics::kGroundTruth.in_namespace(v.ns).with_depth(1),
-          [this, id](const nav_msgs::msg::Odometry& m, const transport::SampleInfo&) {
-            const auto& p = m.pose().pose().position();
-            const trajectory::Vec3 position(p.x(), p.y(), p.z());
-            if (position.allFinite()) on_position(id, position);
-          }));
+      position_feeds_.push_back(
+          site.node->create_subscription(topics::kGroundTruth.in_namespace(v.ns).with_depth(1),
+                                         [this, id](const nav_msgs::msg::Odometry& m, const transport::SampleInfo&) {
+                                           const auto& p = m.pose().pose().position();
+                                           const trajectory::Vec3 position(p.x(), p.y(), p.z());
+                                           if (position.allFinite()) on_position(id, position);
+                                         }));
     }
   }
   ~FedExpert() override {

@@ -178,6 +178,17 @@ void ChunkMemory::fill(Job& j) const {
   j.expected_latency_s = latency_.expected();
 }
 
+bool VehicleChannel::on_refused(uint64_t sequence) {
+  if (sequence == 0 || sequence != sequence_) return false;
+  memory_.forget();
+  return true;
+}
+
+void ChunkMemory::forget() {
+  last_chunk_.reset();
+  last_sent_.reset();
+}
+
 void ChunkMemory::commit(const ChunkResult& r) {
   last_chunk_ = r.actions;
   last_t_obs_ns_ = r.t_obs_ns;

@@ -158,6 +158,9 @@ InferenceNode::InferenceNode(InferenceSettings settings, transport::Node& node, 
           if (capture <= 0 || received <= 0 || m.vehicle_id() != vp->channel.entry().id) return;
           std::lock_guard lock(vp->mutex);
           vp->channel.on_latency(static_cast<double>(received - capture) * 1e-9);
+          if (!m.accepted() && vp->channel.on_refused(m.chunk_sequence()))
+            log::info(kLog, vp->channel.entry().ns, ": chunk ", m.chunk_sequence(), " refused (", m.refusal(),
+                      "): the next one is planned from the vehicle's state");
         });
     vehicles_.push_back(std::move(v));
   }

@@ -74,7 +74,9 @@ int main(int argc, char** argv) {
     if (role == "server") {
       clocksync::ShiftedClock clock(system, settings.inject_offset_s, settings.inject_drift_ppm);
       clocksync::ClockSyncServer server(clock, node, namespaces);
-      std::cout << "aeroact-clocksync ready (server" << (namespaces.size() > 1 ? ", " + std::to_string(namespaces.size()) + " vehicles" : "") << ")" << std::endl;
+      std::cout << "aeroact-clocksync ready (server"
+                << (namespaces.size() > 1 ? ", " + std::to_string(namespaces.size()) + " vehicles" : "") << ")"
+                << std::endl;
       while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(50));
       std::cout << "aeroact-clocksync: " << server.answered() << " pings answered" << std::endl;
       return 0;

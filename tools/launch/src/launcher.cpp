@@ -136,7 +136,8 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
         else if (v == "stop_all_after_last")
           s.on_exit = OnExit::StopAllAfterLast;
         else
-          throw LaunchError(where + ".on_exit: '" + v + "' is not stop_all | restart | stop_on_failure | ignore | stop_all_after_last");
+          throw LaunchError(where + ".on_exit: '" + v +
+                            "' is not stop_all | restart | stop_on_failure | ignore | stop_all_after_last");
       }
       // Numbers, or a variable that holds one ("${safety_stop_timeout}").
       auto number = [&](const char* key, double& out) {
@@ -358,9 +359,9 @@ LaunchResult Launcher::run(const std::atomic<bool>& stop) {
         return result;
       }
       const bool last_of_its_kind =
-          r.spec.on_exit == OnExit::StopAllAfterLast &&
-          std::all_of(procs_.begin(), procs_.end(),
-                      [](const auto& q) { return q->spec.on_exit != OnExit::StopAllAfterLast || q->ended; });
+          r.spec.on_exit == OnExit::StopAllAfterLast && std::all_of(procs_.begin(), procs_.end(), [](const auto& q) {
+            return q->spec.on_exit != OnExit::StopAllAfterLast || q->ended;
+          });
       if (r.spec.on_exit == OnExit::StopAll || (r.spec.on_exit == OnExit::StopOnFailure && code != 0) ||
           last_of_its_kind) {
         if (result.reason.empty()) result.reason = r.spec.name + " ended";

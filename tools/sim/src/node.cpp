@@ -73,7 +73,8 @@ SimNode::SimNode(SimNodeSettings settings, transport::Node& node, Simulator& sim
     if (node_.resolve(topics::kGroundTruth.name, ns) == node_.resolve(topics::kGroundTruth.name))
       throw config::ConfigError("config key 'sim.fleet.others': '" + ns + "' is this simulator's own namespace");
     other_subs_.push_back(node_.create_subscription(
-        topics::kGroundTruth.in_namespace(ns), [this, ns](const nav_msgs::msg::Odometry& m, const transport::SampleInfo&) {
+        topics::kGroundTruth.in_namespace(ns),
+        [this, ns](const nav_msgs::msg::Odometry& m, const transport::SampleInfo&) {
           const auto& pose = m.pose().pose();
           const Vec3 p(pose.position().x(), pose.position().y(), pose.position().z());
           const Quat q(pose.orientation().w(), pose.orientation().x(), pose.orientation().y(), pose.orientation().z());

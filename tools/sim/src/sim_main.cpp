@@ -1,8 +1,8 @@
 // aeroact-sim: the SITL simulator process (one vehicle, one episode) over DDS.
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <iostream>
+#include <sstream>
 
 #include "aeroact/runner/runner.hpp"
 #include "aeroact/sim/data_files.hpp"
@@ -117,7 +117,8 @@ struct SimFlags {
     if (!target.empty()) {
       // Another object of the same world to fly to (a fleet: one task per vehicle); the world
       // itself, drawn from the seed, is unchanged.
-      if (e.task != world::Task::Search) throw world::ScenarioError("--target: only a search scenario has objects to pick");
+      if (e.task != world::Task::Search)
+        throw world::ScenarioError("--target: only a search scenario has objects to pick");
       const auto* o = e.scene.find(target);
       if (o == nullptr || o->category == "wall") {
         std::string names;

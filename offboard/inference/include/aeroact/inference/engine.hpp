@@ -93,6 +93,10 @@ class ChunkMemory {
   explicit ChunkMemory(const LatencySettings& latency) : latency_(latency) {}
   void fill(Job& job) const;          // previous chunk, its start, the expected latency
   void commit(const ChunkResult& r);  // r was published
+  // The vehicle refused the last committed chunk: the next one is not chained onto it (no
+  // guidance from it, planned from the observed state), or every chunk after a refusal would
+  // start where the vehicle is not and be refused too.
+  void forget();
   void on_latency(double latency_s) { latency_.add(latency_s); }
   double expected_latency_s() const { return latency_.expected(); }
 
@@ -115,6 +119,9 @@ class VehicleChannel {
   std::string on_instruction(const std::string& text, uint8_t task_kind);
   // A measured capture -> chunk-onboard latency (the tracker's LatencyReport).
   void on_latency(double latency_s) { memory_.on_latency(latency_s); }
+  // The tracker refused chunk `sequence` (its LatencyReport): when it is the last one sent, the
+  // next is planned afresh (ChunkMemory::forget). True when it was.
+  bool on_refused(uint64_t sequence);
 
   // What is missing before an inference can run ("" when ready): frames, state, instruction.
   std::string not_ready() const;

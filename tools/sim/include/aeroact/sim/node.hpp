@@ -96,7 +96,7 @@ class SimNode {
     bool fresh;  // not yet placed in the scene
   };
   std::map<std::string, OtherPose> others_;  // guarded by mutex_
-  void place_others();                      // the newest poses, into the simulator (its thread)
+  void place_others();                       // the newest poses, into the simulator (its thread)
   std::atomic<bool> mission_started_{false};
 
   std::mutex mutex_;
