@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -24,7 +26,7 @@ namespace {
 using namespace aeroact;
 using Clock = std::chrono::steady_clock;
 
-const char* kUsage = R"(usage: aeroact-bench-inference [--frames N] [--no-worker]
+const char* kUsage = R"(usage: aeroact-bench-inference [--frames N] [--no-worker] [--fleet-only]
 
 Runs aeroact's inference service in this process (back to back: each frame starts an inference)
 and feeds it 320x240 JPEG frames at 20 Hz and states at 100 Hz over DDS (loopback, domain 91).
@@ -34,6 +36,11 @@ frame publish -> chunk received latency. Configurations: in-process model (guida
 worker over ZeroMQ ipc (self), Python worker with RTC (VJP calls).
   --frames N   frames per configuration (default 200)
   --no-worker  skip the worker configurations
+  --fleet-only only the batching figures: 1, 2 and 3 vehicles served by one service at 2 Hz
+               (inference.batch on and off), a Python worker whose encoder takes 0.25 s per call
+               (a GPU: a batch costs about one) and the in-process hover model; chunks per
+               second in all and each vehicle's newest frame received -> chunk published
+               (also printed after the other configurations)
 )";
 
 double percentile(std::vector<double> v, double q) {
@@ -132,11 +139,99 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
   return f;
 }
 
+// Several vehicles at inference.rate_hz 2 for `seconds`, each fed 320x240 frames at 10 Hz and
+// states at 100 Hz in its own namespace (their cameras out of phase, as on separate vehicles).
+void run_fleet(const std::string& label, model::ActionModel& model, int vehicles, bool batch, double seconds) {
+  auto cfg = config::Config::defaults();
+  std::string list;
+  for (int k = 0; k < vehicles; ++k)
+    list += (k ? ", " : "") + std::string("{id: ") + std::to_string(k) + ", namespace: drone" + std::to_string(k) + "}";
+  cfg.set("inference.vehicles=[" + list + "]");
+  cfg.set("inference.rate_hz=2");
+  cfg.set(std::string("inference.batch=") + (batch ? "true" : "false"));
+  auto settings = inference::InferenceSettings::from_config(cfg);
+  transport::NodeOptions o;
+  o.name = "bench_fleet_service";
+  o.ns = "drone0";
+  o.domain_id = 92;
+  o.network = transport::NetworkMode::Loopback;
+  transport::Node service_node(o);
+  inference::InferenceNode service(settings, service_node, model);
+  o.name = "bench_fleet_vehicles";
+  transport::Node node(o);
+  struct Feed {
+    std::shared_ptr<transport::Publisher<sensor_msgs::msg::CompressedImage>> camera;
+    std::shared_ptr<transport::Publisher<aeroact_msgs::msg::StateSnapshot>> state;
+    std::shared_ptr<transport::Publisher<aeroact_msgs::msg::Instruction>> instruction;
+  };
+  std::vector<Feed> feeds;
+  for (int k = 0; k < vehicles; ++k) {
+    const std::string ns = "drone" + std::to_string(k);
+    feeds.push_back({node.create_publisher(topics::kCameraImage.in_namespace(ns)),
+                     node.create_publisher(topics::kState.in_namespace(ns)),
+                     node.create_publisher(topics::kInstruction.in_namespace(ns))});
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // discovery
+  for (auto& f : feeds) {
+    aeroact_msgs::msg::Instruction in;
+    in.text("fly to the yellow foam mat");
+    f.instruction->publish(in);
+  }
+  const auto jpeg = test_jpeg(1);
+  time::SystemClock wall;
+  const int ticks = static_cast<int>(seconds * 100);
+  for (int k = 0; k < ticks; ++k) {
+    const int64_t t = wall.now_ns();
+    for (int v = 0; v < vehicles; ++v) {
+      aeroact_msgs::msg::StateSnapshot st;
+      st.stamp(time::from_ns(t));
+      st.position(msg::to_point(Eigen::Vector3d(v, 0, 1.5)));
+      st.orientation(msg::to_quaternion(Eigen::Quaterniond::Identity()));
+      feeds[static_cast<size_t>(v)].state->publish(st);
+      if ((k + 3 * v) % 10 == 0) {  // 10 Hz, 30 ms apart from one vehicle to the next
+        sensor_msgs::msg::CompressedImage img;
+        img.header().stamp(time::from_ns(t));
+        img.format("jpeg");
+        img.data(jpeg);
+        feeds[static_cast<size_t>(v)].camera->publish(img);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(10'000));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  size_t total = 0;
+  std::cout << "  " << label << ", " << vehicles << " vehicle(s), batch " << (batch ? "on " : "off") << ":";
+  std::vector<double> all;
+  for (int v = 0; v < vehicles; ++v) {
+    std::vector<double> ms;
+    size_t batched = 0;
+    for (const auto& t : service.timings(static_cast<uint32_t>(v))) {
+      ms.push_back(t.receive_to_publish_s * 1e3);
+      batched += t.batch_size > 1;
+    }
+    total += ms.size();
+    all.insert(all.end(), ms.begin(), ms.end());
+    std::cout << "  drone" << v << " " << ms.size() << " chunks (" << batched << " batched) p50 " << percentile(ms, 0.5)
+              << " p99 " << percentile(ms, 0.99) << " ms;";
+  }
+  std::cout << "  " << static_cast<double>(total) / seconds << " chunks/s in all (" << 2.0 * vehicles << " due)\n";
+}
+
+void batching_figures(model::ActionModel& in_process, model::ActionModel* slow_worker, double seconds) {
+  std::cout << "batching (rate 2 Hz per vehicle; per vehicle: newest frame received -> chunk published):\n";
+  for (int n = 1; n <= 3; ++n)
+    for (bool batch : {false, true}) {
+      if (n == 1 && batch) continue;  // one vehicle: nothing to batch
+      if (slow_worker) run_fleet("worker, 0.25 s encoder", *slow_worker, n, batch, seconds);
+      run_fleet("in-process hover", in_process, n, batch, seconds);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int frames = 200;
-  bool with_worker = true;
+  bool with_worker = true, fleet_only = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -146,6 +241,8 @@ int main(int argc, char** argv) {
       frames = std::atoi(argv[++i]);
     } else if (a == "--no-worker") {
       with_worker = false;
+    } else if (a == "--fleet-only") {
+      fleet_only = true;
     } else {
       std::cerr << "aeroact-bench-inference: unknown argument '" << a << "'\n" << kUsage;
       return 2;
@@ -160,25 +257,43 @@ int main(int argc, char** argv) {
     inference::keep_frame_buffers_in_heap();  // as aeroact-inference does
   try {
     model::HoverModel hover(trajectory::ChunkSpec{}, trajectory::YawRule{});
-    run("in-process model (hover), guidance self", hover, sampler::GuidanceMode::Self, frames);
-    if (with_worker) {
-      const auto dir = std::filesystem::temp_directory_path() / ("aeroact-bench-inference-" + std::to_string(getpid()));
-      std::filesystem::create_directories(dir);
-      const std::string endpoint = "ipc://" + (dir / "w.sock").string();
-      process::ChildProcess worker({AEROACT_WORKER_PYTHON, "-m", "aeroact_worker.example", "--endpoint", endpoint},
-                                   {{"PYTHONPATH", AEROACT_PYTHON_DIR}}, (dir / "worker.log").string());
-      if (!process::wait_for_text((dir / "worker.log").string(), "serving", std::chrono::seconds(10))) {
-        std::cerr << "aeroact-bench-inference: the Python worker did not start (see " << (dir / "worker.log") << ")\n";
-        return 1;
-      }
+    if (!fleet_only) run("in-process model (hover), guidance self", hover, sampler::GuidanceMode::Self, frames);
+    if (!with_worker) {
+      batching_figures(hover, nullptr, 10);
+      return 0;
+    }
+    const auto dir = std::filesystem::temp_directory_path() / ("aeroact-bench-inference-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir);
+    auto start_worker = [&](const std::string& name, std::vector<std::string> extra) {
+      const std::string endpoint = "ipc://" + (dir / (name + ".sock")).string();
+      std::vector<std::string> command = {AEROACT_WORKER_PYTHON, "-m", "aeroact_worker.example", "--endpoint",
+                                          endpoint};
+      command.insert(command.end(), extra.begin(), extra.end());
+      auto p = std::make_unique<process::ChildProcess>(
+          command, std::map<std::string, std::string>{{"PYTHONPATH", AEROACT_PYTHON_DIR}},
+          (dir / (name + ".log")).string());
+      if (!process::wait_for_text((dir / (name + ".log")).string(), "serving", std::chrono::seconds(10)))
+        throw std::runtime_error("the Python worker did not start (see " + (dir / (name + ".log")).string() + ")");
+      return std::make_pair(std::move(p), endpoint);
+    };
+    if (!fleet_only) {
+      auto [worker, endpoint] = start_worker("w", {});
       worker::WorkerSettings ws;
       ws.endpoint = endpoint;
       worker::WorkerModel w(ws);
       run("Python worker (example two-way, ipc), guidance self", w, sampler::GuidanceMode::Self, frames);
       run("Python worker (example two-way, ipc), guidance rtc (VJP)", w, sampler::GuidanceMode::Rtc, frames);
-      worker.stop();
-      std::filesystem::remove_all(dir);
+      worker->stop();
     }
+    {
+      auto [worker, endpoint] = start_worker("slow", {"--delay", "0.25"});
+      worker::WorkerSettings ws;
+      ws.endpoint = endpoint;
+      worker::WorkerModel w(ws);
+      batching_figures(hover, &w, 10);
+      worker->stop();
+    }
+    std::filesystem::remove_all(dir);
   } catch (const std::exception& e) {
     std::cerr << "aeroact-bench-inference: " << e.what() << "\n";
     return 1;
