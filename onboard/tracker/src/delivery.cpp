@@ -18,6 +18,7 @@ void DelayedDelivery::deliver(double now, TrajectoryManager& manager, bool compe
       sum = {sum.p + g.p, sum.v + g.v, sum.a + g.a, sum.j + g.j, sum.yaw + g.yaw};
     } else {
       ++refused;
+      last_refused_sequence = c.sequence;
       late += v.late;
       if (first_refusal.empty()) first_refusal = v.reason;
     }

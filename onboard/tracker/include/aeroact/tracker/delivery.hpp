@@ -21,6 +21,7 @@ class DelayedDelivery {
 
   int accepted = 0, refused = 0, late = 0;
   std::string first_refusal;
+  uint64_t last_refused_sequence = 0;  // the newest refused chunk (what its LatencyReport says)
   SwitchGap peak, sum;  // of the reference at the accepted switches
   SwitchGap mean() const;
 
