@@ -6,18 +6,20 @@
 # vehicle: the metrics (OUT/result-<ns>.json), failsafes, and the latency report of the recording
 # (OUT/latency/, one histogram and series per vehicle); the inference service's batching summary.
 #
-# usage: deploy/fly_fleet.sh FLEET SEED DURATION_S RATE_HZ OUT
+# usage: deploy/fly_fleet.sh FLEET SEED DURATION_S RATE_HZ OUT [extra aeroact-inference-sitl args...]
 #   e.g. deploy/fly_fleet.sh deploy/scenarios/fleet_search.yaml 1 20 2 build/fleet
+#        ... build/fleet --set inference.execution.hold_chunk_s=0.78   (the paper's 0.8 s latency)
 # exit codes: 0 flown (the result files say how well), 1 a process failed or a vehicle has no
 #             result, 2 usage
 set -euo pipefail
-if [[ $# -ne 5 || "$1" == "-h" || "$1" == "--help" ]]; then
-  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+if [[ $# -lt 5 || "$1" == "-h" || "$1" == "--help" ]]; then
+  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'
   [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]] && exit 0 || exit 2
 fi
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD="${AEROACT_BUILD_DIR:-$ROOT/build}"
 FLEET="$1" SEED="$2" DURATION="$3" RATE="$4" OUT="$5"
+shift 5
 [[ -f "$FLEET" ]] || { echo "no fleet file '$FLEET'" >&2; exit 2; }
 # The fleet file's scenario (relative to it) and namespaces, in id order.
 SCENARIO="$(dirname "$FLEET")/$(sed -n 's/^scenario: *//p' "$FLEET")"
@@ -27,7 +29,7 @@ rm -f "$OUT"/result-*.json
 cd "$ROOT"
 "$BUILD/tools/launch/aeroact-launch" deploy/launch/sitl_fleet.yaml --var fleet="$FLEET" --var scenario="$SCENARIO" \
   --var vehicles="$VEHICLES" --var seed="$SEED" --var duration="$DURATION" --var rate="$RATE" --var out="$OUT" \
-  > "$OUT/launch.log" 2>&1 || { echo "launch failed:"; tail -20 "$OUT/launch.log"; exit 1; }
+  --var inference_args="$*" > "$OUT/launch.log" 2>&1 || { echo "launch failed:"; tail -20 "$OUT/launch.log"; exit 1; }
 missing=0
 for ns in $VEHICLES; do
   echo "$ns:"

@@ -27,7 +27,7 @@ processes:
     program: aeroact-record
     implementation: cyclonedds
     args: [--network, "${network}", {split: "${dds_args}"}, --quiet, -o, "${out}/flight.mcap",
-           --namespace, drone0, --namespace, drone1, --namespace, drone2]
+           {each: "${vehicles}", args: [--namespace, "${each}"]}]
     on_exit: ignore
     ready_text: aeroact-record ready
   - name: sim-${each}
@@ -66,13 +66,11 @@ processes:
     args: [--network, "${network}", {split: "${dds_args}"}, --set, "transport.namespace=${each}", --vehicle-id, "${index}"]
     on_exit: restart
     ready_text: ready
-  # The recorder, the clock-sync server and the latency view name the namespaces of ${vehicles}.
   - name: clocksync-server
     group: offboard
     program: aeroact-clocksync
     implementation: fastdds
-    args: [--server, --network, "${network}", {split: "${dds_args}"}, --namespace, drone0, --namespace, drone1,
-           --namespace, drone2]
+    args: [--server, --network, "${network}", {split: "${dds_args}"}, {each: "${vehicles}", args: [--namespace, "${each}"]}]
     on_exit: restart
   - name: clocksync-${each}
     for_each: "${vehicles}"
@@ -95,7 +93,7 @@ processes:
     program: aeroact-latency
     implementation: fastdds
     args: [--network, "${network}", {split: "${dds_args}"}, --plain, --interval, "5", --window, "60",
-           --namespace, drone0, --namespace, drone1, --namespace, drone2]
+           {each: "${vehicles}", args: [--namespace, "${each}"]}]
     on_exit: ignore
   - name: operator-${each}
     for_each: "${vehicles}"

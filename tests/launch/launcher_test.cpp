@@ -228,6 +228,14 @@ TEST(Launcher, ForEachStartsOneProcessPerWord) {
                                                 "--vehicle-id", std::to_string(k)}));
   }
   EXPECT_EQ(launch::LaunchFile::parse(text, "t.yaml", {{"vehicles", "a"}}).processes.size(), 2u);
+  // {each: WORDS, args: [...]}: the args once per word (one recorder for every vehicle).
+  const auto recorder = launch::LaunchFile::parse(
+      "name: t\nvariables: {vehicles: drone0 drone1}\nprocesses:\n"
+      "  - {name: rec, program: /bin/true, args: [-o, f.mcap, {each: '${vehicles}', args: [--namespace, "
+      "'${each}']}]}\n",
+      "t.yaml");
+  EXPECT_EQ(recorder.processes[0].args,
+            (std::vector<std::string>{"-o", "f.mcap", "--namespace", "drone0", "--namespace", "drone1"}));
   try {
     launch::LaunchFile::parse(text, "t.yaml", {{"vehicles", " "}});
     ADD_FAILURE() << "an empty for_each was accepted";

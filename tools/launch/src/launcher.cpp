@@ -107,9 +107,22 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
       s.program = substitute(req(p, "program", where), vars, where + ".program");
       if (p["args"])
         for (const auto& a : p["args"]) {
-          if (a.IsMap()) {
+          if (a.IsMap() && a["each"]) {
+            // {each: WORDS, args: [...]}: the args once per word, ${each} the word (e.g.
+            // --namespace ${each} for every vehicle of a fleet).
+            if (a.size() != 2 || !a["args"] || !a["args"].IsSequence())
+              throw LaunchError(where + ".args: an {each: WORDS, args: [...]} item needs exactly those two keys");
+            std::stringstream words(substitute(a["each"].as<std::string>(), vars, where + ".args"));
+            for (std::string w; words >> w;) {
+              auto with_word = vars;
+              with_word["each"] = w;
+              for (const auto& item : a["args"])
+                s.args.push_back(substitute(item.as<std::string>(), with_word, where + ".args"));
+            }
+          } else if (a.IsMap()) {
             // {split: TEXT}: TEXT's whitespace-separated words, none when it is empty.
-            if (!a["split"] || a.size() != 1) throw LaunchError(where + ".args: a mapping item must be {split: TEXT}");
+            if (!a["split"] || a.size() != 1)
+              throw LaunchError(where + ".args: a mapping item must be {split: TEXT} or {each: WORDS, args: [...]}");
             std::stringstream words(substitute(a["split"].as<std::string>(), vars, where + ".args"));
             for (std::string w; words >> w;) s.args.push_back(w);
           } else {
