@@ -119,10 +119,11 @@ TEST(PlannedGuidance, TheEngineGuidesByTheExpectedLatencyAndStartsAtTExec) {
   EXPECT_LT((r2.start.p - at.kin.p).norm(), 1e-12);
 }
 
-// A chunk the tracker refused is not chained onto: the next one starts from the observed state
-// carried over the latency (as a first chunk does), unguided, not from the refused plan, which
-// the vehicle never flew (chaining on it started every later chunk away from the vehicle).
-TEST(PlannedGuidance, AfterARefusalTheNextChunkIsPlannedFromTheVehicle) {
+// A chunk the tracker refused is not chained onto (the vehicle never flew it: chaining on it
+// started every later chunk away from the vehicle): the next one chains onto the newest earlier
+// chunk not refused — what the tracker flies — and with none it starts from the observed state
+// carried over the latency, unguided, as a first chunk does.
+TEST(PlannedGuidance, AfterARefusalTheNextChunkChainsOntoWhatTheVehicleFlies) {
   auto settings = inference::InferenceSettings::from_config(config::Config::defaults());
   settings.plan_ahead = true;
   settings.latency.fixed_s = 0.3;
@@ -136,29 +137,41 @@ TEST(PlannedGuidance, AfterARefusalTheNextChunkIsPlannedFromTheVehicle) {
   job.obs.t_obs_ns = 20'000'000'000;
   job.obs.state.position = Vec3(0, 0, 1.5);
   job.obs.state.velocity = Vec3(1, 0, 0);
+  auto next = [&](uint64_t sequence, Vec3 p, Vec3 v) {
+    job.obs.state.position = p, job.obs.state.velocity = v;
+    memory.fill(job);
+    auto r = std::get<inference::ChunkResult>(engine.run(job, rng));
+    r.sequence = sequence;
+    memory.commit(r);
+    job.obs.t_obs_ns += 500'000'000;
+    return r;
+  };
+  const auto r1 = next(1, Vec3(0, 0, 1.5), Vec3(1, 0, 0));
+  const auto r2 = next(2, Vec3(2, 1, 1.5), Vec3(0, 0.5, 0));  // the vehicle elsewhere than r1's plan
   memory.fill(job);
-  const auto r1 = std::get<inference::ChunkResult>(engine.run(job, rng));
-  memory.commit(r1);
-  job.obs.t_obs_ns += 500'000'000;
-  job.obs.state.position = Vec3(2, 1, 1.5);  // the vehicle is elsewhere than the first plan
-  job.obs.state.velocity = Vec3(0, 0.5, 0);
+  ASSERT_TRUE(job.previous_sent.has_value());
+  EXPECT_EQ(job.previous_sent->t_exec_ns, r2.t_exec_ns);  // chained onto r2
+  EXPECT_FALSE(memory.on_report(1, true));                // an acceptance changes nothing
+  EXPECT_TRUE(memory.on_report(2, false));                // r2 refused: back onto r1
   memory.fill(job);
-  ASSERT_TRUE(job.previous_sent.has_value());  // chained: starts on r1's reference
-  memory.forget();
+  ASSERT_TRUE(job.previous_sent.has_value());
+  EXPECT_EQ(job.previous_sent->t_exec_ns, r1.t_exec_ns);
+  EXPECT_LT((*job.previous - r1.actions).norm(), 1e-12);
+  EXPECT_TRUE(memory.on_report(1, false));  // r1 refused too (its report came later): nothing left
   memory.fill(job);
   EXPECT_FALSE(job.previous_sent.has_value());
   EXPECT_FALSE(job.previous.has_value());
-  const auto r2 = std::get<inference::ChunkResult>(engine.run(job, rng));
-  EXPECT_EQ(r2.guided_prefix, 0);
-  EXPECT_EQ(r2.t_exec_ns, job.obs.t_obs_ns + 300'000'000);
-  EXPECT_LT((r2.start.p - (Vec3(2, 1, 1.5) + 0.3 * Vec3(0, 0.5, 0))).norm(), 1e-9);
-  // The channel forgets only for a refusal of the last chunk it sent (an older one's report
-  // comes after the next chunk was planned on what the vehicle then flew).
-  inference::VehicleChannel channel({0, "drone0"}, settings);
-  const uint64_t first = channel.commit(r1), second = channel.commit(r2);
-  EXPECT_FALSE(channel.on_refused(first));
-  EXPECT_FALSE(channel.on_refused(0));
-  EXPECT_TRUE(channel.on_refused(second));
+  job.obs.state.position = Vec3(2, 1, 1.5), job.obs.state.velocity = Vec3(0, 0.5, 0);
+  const auto r3 = std::get<inference::ChunkResult>(engine.run(job, rng));
+  EXPECT_EQ(r3.guided_prefix, 0);
+  EXPECT_EQ(r3.t_exec_ns, job.obs.t_obs_ns + 300'000'000);
+  EXPECT_LT((r3.start.p - (Vec3(2, 1, 1.5) + 0.3 * Vec3(0, 0.5, 0))).norm(), 1e-9);
+  // A refusal of a chunk the next one does not start from changes nothing.
+  auto r4 = r3;
+  r4.sequence = 4;
+  memory.commit(r4);
+  EXPECT_FALSE(memory.on_report(2, false));
+  EXPECT_FALSE(memory.on_report(99, false));
 }
 
 }  // namespace

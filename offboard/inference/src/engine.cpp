@@ -2,6 +2,7 @@
 
 #include "aeroact/log/format.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -166,9 +167,11 @@ std::variant<Job, std::string> VehicleChannel::prepare() const {
 }
 
 uint64_t VehicleChannel::commit(const ChunkResult& r) {
-  memory_.commit(r);
+  ChunkResult numbered = r;  // the memory keys its verdicts by the sequence number sent
+  numbered.sequence = ++sequence_;
+  memory_.commit(numbered);
   last_t_obs_ns_ = r.t_obs_ns;
-  return ++sequence_;
+  return sequence_;
 }
 
 void ChunkMemory::fill(Job& j) const {
@@ -178,24 +181,42 @@ void ChunkMemory::fill(Job& j) const {
   j.expected_latency_s = latency_.expected();
 }
 
-bool VehicleChannel::on_refused(uint64_t sequence) {
-  if (sequence == 0 || sequence != sequence_) return false;
-  memory_.forget();
+bool ChunkMemory::on_report(uint64_t sequence, bool accepted) {
+  auto it = std::find_if(recent_.begin(), recent_.end(), [&](const Sent& s) { return s.sequence == sequence; });
+  if (it == recent_.end() || accepted) return false;
+  it->refused = true;
+  if (sequence != chained_) return false;  // not what the next chunk would start from
+  for (auto older = recent_.rbegin(); older != recent_.rend(); ++older)
+    if (!older->refused && older->sequence < sequence) {
+      chain_onto(*older);
+      return true;
+    }
+  forget();
   return true;
+}
+
+void ChunkMemory::chain_onto(const Sent& s) {
+  last_chunk_ = s.actions;
+  last_sent_ = s.sent;
+  chained_ = s.sequence;
 }
 
 void ChunkMemory::forget() {
   last_chunk_.reset();
   last_sent_.reset();
+  chained_ = 0;
 }
 
 void ChunkMemory::commit(const ChunkResult& r) {
-  last_chunk_ = r.actions;
+  Sent s;
+  s.sequence = r.sequence;
+  s.actions = r.actions;
+  s.t_obs_ns = r.t_obs_ns;
+  if (r.t_exec_ns > 0) s.sent = trajectory::SentChunk{model::rows_of(r.actions), r.t_exec_ns, r.start};
+  recent_.push_back(s);
+  if (recent_.size() > 8) recent_.pop_front();
+  chain_onto(recent_.back());
   last_t_obs_ns_ = r.t_obs_ns;
-  if (r.t_exec_ns > 0)
-    last_sent_ = trajectory::SentChunk{model::rows_of(r.actions), r.t_exec_ns, r.start};
-  else
-    last_sent_.reset();
 }
 
 std::variant<ChunkResult, std::string> InferenceEngine::infer(VehicleChannel& ch) {

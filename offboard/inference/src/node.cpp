@@ -158,9 +158,9 @@ InferenceNode::InferenceNode(InferenceSettings settings, transport::Node& node, 
           if (capture <= 0 || received <= 0 || m.vehicle_id() != vp->channel.entry().id) return;
           std::lock_guard lock(vp->mutex);
           vp->channel.on_latency(static_cast<double>(received - capture) * 1e-9);
-          if (!m.accepted() && vp->channel.on_refused(m.chunk_sequence()))
+          if (vp->channel.on_report(m.chunk_sequence(), m.accepted()))
             log::info(kLog, vp->channel.entry().ns, ": chunk ", m.chunk_sequence(), " refused (", m.refusal(),
-                      "): the next one is planned from the vehicle's state");
+                      "): the next one is chained onto the last chunk the vehicle flies");
         });
     vehicles_.push_back(std::move(v));
   }

@@ -109,9 +109,9 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
       next_inference += period;
     }
     delivered.deliver(t, tracker.manager(), cell.compensate);
-    // The refusal of the last chunk sent reaches the service (its LatencyReport): as the live
-    // service does, the next chunk is not chained onto it.
-    if (delivered.last_refused_sequence != 0 && delivered.last_refused_sequence == sequence) memory.forget();
+    // A refusal reaches the service (its LatencyReport): as the live service does, the next
+    // chunk is not chained onto the refused one.
+    if (delivered.last_refused_sequence != 0) memory.on_report(delivered.last_refused_sequence, false);
     delivered.last_refused_sequence = 0;
     control::MeasuredState s{truth.p, truth.v, truth.q.toRotationMatrix(), truth.w};
     const auto cmd = tracker.compute(t, s);

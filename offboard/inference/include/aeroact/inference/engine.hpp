@@ -92,15 +92,28 @@ class ChunkMemory {
  public:
   explicit ChunkMemory(const LatencySettings& latency) : latency_(latency) {}
   void fill(Job& job) const;          // previous chunk, its start, the expected latency
-  void commit(const ChunkResult& r);  // r was published
-  // The vehicle refused the last committed chunk: the next one is not chained onto it (no
-  // guidance from it, planned from the observed state), or every chunk after a refusal would
-  // start where the vehicle is not and be refused too.
-  void forget();
+  void commit(const ChunkResult& r);  // r (with its sequence number) was published
+  // The vehicle's verdict on chunk `sequence` (its LatencyReport). When it refused the newest
+  // chunk, the next one is not chained onto it — every chunk after a refusal would start where
+  // the vehicle is not and be refused too — but onto the newest earlier chunk it did not refuse
+  // (the one its tracker flies), or, with none, planned from the observed state (forget).
+  // True when the plan start changed.
+  bool on_report(uint64_t sequence, bool accepted);
+  void forget();  // no previous chunk: the next is planned from the observed state, unguided
   void on_latency(double latency_s) { latency_.add(latency_s); }
   double expected_latency_s() const { return latency_.expected(); }
 
  private:
+  struct Sent {
+    uint64_t sequence = 0;
+    sampler::Chunk actions;
+    int64_t t_obs_ns = 0;
+    std::optional<trajectory::SentChunk> sent;
+    bool refused = false;
+  };
+  void chain_onto(const Sent& s);
+  std::deque<Sent> recent_;  // the last few committed, oldest first
+  uint64_t chained_ = 0;     // the sequence the next chunk starts from (0: none)
   std::optional<sampler::Chunk> last_chunk_;
   int64_t last_t_obs_ns_ = 0;
   std::optional<trajectory::SentChunk> last_sent_;
@@ -119,9 +132,8 @@ class VehicleChannel {
   std::string on_instruction(const std::string& text, uint8_t task_kind);
   // A measured capture -> chunk-onboard latency (the tracker's LatencyReport).
   void on_latency(double latency_s) { memory_.on_latency(latency_s); }
-  // The tracker refused chunk `sequence` (its LatencyReport): when it is the last one sent, the
-  // next is planned afresh (ChunkMemory::forget). True when it was.
-  bool on_refused(uint64_t sequence);
+  // The tracker's verdict on chunk `sequence` (its LatencyReport; ChunkMemory::on_report).
+  bool on_report(uint64_t sequence, bool accepted) { return memory_.on_report(sequence, accepted); }
 
   // What is missing before an inference can run ("" when ready): frames, state, instruction.
   std::string not_ready() const;
