@@ -175,9 +175,13 @@ uint64_t VehicleChannel::commit(const ChunkResult& r) {
 }
 
 void ChunkMemory::fill(Job& j) const {
-  j.previous = last_chunk_;
-  j.previous_t_obs_ns = last_t_obs_ns_;
-  j.previous_sent = last_sent_;
+  j.previous.reset();
+  j.previous_sent.reset();
+  if (chained_) {
+    j.previous = chained_->actions;
+    j.previous_t_obs_ns = chained_->t_obs_ns;  // the guidance interval counts from its observation
+    j.previous_sent = chained_->sent;
+  }
   j.expected_latency_s = latency_.expected();
 }
 
@@ -185,26 +189,18 @@ bool ChunkMemory::on_report(uint64_t sequence, bool accepted) {
   auto it = std::find_if(recent_.begin(), recent_.end(), [&](const Sent& s) { return s.sequence == sequence; });
   if (it == recent_.end() || accepted) return false;
   it->refused = true;
-  if (sequence != chained_) return false;  // not what the next chunk would start from
+  if (!chained_ || chained_->sequence != sequence) return false;  // not what the next chunk would start from
+  chained_.reset();
   for (auto older = recent_.rbegin(); older != recent_.rend(); ++older)
     if (!older->refused && older->sequence < sequence) {
-      chain_onto(*older);
-      return true;
+      chained_ = *older;
+      break;
     }
-  forget();
   return true;
 }
 
-void ChunkMemory::chain_onto(const Sent& s) {
-  last_chunk_ = s.actions;
-  last_sent_ = s.sent;
-  chained_ = s.sequence;
-}
-
 void ChunkMemory::forget() {
-  last_chunk_.reset();
-  last_sent_.reset();
-  chained_ = 0;
+  chained_.reset();
 }
 
 void ChunkMemory::commit(const ChunkResult& r) {
@@ -215,8 +211,7 @@ void ChunkMemory::commit(const ChunkResult& r) {
   if (r.t_exec_ns > 0) s.sent = trajectory::SentChunk{model::rows_of(r.actions), r.t_exec_ns, r.start};
   recent_.push_back(s);
   if (recent_.size() > 8) recent_.pop_front();
-  chain_onto(recent_.back());
-  last_t_obs_ns_ = r.t_obs_ns;
+  chained_ = std::move(s);
 }
 
 std::variant<ChunkResult, std::string> InferenceEngine::infer(VehicleChannel& ch) {

@@ -111,12 +111,8 @@ class ChunkMemory {
     std::optional<trajectory::SentChunk> sent;
     bool refused = false;
   };
-  void chain_onto(const Sent& s);
-  std::deque<Sent> recent_;  // the last few committed, oldest first
-  uint64_t chained_ = 0;     // the sequence the next chunk starts from (0: none)
-  std::optional<sampler::Chunk> last_chunk_;
-  int64_t last_t_obs_ns_ = 0;
-  std::optional<trajectory::SentChunk> last_sent_;
+  std::deque<Sent> recent_;      // the last few committed, oldest first
+  std::optional<Sent> chained_;  // what the next chunk starts from (none: the observed state)
   LatencyEstimate latency_;
 };
 
