@@ -59,6 +59,16 @@ std::vector<uint8_t> test_jpeg(int seed) {
   return out;
 }
 
+// A loopback participant of the bench's own domain (the service's and the vehicles' sides).
+transport::NodeOptions bench_node(const std::string& name, uint32_t domain) {
+  transport::NodeOptions o;
+  o.name = name;
+  o.ns = "drone0";
+  o.domain_id = domain;
+  o.network = transport::NetworkMode::Loopback;
+  return o;
+}
+
 struct Figures {
   std::vector<double> overhead_ms, model_ms, end_to_end_ms;
   size_t chunks = 0;
@@ -70,15 +80,9 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
   auto settings = inference::InferenceSettings::from_config(cfg);
   settings.guidance = guidance;
   settings.guidance_latency_s = 0.3;  // guide 3 actions, as a real 0.3 s inference would
-  transport::NodeOptions o;
-  o.name = "bench_inference";
-  o.ns = "drone0";
-  o.domain_id = 91;
-  o.network = transport::NetworkMode::Loopback;
-  transport::Node service_node(o);
+  transport::Node service_node(bench_node("bench_inference", 91));
   inference::InferenceNode service(settings, service_node, model);
-  o.name = "bench_vehicle";
-  transport::Node vehicle(o);
+  transport::Node vehicle(bench_node("bench_vehicle", 91));
   auto camera = vehicle.create_publisher(topics::kCameraImage);
   auto state = vehicle.create_publisher(topics::kState);
   auto instruction = vehicle.create_publisher(topics::kInstruction);
@@ -150,15 +154,9 @@ void run_fleet(const std::string& label, model::ActionModel& model, int vehicles
   cfg.set("inference.rate_hz=2");
   cfg.set(std::string("inference.batch=") + (batch ? "true" : "false"));
   auto settings = inference::InferenceSettings::from_config(cfg);
-  transport::NodeOptions o;
-  o.name = "bench_fleet_service";
-  o.ns = "drone0";
-  o.domain_id = 92;
-  o.network = transport::NetworkMode::Loopback;
-  transport::Node service_node(o);
+  transport::Node service_node(bench_node("bench_fleet_service", 92));
   inference::InferenceNode service(settings, service_node, model);
-  o.name = "bench_fleet_vehicles";
-  transport::Node node(o);
+  transport::Node node(bench_node("bench_fleet_vehicles", 92));
   struct Feed {
     std::shared_ptr<transport::Publisher<sensor_msgs::msg::CompressedImage>> camera;
     std::shared_ptr<transport::Publisher<aeroact_msgs::msg::StateSnapshot>> state;

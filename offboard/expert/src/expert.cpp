@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/config/params.hpp"
@@ -233,20 +232,16 @@ std::vector<Candidate> ExpertModel::candidates(const observation::Observation& o
   std::string target_name = ep.target;
   if (ep.task == world::Task::Search) {
     target = pick_target(obs.instruction, ep.scene);
-    if (!target) {
-      std::ostringstream names;
-      for (const auto& o : ep.scene.objects)
-        if (o.category != "wall") names << (names.tellp() > 0 ? ", " : "") << o.name;
+    if (!target)
       throw model::ModelError("instruction '" + obs.instruction + "' names no single object of the scene (" +
-                              names.str() + ")");
-    }
+                              ep.scene.object_names() + ")");
     target_name = target->name;
   }
   std::erase_if(obstacles.objects, [&](const world::SceneObject& o) { return o.name == target_name; });
   if (settings_.fleet_keepout_m > 0) {
-    // The other vehicles this service flies, where they are now (replanned every chunk).
-    // Where they are now, and the paths of those planned before this one (lower ids): a fleet
-    // plans in priority order, so two vehicles never both swerve into each other.
+    // The other vehicles this service flies: where they are now (replanned every chunk), and
+    // the paths of those planned before this one (lower ids): a fleet plans in priority order,
+    // so two vehicles never both swerve into each other.
     std::lock_guard truth_lock(truth_mutex_);
     auto keep_out = [&](uint32_t id, const Vec3& p) {
       world::SceneObject o;

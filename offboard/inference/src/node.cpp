@@ -214,7 +214,7 @@ std::optional<Job> InferenceNode::take_job(Vehicle& v) {
 }
 
 bool InferenceNode::publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out,
-                                   std::chrono::steady_clock::time_point started) {
+                                   std::chrono::steady_clock::time_point started, size_t batch_size) {
   std::lock_guard lock(v.mutex);
   if (auto* why = std::get_if<std::string>(&out)) {
     ++v.stats.failures;
@@ -237,7 +237,7 @@ bool InferenceNode::publish_result(Vehicle& v, std::variant<ChunkResult, std::st
   else
     v.chunk_pub->publish(c);
   ++v.stats.chunks;
-  if (batch_size_ > 1) ++v.stats.batched;
+  if (batch_size > 1) ++v.stats.batched;
   const auto published = std::chrono::steady_clock::now();
   ChunkTiming timing;
   timing.start_to_publish_s = std::chrono::duration<double>(published - started).count();
@@ -246,7 +246,7 @@ bool InferenceNode::publish_result(Vehicle& v, std::variant<ChunkResult, std::st
     timing.receive_to_publish_s = std::chrono::duration<double>(published - arrival->at).count();
   timing.model_s = r.model_s;
   timing.emulated_wait_s = r.emulated_wait_s;
-  timing.batch_size = batch_size_;
+  timing.batch_size = batch_size;
   if (v.timings.size() >= 10000) v.timings.erase(v.timings.begin());
   v.timings.push_back(timing);
   return true;
@@ -303,11 +303,10 @@ void InferenceNode::schedule_loop() {
         batch_jobs.push_back(&jobs[i]), rngs.push_back(&members[i]->channel.rng());
       const auto started = std::chrono::steady_clock::now();
       auto results = engine_->run_batch(batch_jobs, rngs);
-      batch_size_ = n;
       for (size_t i = 0; i < n; ++i) {
         Vehicle& v = *members[first + i];
         const uint64_t failures_before = v.stats.failures;
-        if (publish_result(v, results[i], started)) {
+        if (publish_result(v, results[i], started, n)) {
           ran = true;
           v.next_due_ns = next_slot(v.next_due_ns, now, period);
         } else if (v.stats.failures != failures_before) {
@@ -339,17 +338,11 @@ void InferenceNode::schedule_loop() {
 
 int64_t InferenceNode::next_slot(int64_t due_ns, int64_t pass_ns, int64_t period) const {
   if (period == 0) return 0;
-  if (!settings_.batch) {
-    // The next one is due a period after this one was (not after it finished); a late start
-    // does not pile up.
-    int64_t next = std::max(due_ns + period, now_ns() - period / 2);
-    if (next < pass_ns) next = pass_ns + period;
-    return next;
-  }
-  // On the shared grid (multiples of the period on the node's clock), so that every vehicle's
-  // slots coincide: the slot after this one, or for a first chunk the grid point at least half
-  // a period away; a late start skips to the next point rather than piling up.
+  // A period after this one was due (not after it finished); a late start does not pile up.
   int64_t next = std::max(due_ns + period, now_ns() - period / 2);
+  if (!settings_.batch) return next < pass_ns ? pass_ns + period : next;
+  // On the shared grid (multiples of the period on the node's clock), so that every vehicle's
+  // slots coincide; a first chunk's next slot is the grid point at least half a period away.
   if (next < pass_ns) next = pass_ns + period / 2;
   return (next + period - 1) / period * period;
 }

@@ -121,6 +121,7 @@ struct Lane {
   Eigen::VectorXd mask;
   SampleResult result;
   bool hard_prefix() const { return mode == GuidanceMode::Self || mode == GuidanceMode::RtcHard; }
+  bool rtc() const { return mode == GuidanceMode::Rtc || mode == GuidanceMode::RtcHard; }
 };
 
 // The checks of `sample` for one item (throws SamplerError naming the problem).
@@ -148,7 +149,7 @@ Lane make_lane(const BatchItem& item, bool has_vjp) {
   l.target = Chunk::Zero(x0.rows(), x0.cols());
   if (mode != GuidanceMode::None)
     for (int i = 0; i + s < H; ++i) l.target.row(i) = guidance.previous->row(i + s);
-  if (mode == GuidanceMode::Rtc || mode == GuidanceMode::RtcHard) l.mask = rtc_mask(H, guidance.overlap);
+  if (l.rtc()) l.mask = rtc_mask(H, guidance.overlap);
   l.x0 = l.x = x0;
   return l;
 }
@@ -199,7 +200,7 @@ std::vector<BatchResult> sample_batch(const BatchFlowField& field, const std::ve
     std::vector<Chunk> vjp_x, vjp_e;
     for (size_t i : live) {
       Lane& l = lanes[i];
-      if (l.mode != GuidanceMode::Rtc && l.mode != GuidanceMode::RtcHard) continue;
+      if (!l.rtc()) continue;
       const Chunk estimate = l.x + (1 - sigma) * v[i];  // one-step estimate of the clean chunk
       errors[i] = l.mask.asDiagonal() * (l.target - estimate);
       if (l.mode == GuidanceMode::Rtc) with_vjp.push_back(i), vjp_x.push_back(l.x), vjp_e.push_back(errors[i]);
@@ -215,7 +216,7 @@ std::vector<BatchResult> sample_batch(const BatchFlowField& field, const std::ve
     for (size_t i : std::vector<size_t>(live)) {
       Lane& l = lanes[i];
       Chunk vi = v[i];
-      if (l.mode == GuidanceMode::Rtc || l.mode == GuidanceMode::RtcHard) {
+      if (l.rtc()) {
         Chunk g = errors[i];
         if (l.mode == GuidanceMode::Rtc) {
           ++l.result.vjp_evaluations;

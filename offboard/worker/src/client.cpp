@@ -28,6 +28,8 @@ struct WorkerModel::Impl {
     greeted = false;
     sent_frames.clear();
   }
+  // One request / reply (exchange below) with the next id.
+  pb::Reply call(pb::Request& request, const std::string& endpoint, std::chrono::milliseconds timeout);
 };
 
 namespace {
@@ -123,14 +125,26 @@ void put_chunk(google::protobuf::RepeatedField<double>* out, const model::Chunk&
     for (Eigen::Index c = 0; c < x.cols(); ++c) out->Add(x(r, c));
 }
 
+// A velocity or VJP call's common fields.
+template <class Call>
+void fill_field_call(Call* call, model::ModelContext& ctx, const model::Chunk& x, double sigma) {
+  call->set_context_id(static_cast<WorkerContext&>(ctx).id);
+  call->set_sigma(sigma);
+  put_chunk(call->mutable_x(), x);
+}
+
 }  // namespace
+
+pb::Reply WorkerModel::Impl::call(pb::Request& request, const std::string& endpoint,
+                                  std::chrono::milliseconds timeout) {
+  return exchange(context, socket, endpoint, request, next_id++, timeout, compute_s);
+}
 
 model::ModelInfo WorkerModel::info() {
   if (impl_->greeted) return impl_->info;
   pb::Request req;
   req.mutable_hello()->set_protocol_version(pb::PROTOCOL_VERSION);
-  const auto reply = exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
-                              settings_.call_timeout, impl_->compute_s);
+  const auto reply = impl_->call(req, settings_.endpoint, settings_.call_timeout);
   if (!reply.has_hello())
     throw model::ModelError("worker at " + settings_.endpoint + ": hello answered without a HelloReply");
   const auto& h = reply.hello();
@@ -206,44 +220,35 @@ std::vector<pb::Reply> batch_items(const pb::Reply& reply, size_t n, const std::
 }  // namespace
 
 std::unique_ptr<model::ModelContext> WorkerModel::encode(const observation::Observation& obs) {
-  (void)info();
-  for (int attempt = 0;; ++attempt) {
-    auto& sent = impl_->sent_frames[obs.vehicle_id];
-    pb::Request req;
-    fill_encode(req.mutable_encode(), obs, sent);
-    try {
-      const auto reply = exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
-                                  settings_.encode_timeout, impl_->compute_s);
-      if (!reply.has_encode())
-        throw model::ModelError("worker at " + settings_.endpoint + ": encode answered without a context");
-      // What the worker now holds: the frames of this history (older ones it has dropped).
-      sent.clear();
-      for (const auto& f : obs.frames) sent.insert(f->stamp_ns);
-      return std::make_unique<WorkerContext>(reply.encode().context_id());
-    } catch (const model::ModelError& err) {
-      // A worker that lost its frames (restarted behind the same endpoint): send them all once more.
-      impl_->sent_frames[obs.vehicle_id].clear();
-      if (attempt == 0 && lost_frames(err)) continue;
-      throw;
-    }
-  }
+  return std::move(encode_calls({obs}, false).front());
 }
 
 std::vector<std::unique_ptr<model::ModelContext>> WorkerModel::encode_batch(
     const std::vector<observation::Observation>& obs) {
   (void)info();  // the handshake says whether the worker batches
   if (obs.size() < 2 || !impl_->batches) return ActionModel::encode_batch(obs);
-  const std::string what = "worker at " + settings_.endpoint + ", call batch encode";
+  return encode_calls(obs, true);
+}
+
+std::vector<std::unique_ptr<model::ModelContext>> WorkerModel::encode_calls(
+    const std::vector<observation::Observation>& obs, bool as_batch) {
+  (void)info();
+  const std::string where = "worker at " + settings_.endpoint;
   for (int attempt = 0;; ++attempt) {
     pb::Request req;
-    for (const auto& o : obs) fill_encode(req.mutable_batch()->add_encode(), o, impl_->sent_frames[o.vehicle_id]);
+    for (const auto& o : obs)
+      fill_encode(as_batch ? req.mutable_batch()->add_encode() : req.mutable_encode(), o,
+                  impl_->sent_frames[o.vehicle_id]);
     try {
-      const auto reply = exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
-                                  settings_.encode_timeout, impl_->compute_s);
-      const auto items = batch_items(reply, obs.size(), what);
+      const auto reply = impl_->call(req, settings_.endpoint, settings_.encode_timeout);
+      const auto items =
+          as_batch ? batch_items(reply, obs.size(), where + ", call batch encode") : std::vector<pb::Reply>{reply};
       std::vector<std::unique_ptr<model::ModelContext>> out;
       for (size_t i = 0; i < obs.size(); ++i) {
-        if (!items[i].has_encode()) throw model::ModelError(what + ", item " + std::to_string(i) + ": no context");
+        if (!items[i].has_encode())
+          throw model::ModelError(as_batch ? where + ", call batch encode, item " + std::to_string(i) + ": no context"
+                                           : where + ": encode answered without a context");
+        // What the worker now holds: the frames of this history (older ones it has dropped).
         auto& sent = impl_->sent_frames[obs[i].vehicle_id];
         sent.clear();
         for (const auto& f : obs[i].frames) sent.insert(f->stamp_ns);
@@ -251,6 +256,7 @@ std::vector<std::unique_ptr<model::ModelContext>> WorkerModel::encode_batch(
       }
       return out;
     } catch (const model::ModelError& err) {
+      // A worker that lost its frames (restarted behind the same endpoint): send them all once more.
       for (const auto& o : obs) impl_->sent_frames[o.vehicle_id].clear();
       if (attempt == 0 && lost_frames(err)) continue;
       throw;
@@ -288,65 +294,49 @@ model::Chunk decode_array_reply(std::span<const uint8_t> bytes, uint64_t id, con
 }
 
 model::Chunk WorkerModel::velocity(model::ModelContext& ctx, const model::Chunk& x, double sigma) {
-  pb::Request req;
-  auto* v = req.mutable_velocity();
-  v->set_context_id(static_cast<WorkerContext&>(ctx).id);
-  v->set_sigma(sigma);
-  put_chunk(v->mutable_x(), x);
-  return take_array(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
-                             settings_.call_timeout, impl_->compute_s),
-                    settings_, "velocity");
+  return field_calls({&ctx}, {x}, sigma, nullptr, false).front();
 }
 
 model::Chunk WorkerModel::vjp(model::ModelContext& ctx, const model::Chunk& x, double sigma, const model::Chunk& e) {
-  if (!info().supports_vjp) throw model::ModelError("worker model '" + impl_->info.id + "' provides no VJP");
-  pb::Request req;
-  auto* v = req.mutable_vjp();
-  v->set_context_id(static_cast<WorkerContext&>(ctx).id);
-  v->set_sigma(sigma);
-  put_chunk(v->mutable_x(), x);
-  put_chunk(v->mutable_cotangent(), e);
-  return take_array(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
-                             settings_.call_timeout, impl_->compute_s),
-                    settings_, "vjp");
+  const std::vector<model::Chunk> cotangents{e};
+  return field_calls({&ctx}, {x}, sigma, &cotangents, false).front();
 }
 
 std::vector<model::Chunk> WorkerModel::velocity_batch(const std::vector<model::ModelContext*>& ctxs,
                                                       const std::vector<model::Chunk>& xs, double sigma) {
   if (xs.size() < 2 || !impl_->batches) return ActionModel::velocity_batch(ctxs, xs, sigma);
-  pb::Request req;
-  for (size_t i = 0; i < xs.size(); ++i) {
-    auto* v = req.mutable_batch()->add_velocity();
-    v->set_context_id(static_cast<WorkerContext&>(*ctxs.at(i)).id);
-    v->set_sigma(sigma);
-    put_chunk(v->mutable_x(), xs[i]);
-  }
-  const auto items = batch_items(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
-                                          settings_.call_timeout, impl_->compute_s),
-                                 xs.size(), "worker at " + settings_.endpoint + ", call batch velocity");
-  std::vector<model::Chunk> out;
-  for (const auto& r : items) out.push_back(take_array(r, settings_, "batch velocity"));
-  return out;
+  return field_calls(ctxs, xs, sigma, nullptr, true);
 }
 
 std::vector<model::Chunk> WorkerModel::vjp_batch(const std::vector<model::ModelContext*>& ctxs,
                                                  const std::vector<model::Chunk>& xs, double sigma,
                                                  const std::vector<model::Chunk>& es) {
   if (xs.size() < 2 || !impl_->batches) return ActionModel::vjp_batch(ctxs, xs, sigma, es);
-  if (!info().supports_vjp) throw model::ModelError("worker model '" + impl_->info.id + "' provides no VJP");
+  return field_calls(ctxs, xs, sigma, &es, true);
+}
+
+std::vector<model::Chunk> WorkerModel::field_calls(const std::vector<model::ModelContext*>& ctxs,
+                                                   const std::vector<model::Chunk>& xs, double sigma,
+                                                   const std::vector<model::Chunk>* cotangents, bool as_batch) {
+  const bool vjp = cotangents != nullptr;
+  if (vjp && !info().supports_vjp) throw model::ModelError("worker model '" + impl_->info.id + "' provides no VJP");
   pb::Request req;
   for (size_t i = 0; i < xs.size(); ++i) {
-    auto* v = req.mutable_batch()->add_vjp();
-    v->set_context_id(static_cast<WorkerContext&>(*ctxs.at(i)).id);
-    v->set_sigma(sigma);
-    put_chunk(v->mutable_x(), xs[i]);
-    put_chunk(v->mutable_cotangent(), es.at(i));
+    if (vjp) {
+      auto* call = as_batch ? req.mutable_batch()->add_vjp() : req.mutable_vjp();
+      fill_field_call(call, *ctxs.at(i), xs[i], sigma);
+      put_chunk(call->mutable_cotangent(), cotangents->at(i));
+    } else {
+      fill_field_call(as_batch ? req.mutable_batch()->add_velocity() : req.mutable_velocity(), *ctxs.at(i), xs[i],
+                      sigma);
+    }
   }
-  const auto items = batch_items(exchange(impl_->context, impl_->socket, settings_.endpoint, req, impl_->next_id++,
-                                          settings_.call_timeout, impl_->compute_s),
-                                 xs.size(), "worker at " + settings_.endpoint + ", call batch vjp");
+  const auto reply = impl_->call(req, settings_.endpoint, settings_.call_timeout);
+  if (!as_batch) return {take_array(reply, settings_, vjp ? "vjp" : "velocity")};
   std::vector<model::Chunk> out;
-  for (const auto& r : items) out.push_back(take_array(r, settings_, "batch vjp"));
+  for (const auto& r :
+       batch_items(reply, xs.size(), "worker at " + settings_.endpoint + ", call batch " + (vjp ? "vjp" : "velocity")))
+    out.push_back(take_array(r, settings_, vjp ? "batch vjp" : "batch velocity"));
   return out;
 }
 

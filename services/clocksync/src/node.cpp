@@ -51,9 +51,9 @@ ClockSyncServer::ClockSyncServer(const time::Clock& clock, transport::Node& node
     : clock_(clock) {
   const std::vector<std::string> served = namespaces.empty() ? std::vector<std::string>{""} : namespaces;
   for (const auto& ns : served) {
+    // "": the node's namespace. The ping's callback owns its pong publisher.
     std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ClockSync>> pong =
-        node.create_publisher(topics::kClockPong.in_namespace(ns));  // "": the node's namespace
-    pong_pubs_.push_back(pong);
+        node.create_publisher(topics::kClockPong.in_namespace(ns));
     auto on_ping = [this, pong](const aeroact_msgs::msg::ClockSync& m, const transport::SampleInfo&) {
       auto reply = m;
       reply.t2(time::from_ns(clock_.now_ns()));  // receipt, as early as the callback allows

@@ -59,4 +59,11 @@ const SceneObject* Scene::find(const std::string& name) const {
   return nullptr;
 }
 
+std::string Scene::object_names() const {
+  std::string names;
+  for (const auto& o : objects)
+    if (o.category != "wall") names += (names.empty() ? "" : ", ") + o.name;
+  return names;
+}
+
 }  // namespace aeroact::world

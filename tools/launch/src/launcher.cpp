@@ -39,6 +39,14 @@ std::string substitute(const std::string& text, const std::map<std::string, std:
   return out;
 }
 
+// TEXT's whitespace-separated words (none when it is empty).
+std::vector<std::string> words_of(const std::string& text) {
+  std::stringstream in(text);
+  std::vector<std::string> out;
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
 void allow(const YAML::Node& node, const std::vector<std::string>& keys, const std::string& where) {
   for (const auto& kv : node) {
     const auto k = kv.first.as<std::string>();
@@ -112,8 +120,7 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
             // --namespace ${each} for every vehicle of a fleet).
             if (a.size() != 2 || !a["args"] || !a["args"].IsSequence())
               throw LaunchError(where + ".args: an {each: WORDS, args: [...]} item needs exactly those two keys");
-            std::stringstream words(substitute(a["each"].as<std::string>(), vars, where + ".args"));
-            for (std::string w; words >> w;) {
+            for (const auto& w : words_of(substitute(a["each"].as<std::string>(), vars, where + ".args"))) {
               auto with_word = vars;
               with_word["each"] = w;
               for (const auto& item : a["args"])
@@ -123,8 +130,8 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
             // {split: TEXT}: TEXT's whitespace-separated words, none when it is empty.
             if (!a["split"] || a.size() != 1)
               throw LaunchError(where + ".args: a mapping item must be {split: TEXT} or {each: WORDS, args: [...]}");
-            std::stringstream words(substitute(a["split"].as<std::string>(), vars, where + ".args"));
-            for (std::string w; words >> w;) s.args.push_back(w);
+            for (const auto& w : words_of(substitute(a["split"].as<std::string>(), vars, where + ".args")))
+              s.args.push_back(w);
           } else {
             s.args.push_back(substitute(a.as<std::string>(), vars, where + ".args"));
           }
@@ -187,15 +194,14 @@ LaunchFile LaunchFile::parse(const std::string& text, const std::string& origin,
     }
     // for_each: "WORDS": one process per word, ${each} the word and ${index} its position (0, 1,
     // ...) in this entry's keys, e.g. one tracker per vehicle of a fleet.
-    std::stringstream words(substitute(p["for_each"].as<std::string>(), declared, where + ".for_each"));
-    int index = 0;
-    for (std::string w; words >> w; ++index) {
+    const auto items = words_of(substitute(p["for_each"].as<std::string>(), declared, where + ".for_each"));
+    if (items.empty()) throw LaunchError(where + ".for_each: names nothing to start");
+    for (size_t index = 0; index < items.size(); ++index) {
       auto each = declared;
-      each["each"] = w;
+      each["each"] = items[index];
       each["index"] = std::to_string(index);
       add(each);
     }
-    if (index == 0) throw LaunchError(where + ".for_each: names nothing to start");
   }
   return f;
 }

@@ -133,18 +133,14 @@ void SimNode::publish_sensors() {
   for (const auto& s : sim_.imu().release()) imu_pub_->publish(imu_message(s, stamp_of(s.t), sim_.settings().imu));
 }
 
-void SimNode::place_others() {
+void SimNode::apply_pending_command() {
   std::lock_guard lock(mutex_);
+  // The other vehicles of the world where their simulators last put them (a fleet; none else).
   for (auto& [ns, o] : others_)
     if (o.fresh) {
       sim_.place_other_vehicle(ns, o.p, o.yaw, settings_.other_body_size);
       o.fresh = false;
     }
-}
-
-void SimNode::apply_pending_command() {
-  if (!settings_.other_vehicles.empty()) place_others();
-  std::lock_guard lock(mutex_);
   if (!pending_) return;
   const auto& w = pending_->body_rates();
   sim_.command(pending_->collective_thrust_n(), Vec3(w.x(), w.y(), w.z()), pending_->arm());

@@ -120,12 +120,9 @@ struct SimFlags {
       if (e.task != world::Task::Search)
         throw world::ScenarioError("--target: only a search scenario has objects to pick");
       const auto* o = e.scene.find(target);
-      if (o == nullptr || o->category == "wall") {
-        std::string names;
-        for (const auto& obj : e.scene.objects)
-          if (obj.category != "wall") names += (names.empty() ? "" : ", ") + obj.name;
-        throw world::ScenarioError("--target '" + target + "': the scenario has no such object (" + names + ")");
-      }
+      if (o == nullptr || o->category == "wall")
+        throw world::ScenarioError("--target '" + target + "': the scenario has no such object (" +
+                                   e.scene.object_names() + ")");
       e.target = target;
       e.instruction = "fly to the " + target;
     }

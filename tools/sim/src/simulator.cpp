@@ -111,7 +111,7 @@ void Simulator::place_other_vehicle(const std::string& name, const Vec3& positio
   o.name = name;
   o.category = "vehicle";
   o.colour_name = "black";
-  o.colour = {0.1, 0.1, 0.12};
+  o.colour = *world::colour_by_name(o.colour_name);
   o.shape.kind = world::Shape::Kind::Box;
   o.shape.centre = position;
   o.shape.size = size;

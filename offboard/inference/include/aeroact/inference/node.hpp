@@ -61,7 +61,7 @@ class InferenceNode {
   std::optional<Job> take_job(Vehicle& v);  // the vehicle's next job, or none (waiting is set)
   // Publishes (or holds) an inference's chunk, or counts its failure; true when published.
   bool publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out,
-                      std::chrono::steady_clock::time_point started);
+                      std::chrono::steady_clock::time_point started, size_t batch_size);
   bool waits_for_fresh_frame(Vehicle& v, int64_t now) const;
   int64_t next_slot(int64_t due_ns, int64_t pass_ns, int64_t period) const;  // rate mode
   int64_t now_ns() const;
@@ -69,7 +69,6 @@ class InferenceNode {
   InferenceSettings settings_;
   time::Clock& clock_;  // the node's
   std::unique_ptr<InferenceEngine> engine_;
-  size_t batch_size_ = 1;  // the scheduler thread's: vehicles in the current model calls
   std::vector<std::unique_ptr<Vehicle>> vehicles_;
   std::atomic<bool> stop_{false};
   std::mutex wake_mutex_;

@@ -46,6 +46,13 @@ class WorkerModel : public model::ActionModel {
   static uint32_t protocol_version();
 
  private:
+  // One Encode per observation (as_batch: one Batch request for all), frames sent once.
+  std::vector<std::unique_ptr<model::ModelContext>> encode_calls(const std::vector<observation::Observation>& obs,
+                                                                 bool as_batch);
+  // Velocity calls, or VJP calls with `cotangents`, for every x (as_batch: one Batch request).
+  std::vector<model::Chunk> field_calls(const std::vector<model::ModelContext*>& ctxs,
+                                        const std::vector<model::Chunk>& xs, double sigma,
+                                        const std::vector<model::Chunk>* cotangents, bool as_batch);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   WorkerSettings settings_;

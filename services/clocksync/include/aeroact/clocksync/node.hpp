@@ -54,7 +54,6 @@ class ClockSyncServer {
  private:
   const time::Clock& clock_;
   std::atomic<uint64_t> answered_{0};
-  std::vector<std::shared_ptr<transport::Publisher<aeroact_msgs::msg::ClockSync>>> pong_pubs_;
   std::vector<std::shared_ptr<transport::Subscription<aeroact_msgs::msg::ClockSync>>> ping_subs_;
 };
 

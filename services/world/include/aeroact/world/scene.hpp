@@ -55,6 +55,8 @@ class Scene {
   // motion cannot tunnel through thin walls.
   Contact swept(const Vec3& a, const Vec3& b, double radius) const;
   const SceneObject* find(const std::string& name) const;
+  // The names of its objects but the walls, comma separated (what an instruction may name).
+  std::string object_names() const;
 };
 
 }  // namespace aeroact::world

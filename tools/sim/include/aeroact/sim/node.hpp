@@ -95,8 +95,7 @@ class SimNode {
     double yaw;
     bool fresh;  // not yet placed in the scene
   };
-  std::map<std::string, OtherPose> others_;  // guarded by mutex_
-  void place_others();                       // the newest poses, into the simulator (its thread)
+  std::map<std::string, OtherPose> others_;  // guarded by mutex_; placed by apply_pending_command
   std::atomic<bool> mission_started_{false};
 
   std::mutex mutex_;
