@@ -148,30 +148,56 @@ TEST(PlannedGuidance, AfterARefusalTheNextChunkChainsOntoWhatTheVehicleFlies) {
   };
   const auto r1 = next(1, Vec3(0, 0, 1.5), Vec3(1, 0, 0));
   const auto r2 = next(2, Vec3(2, 1, 1.5), Vec3(0, 0.5, 0));  // the vehicle elsewhere than r1's plan
-  memory.fill(job);
-  ASSERT_TRUE(job.previous_sent.has_value());
-  EXPECT_EQ(job.previous_sent->t_exec_ns, r2.t_exec_ns);  // chained onto r2
-  EXPECT_FALSE(memory.on_report(1, true));                // an acceptance changes nothing
-  EXPECT_TRUE(memory.on_report(2, false));                // r2 refused: back onto r1
-  memory.fill(job);
-  ASSERT_TRUE(job.previous_sent.has_value());
-  EXPECT_EQ(job.previous_sent->t_exec_ns, r1.t_exec_ns);
-  EXPECT_LT((*job.previous - r1.actions).norm(), 1e-12);
-  EXPECT_TRUE(memory.on_report(1, false));  // r1 refused too (its report came later): nothing left
-  memory.fill(job);
+  using Id = inference::ChunkMemory::ChunkId;
+  auto id = [](const inference::ChunkResult& r) { return Id{r.sequence, r.t_obs_ns, r.t_exec_ns}; };
+  auto chained_onto = [&](const inference::ChunkResult& r) {
+    memory.fill(job);
+    return job.previous_sent.has_value() && job.previous_sent->t_exec_ns == r.t_exec_ns && job.previous &&
+           (*job.previous - r.actions).norm() < 1e-12;
+  };
+  EXPECT_TRUE(chained_onto(r2));
+  // Reports of chunks we did not send - a stranger's with our sequence number, another
+  // vehicle's misrouted one - are not ours: they change nothing and are no latency measurement.
+  EXPECT_FALSE(memory.sent(Id{2, r2.t_obs_ns + 1, r2.t_exec_ns}));
+  EXPECT_FALSE(memory.on_report(Id{2, r2.t_obs_ns + 1, r2.t_exec_ns}, false));
+  EXPECT_FALSE(memory.on_report(Id{2, r2.t_obs_ns, r2.t_exec_ns + 1}, false));
+  EXPECT_FALSE(memory.on_report(Id{99, r2.t_obs_ns, r2.t_exec_ns}, false));
+  EXPECT_TRUE(memory.sent(id(r2)));
+  EXPECT_TRUE(chained_onto(r2));
+  EXPECT_FALSE(memory.on_report(id(r1), true));  // an acceptance of an older chunk changes nothing
+  EXPECT_TRUE(chained_onto(r2));
+  EXPECT_TRUE(memory.on_report(id(r2), false));  // r2 refused: back onto r1
+  EXPECT_TRUE(chained_onto(r1));
+  EXPECT_FALSE(memory.on_report(id(r1), false));  // r1 was accepted: this refusal is a replay's
+  EXPECT_TRUE(chained_onto(r1));
+  EXPECT_TRUE(memory.on_report(id(r2), true));  // r2 flown after all (the refusal was a copy's)
+  EXPECT_TRUE(chained_onto(r2));
+  const auto r3 = next(3, Vec3(2, 1, 1.5), Vec3(0, 0.5, 0));
+  EXPECT_TRUE(memory.on_report(id(r3), false));  // refused, and r2 before it accepted: onto r2
+  EXPECT_TRUE(chained_onto(r2));
+  EXPECT_FALSE(memory.on_report(id(r2), false));  // a replay of r2 changes nothing
+  EXPECT_FALSE(memory.on_report(id(r3), false));  // not what the next one starts from: nothing changes
+  EXPECT_TRUE(chained_onto(r2));
+
+  // Nothing the vehicle flies: the next one starts from the observed state, unguided.
+  inference::ChunkMemory fresh(settings.latency);
+  auto r4 = r3;
+  r4.sequence = 4;
+  fresh.commit(r4);
+  EXPECT_TRUE(fresh.on_report(id(r4), false));
+  fresh.fill(job);
   EXPECT_FALSE(job.previous_sent.has_value());
   EXPECT_FALSE(job.previous.has_value());
   job.obs.state.position = Vec3(2, 1, 1.5), job.obs.state.velocity = Vec3(0, 0.5, 0);
-  const auto r3 = std::get<inference::ChunkResult>(engine.run(job, rng));
-  EXPECT_EQ(r3.guided_prefix, 0);
-  EXPECT_EQ(r3.t_exec_ns, job.obs.t_obs_ns + 300'000'000);
-  EXPECT_LT((r3.start.p - (Vec3(2, 1, 1.5) + 0.3 * Vec3(0, 0.5, 0))).norm(), 1e-9);
-  // A refusal of a chunk the next one does not start from changes nothing.
-  auto r4 = r3;
-  r4.sequence = 4;
-  memory.commit(r4);
-  EXPECT_FALSE(memory.on_report(2, false));
-  EXPECT_FALSE(memory.on_report(99, false));
+  const auto r5 = std::get<inference::ChunkResult>(engine.run(job, rng));
+  EXPECT_EQ(r5.guided_prefix, 0);
+  EXPECT_EQ(r5.t_exec_ns, job.obs.t_obs_ns + 300'000'000);
+  EXPECT_LT((r5.start.p - (Vec3(2, 1, 1.5) + 0.3 * Vec3(0, 0.5, 0))).norm(), 1e-9);
+  // The channel numbers what it commits, so its reports match.
+  inference::VehicleChannel channel({0, "drone0"}, settings);
+  const uint64_t first = channel.commit(r1);
+  EXPECT_TRUE(channel.sent(Id{first, r1.t_obs_ns, r1.t_exec_ns}));
+  EXPECT_TRUE(channel.on_report(Id{first, r1.t_obs_ns, r1.t_exec_ns}, false));
 }
 
 }  // namespace

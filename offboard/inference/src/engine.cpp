@@ -185,14 +185,37 @@ void ChunkMemory::fill(Job& j) const {
   j.expected_latency_s = latency_.expected();
 }
 
-bool ChunkMemory::on_report(uint64_t sequence, bool accepted) {
-  auto it = std::find_if(recent_.begin(), recent_.end(), [&](const Sent& s) { return s.sequence == sequence; });
-  if (it == recent_.end() || accepted) return false;
+namespace {
+
+template <class Sent, class Id>
+auto find_sent(Sent& recent, const Id& chunk) {
+  return std::find_if(recent.begin(), recent.end(), [&](const auto& s) {
+    return s.sequence == chunk.sequence && s.t_obs_ns == chunk.t_obs_ns && s.t_exec_ns == chunk.t_exec_ns;
+  });
+}
+
+}  // namespace
+
+bool ChunkMemory::sent(const ChunkId& chunk) const {
+  return find_sent(recent_, chunk) != recent_.end();
+}
+
+bool ChunkMemory::on_report(const ChunkId& chunk, bool accepted) {
+  auto it = find_sent(recent_, chunk);
+  if (it == recent_.end()) return false;
+  if (accepted) {
+    it->accepted = true;
+    it->refused = false;
+    if (chained_ && chained_->sequence >= it->sequence) return false;
+    chained_ = *it;  // after a refusal that turned out not to be this chunk's verdict
+    return true;
+  }
+  if (it->accepted) return false;  // flown: this refusal is a replay's
   it->refused = true;
-  if (!chained_ || chained_->sequence != sequence) return false;  // not what the next chunk would start from
+  if (!chained_ || chained_->sequence != chunk.sequence) return false;  // not what the next chunk starts from
   chained_.reset();
   for (auto older = recent_.rbegin(); older != recent_.rend(); ++older)
-    if (!older->refused && older->sequence < sequence) {
+    if (!older->refused && older->sequence < chunk.sequence) {
       chained_ = *older;
       break;
     }
@@ -208,9 +231,10 @@ void ChunkMemory::commit(const ChunkResult& r) {
   s.sequence = r.sequence;
   s.actions = r.actions;
   s.t_obs_ns = r.t_obs_ns;
+  s.t_exec_ns = r.t_exec_ns;
   if (r.t_exec_ns > 0) s.sent = trajectory::SentChunk{model::rows_of(r.actions), r.t_exec_ns, r.start};
   recent_.push_back(s);
-  if (recent_.size() > 8) recent_.pop_front();
+  if (recent_.size() > 16) recent_.pop_front();
   chained_ = std::move(s);
 }
 

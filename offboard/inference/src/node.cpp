@@ -150,15 +150,18 @@ InferenceNode::InferenceNode(InferenceSettings settings, transport::Node& node, 
                                                vp->clock_offset_ns = time::from_seconds(m.offset_s());
                                              });
     // The expected latency: capture -> chunk received onboard, both on the onboard clock, of
-    // every chunk the tracker saw (refused ones too: a late chunk is the measurement that matters).
+    // every chunk of ours the tracker saw (refused ones too: a late chunk is the measurement that
+    // matters; a stranger's chunk, stale or misrouted, says nothing of our latency).
     v->latency_sub = node.create_subscription(
         topics::kLatencyReport.in_namespace(entry.ns),
         [vp](const aeroact_msgs::msg::LatencyReport& m, const SampleInfo&) {
           const int64_t capture = time::to_ns(m.capture()), received = time::to_ns(m.received_onboard());
           if (capture <= 0 || received <= 0 || m.vehicle_id() != vp->channel.entry().id) return;
+          const ChunkMemory::ChunkId chunk{m.chunk_sequence(), capture, time::to_ns(m.t_exec())};
           std::lock_guard lock(vp->mutex);
+          if (!vp->channel.sent(chunk)) return;
           vp->channel.on_latency(static_cast<double>(received - capture) * 1e-9);
-          if (vp->channel.on_report(m.chunk_sequence(), m.accepted()))
+          if (vp->channel.on_report(chunk, m.accepted()) && !m.accepted())
             log::info(kLog, vp->channel.entry().ns, ": chunk ", m.chunk_sequence(), " refused (", m.refusal(),
                       "): the next one is chained onto the last chunk the vehicle flies");
         });

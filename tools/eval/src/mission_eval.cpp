@@ -66,6 +66,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   double next_inference = 0;
   long tick = 0;
   uint64_t sequence = 0;
+  std::map<uint64_t, inference::ChunkMemory::ChunkId> sent_ids;  // what the refusals name
   while (!sim.finished()) {
     const double t = sim.time();
     const auto& truth = sim.truth();
@@ -90,6 +91,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
       if (auto* chunk = std::get_if<inference::ChunkResult>(&r)) {
         chunk->sequence = ++sequence;
         memory.commit(*chunk);
+        sent_ids[sequence] = {sequence, chunk->t_obs_ns, chunk->t_exec_ns};
         // The wire conversions of the live path, both ways (float rows, t_exec, plan start).
         const auto c = tracker::chunk_input(inference::chunk_message(*chunk, 0, inference_settings, o.t_obs_ns));
         delivered.send(t + cell.latency_s, c);
@@ -111,7 +113,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
     delivered.deliver(t, tracker.manager(), cell.compensate);
     // A refusal reaches the service (its LatencyReport): as the live service does, the next
     // chunk is not chained onto the refused one.
-    if (delivered.last_refused_sequence != 0) memory.on_report(delivered.last_refused_sequence, false);
+    if (delivered.last_refused_sequence != 0) memory.on_report(sent_ids.at(delivered.last_refused_sequence), false);
     delivered.last_refused_sequence = 0;
     control::MeasuredState s{truth.p, truth.v, truth.q.toRotationMatrix(), truth.w};
     const auto cmd = tracker.compute(t, s);

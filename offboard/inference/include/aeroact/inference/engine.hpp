@@ -93,19 +93,29 @@ class ChunkMemory {
   explicit ChunkMemory(const LatencySettings& latency) : latency_(latency) {}
   void fill(Job& job) const;          // previous chunk, its start, the expected latency
   void commit(const ChunkResult& r);  // r (with its sequence number) was published
-  // The vehicle's verdict on chunk `sequence` (its LatencyReport). When it refused the newest
-  // chunk, the next one is not chained onto it — every chunk after a refusal would start where
-  // the vehicle is not and be refused too — but onto the newest earlier chunk it did not refuse
-  // (the one its tracker flies), or, with none, planned from the observed state (forget).
-  // True when the plan start changed.
-  bool on_report(uint64_t sequence, bool accepted);
-  void forget();  // no previous chunk: the next is planned from the observed state, unguided
+  // The vehicle's verdict on one of our chunks (its LatencyReport names it by sequence number,
+  // t_obs and t_exec; a report of a chunk we did not send - a stranger's, a misrouted one - has
+  // other stamps and changes nothing). When it refused the chunk the next one would start from,
+  // the next one is not chained onto it - every chunk after a refusal would start where the
+  // vehicle is not and be refused too - but onto the newest earlier chunk it did not refuse (the
+  // one its tracker flies), or, with none, planned from the observed state. A refusal of a chunk
+  // it already accepted is a replay's and changes nothing; an acceptance of a chunk newer than
+  // the one chained onto chains onto it. True when the plan start changed.
+  struct ChunkId {
+    uint64_t sequence = 0;
+    int64_t t_obs_ns = 0, t_exec_ns = 0;
+  };
+  bool on_report(const ChunkId& chunk, bool accepted);
+  bool sent(const ChunkId& chunk) const;  // one of the last few chunks committed
+  void forget();                          // no previous chunk: the next is planned from the observed state, unguided
   void on_latency(double latency_s) { latency_.add(latency_s); }
   double expected_latency_s() const { return latency_.expected(); }
 
  private:
   struct Sent {
     uint64_t sequence = 0;
+    int64_t t_exec_ns = 0;
+    bool accepted = false;
     sampler::Chunk actions;
     int64_t t_obs_ns = 0;
     std::optional<trajectory::SentChunk> sent;
@@ -128,8 +138,9 @@ class VehicleChannel {
   std::string on_instruction(const std::string& text, uint8_t task_kind);
   // A measured capture -> chunk-onboard latency (the tracker's LatencyReport).
   void on_latency(double latency_s) { memory_.on_latency(latency_s); }
-  // The tracker's verdict on chunk `sequence` (its LatencyReport; ChunkMemory::on_report).
-  bool on_report(uint64_t sequence, bool accepted) { return memory_.on_report(sequence, accepted); }
+  // The tracker's verdict on one of our chunks (its LatencyReport; ChunkMemory::on_report).
+  bool on_report(const ChunkMemory::ChunkId& chunk, bool accepted) { return memory_.on_report(chunk, accepted); }
+  bool sent(const ChunkMemory::ChunkId& chunk) const { return memory_.sent(chunk); }
 
   // What is missing before an inference can run ("" when ready): frames, state, instruction.
   std::string not_ready() const;
