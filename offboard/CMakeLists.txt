@@ -21,7 +21,7 @@ add_library(aeroact_sampler STATIC sampler/src/flow.cpp sampler/src/mixture.cpp)
 target_include_directories(aeroact_sampler PUBLIC sampler/include)
 target_link_libraries(aeroact_sampler PUBLIC Eigen3::Eigen PRIVATE aeroact_warnings)
 
-add_library(aeroact_observation STATIC observation/src/history.cpp observation/src/decode.cpp)
+add_library(aeroact_observation STATIC observation/src/history.cpp observation/src/decode.cpp observation/src/pixels.cpp)
 target_include_directories(aeroact_observation PUBLIC observation/include)
 target_include_directories(aeroact_observation SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(aeroact_observation PUBLIC Eigen3::Eigen
@@ -83,7 +83,7 @@ target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_tr
 # production program: no simulator code (tests/offboard checks it with ldd and nm).
 add_library(aeroact_inference_service STATIC inference/src/service.cpp)
 target_link_libraries(aeroact_inference_service PUBLIC aeroact_inference_node aeroact_cli
-  PRIVATE aeroact_runner aeroact_worker_client aeroact_config aeroact_warnings)
+  PRIVATE aeroact_runner aeroact_worker_client aeroact_learned aeroact_config aeroact_warnings)
 add_executable(aeroact-inference inference/src/inference_main.cpp)
 target_link_libraries(aeroact-inference PRIVATE aeroact_inference_service aeroact_warnings)
 
@@ -105,3 +105,28 @@ target_link_libraries(aeroact_expert_sitl PUBLIC aeroact_model PRIVATE aeroact_e
   aeroact_config aeroact_warnings)
 add_executable(aeroact-inference-sitl expert/src/inference_sitl_main.cpp)
 target_link_libraries(aeroact-inference-sitl PRIVATE aeroact_inference_service aeroact_expert_sitl aeroact_warnings)
+
+# The learned policy: its inputs from an observation (no libtorch), and the TorchScript module
+# on Debian's libtorch (whose headers stay in learned_model.cpp). The Python package
+# (aeroact_learned: model, dataset reader, trainer, export, worker model) is copied to
+# build/python next to aeroact_worker; build/bin/aeroact-train runs the trainer on Debian's
+# interpreter.
+find_package(Torch REQUIRED)
+add_library(aeroact_learned_features STATIC learned/src/features.cpp)
+target_include_directories(aeroact_learned_features PUBLIC learned/include)
+target_link_libraries(aeroact_learned_features PUBLIC aeroact_observation PRIVATE aeroact_trajectory aeroact_warnings)
+add_library(aeroact_learned STATIC learned/src/learned_model.cpp)
+target_link_libraries(aeroact_learned PUBLIC aeroact_model aeroact_learned_features PRIVATE torch aeroact_warnings)
+file(GLOB AEROACT_LEARNED_PY CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/learned/python/aeroact_learned/*.py)
+set(AEROACT_LEARNED_PY_OUT)
+foreach(py ${AEROACT_LEARNED_PY})
+  get_filename_component(name ${py} NAME)
+  list(APPEND AEROACT_LEARNED_PY_OUT ${AEROACT_PYTHON_DIR}/aeroact_learned/${name})
+  add_custom_command(OUTPUT ${AEROACT_PYTHON_DIR}/aeroact_learned/${name}
+    COMMAND ${CMAKE_COMMAND} -E copy ${py} ${AEROACT_PYTHON_DIR}/aeroact_learned/${name} DEPENDS ${py})
+endforeach()
+add_custom_target(aeroact_learned_python ALL DEPENDS ${AEROACT_LEARNED_PY_OUT})
+file(WRITE ${CMAKE_BINARY_DIR}/bin/aeroact-train
+  "#!/bin/sh\n# The trainer (offboard/learned/python/aeroact_learned/train.py) on Debian's interpreter.\n"
+  "PYTHONPATH=\"${AEROACT_PYTHON_DIR}\${PYTHONPATH:+:\$PYTHONPATH}\" exec ${AEROACT_WORKER_PYTHON} -m aeroact_learned.train \"\$@\"\n")
+file(CHMOD ${CMAKE_BINARY_DIR}/bin/aeroact-train PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)

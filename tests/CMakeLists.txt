@@ -291,3 +291,13 @@ target_compile_definitions(fc_process_tests PRIVATE AEROACT_FC_MSP_BIN="$<TARGET
   AEROACT_FAKE_BETAFLIGHT_BIN="$<TARGET_FILE:aeroact-fake-betaflight>" AEROACT_FC_PX4_BIN="$<TARGET_FILE:aeroact-fc-px4>")
 add_dependencies(fc_process_tests aeroact-fc-msp aeroact-fake-betaflight aeroact-fc-px4)
 gtest_discover_tests(fc_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The learned policy: the dataset (HDF5, read by h5py), labels from the flown trajectory, a short
+# training run, the TorchScript module in C++ against the Python model.
+add_executable(learned_tests learned/learned_test.cpp)
+target_link_libraries(learned_tests PRIVATE aeroact_dataset aeroact_learned aeroact_process aeroact_config
+  aeroact_trajectory_config aeroact_test_support aeroact_warnings)
+target_compile_definitions(learned_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}" AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
+add_dependencies(learned_tests aeroact_learned_python aeroact_worker_python)
+gtest_discover_tests(learned_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

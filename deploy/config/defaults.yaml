@@ -380,12 +380,15 @@ inference:
     # meanwhile), adding that much end-to-end latency to the live path, e.g. 0.8 - inference.
     hold_chunk_s: 0.0
   model:
-    kind: hover                  # hover (built in: brakes to a hover) | worker | expert (SITL, see `expert`)
+    kind: hover                  # hover (built in: brakes to a hover) | worker | learned | expert (SITL, see `expert`)
     emulated_latency_s: 0.0      # SITL: each inference takes at least this long (0.184, 0.8 in the paper)
     worker:
       endpoint: tcp://127.0.0.1:5555
       call_timeout_s: 1.0        # hello / velocity / vjp
       encode_timeout_s: 5.0      # the observation encoder
+    learned:                     # the learned policy in process (offboard/learned; aeroact-train exports it)
+      checkpoint: ""             # its TorchScript file (policy.pt); relative paths from the working directory
+      threads: 1                 # libtorch intra-op threads (the SITL laptop shares its cores with the simulator)
   heartbeat_hz: 5.0
 
 # The privileged SITL expert (inference.model.kind: expert; aeroact-inference-sitl).

@@ -4,6 +4,7 @@
 
 #include "aeroact/config/checked.hpp"
 #include "aeroact/inference/node.hpp"
+#include "aeroact/learned/learned_model.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/runner/runner.hpp"
 #include "aeroact/trajectory/settings.hpp"
@@ -40,6 +41,20 @@ void register_production_models(model::ModelRegistry& registry) {
                  }
                  return model;
                });
+  registry.add(
+      "learned", "the learned policy, a TorchScript export of aeroact-train (inference.model.learned)",
+      [](const model::ModelSite& site) -> std::unique_ptr<model::ActionModel> {
+        const auto& cfg = site.cfg;
+        learned::LearnedSettings ls;
+        ls.checkpoint = cfg.get<std::string>("inference.model.learned.checkpoint");
+        ls.threads =
+            static_cast<int>(config::get_number(cfg, "inference.model.learned.threads", config::Bound::Positive));
+        const auto history = InferenceSettings::from_config(cfg).history;
+        ls.service_frames = history.frames, ls.service_stride = history.stride;
+        auto model = std::make_unique<learned::LearnedModel>(ls);
+        std::cout << "aeroact-inference: learned model " << model->info().id << " from " << ls.checkpoint << std::endl;
+        return model;
+      });
 }
 
 int run_service(const ServiceVariant& variant, int argc, char** argv) {
@@ -62,6 +77,9 @@ options:
   --worker ENDPOINT      use the model worker at ENDPOINT (same as --set inference.model.kind=worker
                          --set inference.model.worker.endpoint=ENDPOINT), e.g. a worker started with
                          python3 -m aeroact_worker.example --endpoint tcp://127.0.0.1:5555
+  --model KIND           inference.model.kind (the kinds above)
+  --checkpoint FILE      the learned model's TorchScript file (same as --set inference.model.kind=learned
+                         --set inference.model.learned.checkpoint=FILE), e.g. offboard/learned/checkpoints/h9/policy.pt
   --rate HZ              inference frequency per vehicle (0: back to back)
   --guidance MODE        none | self | rtc | rtc_hard
 )" + variant.extra_usage;
@@ -70,6 +88,16 @@ options:
       const std::string endpoint = args.value();
       args.set("inference.model.kind=worker");
       args.set("inference.model.worker.endpoint=" + endpoint);
+      return true;
+    }
+    if (a == "--model") {
+      args.set("inference.model.kind=" + args.value());
+      return true;
+    }
+    if (a == "--checkpoint") {
+      const std::string file = args.value();
+      args.set("inference.model.kind=learned");
+      args.set("inference.model.learned.checkpoint=" + file);
       return true;
     }
     if (a == "--rate") {

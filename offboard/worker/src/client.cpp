@@ -198,6 +198,16 @@ void fill_encode(pb::Encode* e, const observation::Observation& obs, const std::
   for (double q : {s.orientation.w(), s.orientation.x(), s.orientation.y(), s.orientation.z()}) e->add_orientation(q);
   e->set_instruction(obs.instruction);
   e->set_task_kind(obs.task_kind);
+  if (obs.plan.valid) {
+    auto* plan = e->mutable_plan();
+    plan->set_t_exec_ns(obs.plan.t_exec_ns);
+    for (int i = 0; i < 3; ++i) {
+      plan->add_position(obs.plan.position[i]);
+      plan->add_velocity(obs.plan.velocity[i]);
+      plan->add_acceleration(obs.plan.acceleration[i]);
+    }
+    plan->set_yaw(obs.plan.yaw);
+  }
 }
 
 bool lost_frames(const model::ModelError& err) {

@@ -12,6 +12,8 @@
 #include "aeroact/expert/expert.hpp"
 #include "aeroact/inference/engine.hpp"
 #include "aeroact/inference/node.hpp"
+#include "aeroact/observation/history.hpp"
+#include "aeroact/sim/renderer.hpp"
 #include "aeroact/sim/simulator.hpp"
 #include "aeroact/tracker/delivery.hpp"
 #include "aeroact/tracker/node.hpp"
@@ -27,9 +29,11 @@ std::string Cell::label() const {
   return s.str();
 }
 
-EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_t seed) {
+EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_t seed, const FlightOptions& options) {
   auto cfg = base;
-  cfg.set("sim.camera.enabled=false");  // the expert is privileged; in-view is geometric
+  // The expert is privileged and in-view is geometric: frames are rendered only for a model
+  // that sees them (or a dataset).
+  cfg.set(std::string("sim.camera.enabled=") + (options.camera ? "true" : "false"));
   cfg.set("expert.scenario=" + cell.scenario_file);
   // The simulator's world fences the tracker's chunks (deploy/config/sitl_world.yaml).
   cfg.set("safety.triggers.geofence.min=[-45.0, -45.0, -1.0]");
@@ -45,14 +49,39 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   inference_settings.plan_ahead = cell.compensate;
   inference_settings.emulated_latency_s = 0;  // delivery is delayed below
   const auto scenario = world::Scenario::load(cell.scenario_file);
-  const auto episode = scenario.make_episode(seed);
+  auto episode = scenario.make_episode(seed);
+  if (!options.target.empty()) {
+    if (episode.task != world::Task::Search)
+      throw world::ScenarioError("another target: only a search scenario has objects to pick");
+    const auto names = episode.scene.object_names();
+    bool known = false;
+    for (const auto& o : episode.scene.objects) known |= o.name == options.target && o.category != "wall";
+    if (!known)
+      throw world::ScenarioError("target '" + options.target + "': the scenario has no such object (" + names + ")");
+    episode.target = options.target;
+    episode.instruction = "fly to the " + options.target;
+  }
+  if (!options.instruction.empty()) episode.instruction = options.instruction;
+  episode.start_position += options.start_offset;
+  episode.start_yaw = trajectory::wrap_angle(episode.start_yaw + options.start_yaw_offset);
   sim::Simulator sim(sim_settings, episode);
   tracker::Tracker tracker(tracker_settings);
   tracker.manager().hold(0, episode.start_position, episode.start_yaw);
   expert::ExpertModel expert(expert::ExpertSettings::from_config(cfg));
+  model::ActionModel& model = options.model ? *options.model : expert;
   time::SimClock clock;
-  inference::InferenceEngine engine(inference_settings, expert, clock);
+  inference::InferenceEngine engine(inference_settings, model, clock);
   std::mt19937_64 rng(seed * 7919 + 17);
+  std::mt19937_64 noise_rng(options.noise_seed * 104729 + seed);
+  std::normal_distribution<double> noise(0.0, options.chunk_noise_std);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  double perturbed_until = -1;
+  // The camera as the simulator process has it: rendered at its rate, JPEG-encoded, decoded by
+  // the service's decoder into the strided history.
+  std::unique_ptr<sim::Renderer> renderer;
+  if (options.camera) renderer = std::make_unique<sim::Renderer>(sim_settings.camera);
+  observation::StridedHistory history(inference_settings.history);
+  double next_frame = 0;
 
   tracker::DelayedDelivery delivered;
   inference::ChunkMemory memory(inference_settings.latency);
@@ -70,6 +99,27 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   while (!sim.finished()) {
     const double t = sim.time();
     const auto& truth = sim.truth();
+    TickSample tick_sample;
+    tick_sample.t = t;
+    tick_sample.truth.stamp_ns = time::from_seconds(t);
+    tick_sample.truth.position = truth.p, tick_sample.truth.velocity = truth.v;
+    tick_sample.truth.acceleration = sim.acceleration(), tick_sample.truth.orientation = truth.q;
+    const auto s9 = trajectory::proprioception({truth.p, truth.v, sim.acceleration(), truth.q});
+    for (int i = 0; i < 9; ++i) tick_sample.truth.proprioception[i] = s9[i];
+    tick_sample.perturbed = t < perturbed_until;
+    if (renderer && t + 1e-9 >= next_frame) {
+      next_frame += 1.0 / sim_settings.camera.rate_hz;
+      const auto image = renderer->render(sim.scene(), truth.p, truth.q);
+      auto frame = std::make_shared<observation::Frame>();
+      frame->stamp_ns = std::max<int64_t>(1, time::from_seconds(t));  // 0 is "not set"
+      frame->jpeg = sim::encode_jpeg(image, sim_settings.camera.jpeg_quality);
+      if (const auto why = observation::decode_jpeg(frame->jpeg, *frame); !why.empty())
+        throw std::runtime_error("camera frame at " + std::to_string(t) + " s: " + why);
+      if (const auto why = history.push_decoded(frame, frame->stamp_ns); !why.empty())
+        throw std::runtime_error("camera frame at " + std::to_string(t) + " s refused: " + why);
+      tick_sample.frame = frame;
+    }
+    if (options.on_tick) options.on_tick(tick_sample);
     // Latency reports reach the service when their chunk has arrived onboard.
     while (!arrivals.empty() && arrivals.front().first <= t + 1e-9) {
       memory.on_latency(arrivals.front().second);
@@ -82,7 +132,15 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
       o.state.stamp_ns = o.t_obs_ns;
       o.state.position = truth.p, o.state.velocity = truth.v, o.state.acceleration = sim.acceleration();
       o.state.orientation = truth.q;
+      o.state.proprioception = tick_sample.truth.proprioception;
       o.instruction = episode.instruction;
+      o.task_kind = episode.task == world::Task::Search ? 1 : 2;  // Instruction_Constants::TASK_*
+      if (renderer) {
+        auto selection = history.select();
+        o.frames = std::move(selection.frames);
+        o.padded = selection.padded;
+        o.t_obs_ns = selection.t_newest_ns;  // the newest frame's capture (this tick's)
+      }
       expert.on_truth(o.vehicle_id, o.t_obs_ns,
                       expert::EpisodeTruth{episode.scenario, episode.seed, sim.episode_time()});
       memory.fill(job);
@@ -93,7 +151,12 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
         memory.commit(*chunk);
         sent_ids[sequence] = {sequence, chunk->t_obs_ns, chunk->t_exec_ns};
         // The wire conversions of the live path, both ways (float rows, t_exec, plan start).
-        const auto c = tracker::chunk_input(inference::chunk_message(*chunk, 0, inference_settings, o.t_obs_ns));
+        auto c = tracker::chunk_input(inference::chunk_message(*chunk, 0, inference_settings, o.t_obs_ns));
+        if (options.chunk_noise > 0 && uniform(noise_rng) < options.chunk_noise) {
+          for (auto& x : c.rows) x = static_cast<float>(x + noise(noise_rng));
+          // Flown from its start until the next chunk takes over (one period, after the latency).
+          perturbed_until = t + cell.latency_s + period;
+        }
         delivered.send(t + cell.latency_s, c);
         arrivals.emplace_back(t + cell.latency_s, cell.latency_s);
         const trajectory::SentChunk sent{c.rows, chunk->t_exec_ns > 0 ? chunk->t_exec_ns : chunk->t_obs_ns,
@@ -131,6 +194,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   out.peak_accel_jump = delivered.peak.a, out.peak_jerk_jump = delivered.peak.j;
   out.consistency_m = consistency_n ? consistency_sum / consistency_n : -1;
   out.result = sim.result();
+  out.instruction = episode.instruction, out.target = episode.target;
   out.result.frequency_hz = cell.rate_hz;
   out.result.label = cell.label();
   return out;

@@ -8,6 +8,8 @@
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/eval/mission_eval.hpp"
+#include "aeroact/inference/engine.hpp"
+#include "aeroact/learned/learned_model.hpp"
 #include "aeroact/sim/data_files.hpp"
 
 namespace {
@@ -30,6 +32,9 @@ options:
   --compensation LIST    on,off (default on,off)
   --search-scenario F    (default deploy/scenarios/search_yellow_mat.yaml)
   --track-scenario F     (default deploy/scenarios/track_corridor.yaml)
+  --checkpoint FILE      fly the learned policy (aeroact-train's policy.pt) instead of the expert:
+                         the camera is rendered and the model sees the strided history
+  --search-target NAME   search for this object of the scene instead (the unseen-object table)
   --csv FILE             per-episode results
   --markdown FILE        the tables (also printed)
 )";
@@ -53,7 +58,7 @@ int main(int argc, char** argv) {
                            latency = {"0.184", "0.8"}, compensation = {"on", "off"};
   std::string search_file = "deploy/scenarios/search_yellow_mat.yaml",
               track_file = "deploy/scenarios/track_corridor.yaml";
-  std::string csv, markdown;
+  std::string csv, markdown, checkpoint, search_target;
   cli::Args args("aeroact-mission-eval", std::string(kUsage) + cli::kCommonHelp + kExitCodes, argc, argv);
   args.parse([&](const std::string& a) {
     if (a == "--episodes")
@@ -74,6 +79,10 @@ int main(int argc, char** argv) {
       search_file = args.value();
     else if (a == "--track-scenario")
       track_file = args.value();
+    else if (a == "--checkpoint")
+      checkpoint = args.value();
+    else if (a == "--search-target")
+      search_target = args.value();
     else if (a == "--csv")
       csv = args.value();
     else if (a == "--markdown")
@@ -103,13 +112,27 @@ int main(int argc, char** argv) {
             }
     }
     if (episodes < 1) args.usage_error("--episodes must be at least 1");
+    std::unique_ptr<learned::LearnedModel> learned;
+    eval::FlightOptions options;
+    if (!checkpoint.empty()) {
+      learned::LearnedSettings ls;
+      ls.checkpoint = checkpoint;
+      const auto history = inference::InferenceSettings::from_config(cfg).history;
+      ls.service_frames = history.frames, ls.service_stride = history.stride;
+      learned = std::make_unique<learned::LearnedModel>(ls);
+      options.model = learned.get();
+      options.camera = true;
+      std::cerr << "aeroact-mission-eval: flying " << learned->info().id << "\n";
+    }
     std::vector<std::pair<eval::Cell, eval::EpisodeOutcome>> outcomes;
     const size_t total = cells.size() * static_cast<size_t>(episodes);
     const auto start = std::chrono::steady_clock::now();
     size_t done = 0;
     for (const auto& cell : cells) {
       for (int e = 0; e < episodes; ++e) {
-        outcomes.emplace_back(cell, eval::run_episode(cfg, cell, seed + static_cast<uint64_t>(e)));
+        auto o = options;
+        if (!search_target.empty() && cell.scenario_file.find("search") != std::string::npos) o.target = search_target;
+        outcomes.emplace_back(cell, eval::run_episode(cfg, cell, seed + static_cast<uint64_t>(e), o));
         ++done;
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::cerr << "\r" << done << "/" << total << " episodes, " << static_cast<int>(wall) << " s, about "

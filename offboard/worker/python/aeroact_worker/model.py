@@ -14,6 +14,16 @@ class Frame:
 
 
 @dataclass
+class PlanStart:
+    """Where and when the chunk will start (the service's prediction of the reference at t_exec)."""
+    t_exec_ns: int
+    position: np.ndarray      # (3,) world
+    velocity: np.ndarray      # (3,) world
+    acceleration: np.ndarray  # (3,) world
+    yaw: float
+
+
+@dataclass
 class Observation:
     vehicle_id: int
     t_obs_ns: int
@@ -26,6 +36,7 @@ class Observation:
     acceleration: np.ndarray       # (3,) world
     instruction: str = ""
     task_kind: int = 0
+    plan: Any = None               # PlanStart, or None: planned from the observed state
 
 
 class Model:

@@ -7,7 +7,7 @@ import numpy as np
 import zmq
 
 from . import aeroact_worker_pb2 as pb
-from .model import Frame, Observation
+from .model import Frame, Observation, PlanStart
 
 PROTOCOL_VERSION = pb.PROTOCOL_VERSION
 MAX_CONTEXTS = 8  # the service's contexts live for one sample; keep a few in case of retries
@@ -48,7 +48,10 @@ def _observation(e, frames):
         frames=frames,
         padded=e.padded, proprioception=np.asarray(e.proprioception), position=np.asarray(e.position),
         orientation=np.asarray(e.orientation), velocity=np.asarray(e.velocity),
-        acceleration=np.asarray(e.acceleration), instruction=e.instruction, task_kind=e.task_kind)
+        acceleration=np.asarray(e.acceleration), instruction=e.instruction, task_kind=e.task_kind,
+        plan=PlanStart(t_exec_ns=e.plan.t_exec_ns, position=np.asarray(e.plan.position),
+                       velocity=np.asarray(e.plan.velocity), acceleration=np.asarray(e.plan.acceleration),
+                       yaw=e.plan.yaw) if e.HasField("plan") else None)
 
 
 class _Handler:

@@ -5,15 +5,22 @@
 // arrival), and the tracker (hand-off + OM-MPC) flying the simulator on ground-truth state.
 // One episode per (cell, seed); the paper's metrics plus the reference's discontinuity at chunk
 // switches (peak jump in acceleration and jerk).
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "aeroact/observation/observation.hpp"
 #include "aeroact/sampler/flow.hpp"
 #include "aeroact/sim/metrics.hpp"
 #include "aeroact/tracker/handoff.hpp"
+#include "aeroact/trajectory/frames.hpp"
 
 namespace aeroact::config {
 class Config;
+}
+namespace aeroact::model {
+class ActionModel;
 }
 
 namespace aeroact::eval {
@@ -34,9 +41,37 @@ struct EpisodeOutcome {
   double consistency_m = -1;                       // mean RMS world distance of consecutive chunks over their overlap
   int chunks_accepted = 0, chunks_refused = 0, chunks_late = 0;
   std::string first_refusal;
+  std::string instruction, target;  // what the episode flew to
 };
 
-EpisodeOutcome run_episode(const config::Config& cfg, const Cell& cell, uint64_t seed);
+// One control tick of a flight, for an observer (the dataset writer): the true state and, on the
+// ticks a camera frame was taken (every 1 / sim.camera.rate_hz), that frame as the service decodes
+// it (RGB and the JPEG it came from).
+struct TickSample {
+  double t = 0;                                     // episode time
+  observation::VehicleState truth;                  // world p, v, a, orientation; proprioception filled
+  std::shared_ptr<const observation::Frame> frame;  // null on ticks without one
+  bool perturbed = false;                           // a perturbed chunk (FlightOptions::chunk_noise) is being flown
+};
+
+// What an episode flies with besides its cell. The defaults are the grid's: the privileged
+// expert, no camera, the scenario's instruction.
+struct FlightOptions {
+  model::ActionModel* model = nullptr;  // null: the privileged expert
+  bool camera = false;                  // render frames into the observation's strided history
+  std::string target;                   // search: fly to this object of the scene instead ("" the scenario's)
+  std::string instruction;              // "" the scenario's (or "fly to the <target>")
+  trajectory::Vec3 start_offset = trajectory::Vec3::Zero();  // added to the drawn start
+  double start_yaw_offset = 0;
+  // DAgger-style state diversity: each chunk with this probability is flown with Gaussian noise
+  // of chunk_noise_std per action element added (the expert then recovers from where it ends).
+  double chunk_noise = 0, chunk_noise_std = 0.1;
+  uint64_t noise_seed = 0;
+  std::function<void(const TickSample&)> on_tick;
+};
+
+EpisodeOutcome run_episode(const config::Config& cfg, const Cell& cell, uint64_t seed,
+                           const FlightOptions& options = {});
 
 struct CellSummary {
   Cell cell;

@@ -1,0 +1,97 @@
+"""The demonstrations aeroact-dataset wrote (HDF5, robomimic's layout), in memory, as training
+samples: for step t of an episode and a latency of k steps, the frames up to t, the proprioception
+at t, the plan start at t + k and the label of step t + k (the chunk flown from there)."""
+import random
+
+import h5py
+import numpy as np
+
+from .features import history_indices, plan_features, tokenize
+
+
+class Episode:
+    def __init__(self, name, group):
+        obs = group["obs"]
+        self.name = name
+        self.task = group.attrs["task"]
+        self.instruction = group.attrs["instruction"]
+        if isinstance(self.instruction, bytes):
+            self.instruction = self.instruction.decode()
+        if isinstance(self.task, bytes):
+            self.task = self.task.decode()
+        self.images = obs["camera_rgb"][()]          # (n, 48, 64, 3) uint8
+        self.proprio = obs["proprio"][()].astype(np.float32)
+        self.position = obs["position"][()]
+        self.velocity = obs["velocity"][()]
+        self.acceleration = obs["acceleration"][()]
+        self.yaw = obs["yaw"][()]
+        self.perturbed = obs["perturbed"][()].astype(bool)
+        self.actions = group["actions"][()].astype(np.float32)  # (n, p, 9)
+        self.tokens = np.array(tokenize(self.instruction), dtype=np.int64)
+        n = len(self.proprio)
+        # A label is usable unless a perturbed chunk is flown in its first 0.5 s (it would teach
+        # the noise; the states after the noise, and the recoveries, are kept).
+        bad = np.zeros(n, dtype=bool)
+        for s in np.nonzero(self.perturbed)[0]:
+            bad[max(0, s - 5):s + 1] = True
+        self.usable = ~bad
+
+    def __len__(self):
+        return len(self.proprio)
+
+
+def load(path):
+    with h5py.File(path, "r") as f:
+        data = f["data"]
+        names = sorted((k for k in data.keys() if k.startswith("demo_") and not k.endswith(".partial")),
+                       key=lambda k: int(k[5:]))
+        meta = {k: data.attrs[k] for k in data.attrs.keys()}
+        return [Episode(k, data[k]) for k in names], meta
+
+
+def split(episodes, val_fraction, seed):
+    """Train / validation by episode (seeded), never by step."""
+    order = list(range(len(episodes)))
+    random.Random(seed).shuffle(order)
+    n_val = max(1, int(round(val_fraction * len(episodes)))) if len(episodes) > 1 else 0
+    val = sorted(order[:n_val])
+    return [episodes[i] for i in order[n_val:]], [episodes[i] for i in val]
+
+
+class Sampler:
+    def __init__(self, episodes, history, stride, future_frames=8, max_latency_steps=8, seed=0, t_data=0.1):
+        self.episodes = episodes
+        self.history, self.stride, self.future = history, stride, future_frames
+        self.max_k = max_latency_steps
+        self.t_data = t_data
+        self.rng = np.random.default_rng(seed)
+        # (episode, step) of every usable label.
+        self.index = [(e, s) for e, ep in enumerate(episodes) for s in np.nonzero(ep.usable)[0]]
+        if not self.index:
+            raise ValueError("no usable training sample in these episodes")
+
+    def __len__(self):
+        return len(self.index)
+
+    def batch(self, size):
+        picks = self.rng.integers(0, len(self.index), size)
+        frames, future, proprio, plan, tokens, actions = [], [], [], [], [], []
+        for p in picks:
+            e, label_step = self.index[p]
+            ep = self.episodes[e]
+            # The observation is k steps before the label's start (k = 0 .. max latency).
+            k = int(self.rng.integers(0, min(self.max_k, label_step) + 1))
+            t = label_step - k
+            frames.append(ep.images[history_indices(t, self.history, self.stride)])
+            future.append(ep.images[[min(len(ep) - 1, t + self.stride * (j + 1)) for j in range(self.future)]])
+            proprio.append(ep.proprio[t])
+            plan.append(plan_of(ep, t, label_step, k * self.t_data))
+            tokens.append(ep.tokens)
+            actions.append(ep.actions[label_step])
+        return {"frames": np.stack(frames), "future": np.stack(future), "proprio": np.stack(proprio),
+                "plan": np.stack(plan), "tokens": np.stack(tokens), "actions": np.stack(actions)}
+
+
+def plan_of(ep, t, start, latency_s):
+    return plan_features(latency_s, ep.position[t], ep.yaw[t], ep.position[start], ep.yaw[start],
+                         ep.velocity[start], ep.acceleration[start])

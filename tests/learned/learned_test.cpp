@@ -1,0 +1,334 @@
+// The learned policy's path: demonstrations written to HDF5 (read back by h5py), labels that
+// reproduce the flown trajectory, a short training run, the TorchScript module in C++ against
+// the Python model, and the served model in the closed loop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "aeroact/config/config.hpp"
+#include "aeroact/dataset/collect.hpp"
+#include "aeroact/dataset/plan.hpp"
+#include "aeroact/learned/learned_model.hpp"
+#include "aeroact/process/child_process.hpp"
+#include "aeroact/trajectory/settings.hpp"
+#include "support/test_files.hpp"
+
+namespace {
+
+using namespace aeroact;
+namespace fs = std::filesystem;
+
+const std::string kSource = AEROACT_SOURCE_DIR;
+const std::string kBuild = AEROACT_BUILD_DIR;
+
+// Runs a command, its output to `log`; the exit code.
+int run(const std::vector<std::string>& argv, const fs::path& log, const std::map<std::string, std::string>& env = {}) {
+  process::ChildProcess p(argv, env, log.string());
+  const auto rc = p.wait(std::chrono::minutes(5));
+  return rc ? *rc : -1;
+}
+
+std::map<std::string, std::string> python_env() {
+  return {{"PYTHONPATH", kBuild + "/python"}};
+}
+
+// A shipped scenario shortened to `seconds` (the label window needs 4.3 s of the flight after a step).
+fs::path short_scenario(const fs::path& dir, const std::string& name, double seconds) {
+  std::string text = test::read_file(kSource + "/deploy/scenarios/" + name);
+  const auto at = text.find("duration_s:");
+  const auto end = text.find('\n', at);
+  text.replace(at, end - at, "duration_s: " + std::to_string(seconds));
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+struct Collected {
+  fs::path dir, file;
+  std::vector<dataset::EpisodeRecord> records;
+  dataset::CollectSettings settings;
+};
+
+// Two short episodes (search, track), collected once for the suite.
+const Collected& collected() {
+  static const Collected c = [] {
+    Collected out;
+    out.dir = test::temp_dir("learned");
+    const auto cfg = config::Config::defaults();
+    dataset::PlanSettings plans;
+    plans.search_scenario = short_scenario(out.dir, "search_yellow_mat.yaml", 9).string();
+    plans.track_scenario = short_scenario(out.dir, "track_corridor.yaml", 9).string();
+    const auto traj = trajectory::TrajectorySettings::from_config(cfg);
+    out.settings.spec = traj.spec, out.settings.yaw = traj.yaw;
+    out.file = out.dir / "demos.h5";
+    dataset::File file(out.file.string(), dataset::File::Mode::Truncate);
+    dataset::start_dataset(file, out.settings, dataset::plan_json(plans));
+    for (int k = 0; k < 2; ++k) {
+      out.records.push_back(dataset::collect_episode(cfg, dataset::plan_episode(plans, cfg, k), out.settings));
+      dataset::write_episode(file, k, out.records.back());
+    }
+    dataset::finish_dataset(file);
+    return out;
+  }();
+  return c;
+}
+
+struct Stats {
+  double sum = 0, first = 0, last = 0;
+  std::string dtype, shape;
+};
+
+Stats stats_of(const std::vector<double>& v, const std::string& dtype, const std::string& shape) {
+  Stats s;
+  for (double x : v) s.sum += x;
+  s.first = v.front(), s.last = v.back(), s.dtype = dtype, s.shape = shape;
+  return s;
+}
+
+template <class T>
+std::vector<double> as_doubles(const std::vector<T>& v) {
+  return {v.begin(), v.end()};
+}
+
+TEST(Dataset, H5pyReadsWhatTheWriterWroteShapesTypesAndValues) {
+  const auto& c = collected();
+  const auto log = c.dir / "h5py.txt";
+  ASSERT_EQ(
+      run({AEROACT_PYTHON_EXE, kSource + "/tests/learned/reference.py", "dataset", c.file.string()}, log, python_env()),
+      0)
+      << test::read_file(log);
+  std::map<std::string, std::string> lines;
+  std::istringstream in(test::read_file(log));
+  for (std::string line; std::getline(in, line);) lines[line.substr(0, line.find(' '))] += line;
+  long total = 0;
+  for (size_t k = 0; k < c.records.size(); ++k) {
+    const auto& r = c.records[k];
+    const auto n = std::to_string(r.steps());
+    total += static_cast<long>(r.steps());
+    ASSERT_GT(r.steps(), 20u);
+    const std::string demo = "demo_" + std::to_string(k);
+    std::map<std::string, Stats> expect = {
+        {"actions", stats_of(as_doubles(r.actions), "float32", n + ",24,9")},
+        {"obs/camera_rgb", stats_of(as_doubles(r.image), "uint8", n + ",48,64,3")},
+        {"obs/proprio", stats_of(r.proprioception, "float64", n + ",9")},
+        {"obs/position", stats_of(r.position, "float64", n + ",3")},
+        {"obs/orientation", stats_of(r.orientation, "float64", n + ",4")},
+        {"obs/yaw", stats_of(r.yaw, "float64", n)},
+        {"obs/t", stats_of(r.t, "float64", n)},
+        {"obs/perturbed", stats_of(as_doubles(r.perturbed), "uint8", n)},
+    };
+    for (const auto& [key, e] : expect) {
+      const auto& line = lines[demo + "/" + key];
+      ASSERT_FALSE(line.empty()) << demo << "/" << key << " not read by h5py";
+      std::istringstream l(line);
+      std::string name, dtype, shape;
+      double sum, first, last;
+      l >> name >> dtype >> shape >> sum >> first >> last;
+      EXPECT_EQ(dtype, e.dtype) << key;
+      EXPECT_EQ(shape, e.shape) << key;
+      EXPECT_NEAR(sum, e.sum, 1e-9 * std::max(1.0, std::abs(e.sum)) + (e.dtype == "float32" ? 1e-3 : 0)) << key;
+      EXPECT_DOUBLE_EQ(first, e.dtype == "float32" ? static_cast<double>(static_cast<float>(e.first)) : e.first) << key;
+      EXPECT_DOUBLE_EQ(last, e.dtype == "float32" ? static_cast<double>(static_cast<float>(e.last)) : e.last) << key;
+    }
+    // The JPEG frames: as many as steps, byte sums and the first and last lengths.
+    std::istringstream l(lines[demo + "/obs/camera_jpeg"]);
+    std::string name, dtype;
+    size_t rows, len_first, len_last;
+    double byte_sum;
+    l >> name >> dtype >> rows >> byte_sum >> len_first >> len_last;
+    double expect_sum = 0;
+    for (const auto& j : r.jpeg)
+      for (auto b : j) expect_sum += b;
+    EXPECT_EQ(dtype, "vlen_uint8");
+    EXPECT_EQ(rows, r.steps());
+    EXPECT_EQ(byte_sum, expect_sum);
+    EXPECT_EQ(len_first, r.jpeg.front().size());
+    EXPECT_EQ(len_last, r.jpeg.back().size());
+    EXPECT_NE(lines["@" + demo].find(r.instruction), std::string::npos) << lines["@" + demo];
+  }
+  EXPECT_NE(lines["@data"].find("total " + std::to_string(total)), std::string::npos) << lines["@data"];
+  // The two tasks, each with its drawn phrasing.
+  EXPECT_EQ(c.records[0].task, "search");
+  EXPECT_EQ(c.records[1].task, "track");
+}
+
+// Decoding a step's label from the flown state there reproduces the flown trajectory: segment k
+// ends (after T) in the state flown at t + k t_data + T - compared with the recorded control
+// ticks themselves, not with the interpolation the labelling used.
+TEST(Dataset, LabelsDecodeBackToTheTrajectoryReallyFlown) {
+  const auto& c = collected();
+  const auto& spec = c.settings.spec;
+  for (const auto& r : c.records) {
+    auto tick_at = [&](double t) -> const dataset::FlownTick& {
+      const dataset::FlownTick* best = &r.flown.front();
+      for (const auto& f : r.flown)
+        if (std::abs(f.t - t) < std::abs(best->t - t)) best = &f;
+      EXPECT_NEAR(best->t, t, 1e-6) << "no control tick at " << t;
+      return *best;
+    };
+    double worst_p = 0, worst_v = 0, worst_a = 0;
+    for (size_t j = 0; j < r.steps(); j += 3) {
+      const auto& start = tick_at(r.t[j]);
+      std::vector<trajectory::Action> actions;
+      for (size_t k = 0; k < spec.num_actions; ++k) {
+        trajectory::Vec9 v;
+        for (int i = 0; i < 9; ++i) v[i] = r.actions[(j * spec.num_actions + k) * 9 + static_cast<size_t>(i)];
+        actions.push_back(trajectory::Action::from_vector(v));
+      }
+      trajectory::Anchor a0{0, start.p, start.v, start.a, trajectory::wrap_angle(start.yaw)};
+      const auto ref = trajectory::ChunkReference::chained(actions, a0, spec, c.settings.yaw);
+      for (size_t k = 0; k < spec.num_actions; ++k) {
+        const auto end = ref.segments()[k].world(spec.segment_duration);
+        const auto& f = tick_at(r.t[j] + static_cast<double>(k) * spec.t_data + spec.segment_duration);
+        worst_p = std::max(worst_p, (end.p - f.p).norm());
+        worst_v = std::max(worst_v, (end.v - f.v).norm());
+        worst_a = std::max(worst_a, (end.a - f.a).norm());
+      }
+    }
+    // float32 labels: ~1e-6 relative of a few metres.
+    EXPECT_LT(worst_p, 2e-5) << r.task;
+    EXPECT_LT(worst_v, 2e-5) << r.task;
+    EXPECT_LT(worst_a, 5e-5) << r.task;
+  }
+}
+
+// A resumed collection keeps the complete episodes and drops a half-written one.
+TEST(Dataset, AnInterruptedEpisodeIsNotKept) {
+  const auto& c = collected();
+  const auto copy = c.dir / "interrupted.h5";
+  fs::copy_file(c.file, copy, fs::copy_options::overwrite_existing);
+  {
+    dataset::File file(copy.string(), dataset::File::Mode::ReadWrite);
+    auto partial = file.open_group("data").create_group("demo_2.partial");
+    partial.attr("num_samples", int64_t{5});
+  }
+  dataset::File file(copy.string(), dataset::File::Mode::ReadOnly);
+  const auto names = file.open_group("data").children();
+  EXPECT_EQ(names, (std::vector<std::string>{"demo_0", "demo_1", "demo_2.partial"}));
+  // The reader (aeroact_learned.data) and finish_dataset count complete demos only.
+  EXPECT_EQ(file.open_group("data").attr_int("total"),
+            static_cast<int64_t>(c.records[0].steps() + c.records[1].steps()));
+}
+
+TEST(Training, ThirtyStepsLowerTheLossAndWriteACheckpoint) {
+  const auto& c = collected();
+  const auto out = c.dir / "trained";
+  const auto log = c.dir / "train.log";
+  ASSERT_EQ(run({kBuild + "/bin/aeroact-train", "--data", c.file.string(), "--out", out.string(), "--steps", "30",
+                 "--batch", "16", "--eval-every", "10", "--threads", "2", "--seed", "3"},
+                log),
+            0)
+      << test::read_file(log);
+  for (const char* f : {"policy.pt", "checkpoint.pt", "loss.png", "loss.csv", "train.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::istringstream csv(test::read_file(out / "loss.csv"));
+  std::string line;
+  std::getline(csv, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(csv, line)) {
+    std::vector<double> row;
+    std::stringstream s(line);
+    for (std::string x; std::getline(s, x, ',');) row.push_back(std::stod(x));
+    rows.push_back(row);
+  }
+  ASSERT_GE(rows.size(), 3u);
+  EXPECT_EQ(rows.back()[0], 30);
+  // Validation flow loss (fixed samples, noise and sigmas) and the 4-step samples' error.
+  EXPECT_LT(rows.back()[3], 0.8 * rows.front()[3]) << test::read_file(out / "loss.csv");
+  EXPECT_LT(rows.back()[4], rows.front()[4]) << test::read_file(out / "loss.csv");
+}
+
+// An untrained policy exported as aeroact-train exports one (the comparisons need no training).
+fs::path fresh_policy(int history) {
+  const auto dir = test::temp_dir("learned-policy");
+  const auto out = dir / ("policy_h" + std::to_string(history) + ".pt");
+  const auto log = dir / "export.log";
+  EXPECT_EQ(run({AEROACT_PYTHON_EXE, kSource + "/tests/learned/reference.py", "export", out.string(),
+                 std::to_string(history)},
+                log, python_env()),
+            0)
+      << test::read_file(log);
+  return out;
+}
+
+std::map<std::string, std::vector<double>> read_reference(const fs::path& path) {
+  std::map<std::string, std::vector<double>> out;
+  std::istringstream in(test::read_file(path));
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream l(line);
+    std::string key;
+    l >> key;
+    if (key == "text") continue;
+    for (double x; l >> x;) out[key].push_back(x);
+  }
+  return out;
+}
+
+TEST(Serving, TheTorchScriptModuleInCppGivesThePythonModelsVelocityAndVjp) {
+  const auto policy = fresh_policy(9);
+  const auto ref_file = policy.parent_path() / "reference.txt", log = policy.parent_path() / "reference.log";
+  ASSERT_EQ(
+      run({AEROACT_PYTHON_EXE, kSource + "/tests/learned/reference.py", "model", policy.string(), ref_file.string()},
+          log, python_env()),
+      0)
+      << test::read_file(log);
+  auto ref = read_reference(ref_file);
+  learned::LearnedModel m({policy.string(), 1, 9, 3});
+  EXPECT_EQ(m.features().history, 9);
+  learned::Inputs in;
+  for (double x : ref["frames"]) in.frames.push_back(static_cast<uint8_t>(x));
+  for (int i = 0; i < 9; ++i)
+    in.proprio[static_cast<size_t>(i)] = static_cast<float>(ref["proprio"][static_cast<size_t>(i)]);
+  // The features: plan start and tokens as features.py computes them.
+  const auto& p = ref["plan_in"];
+  in.plan = learned::plan_features(p[0], {p[1], p[2], p[3]}, p[4], {p[5], p[6], p[7]}, p[8], {p[9], p[10], p[11]},
+                                   {p[12], p[13], p[14]});
+  for (int i = 0; i < 11; ++i)
+    EXPECT_NEAR(in.plan[static_cast<size_t>(i)], ref["plan"][static_cast<size_t>(i)], 1e-6) << i;
+  in.tokens =
+      learned::tokenize("Keep the ORANGE cube in view, please", m.features().vocabulary, m.features().max_tokens);
+  ASSERT_EQ(in.tokens.size(), ref["tokens"].size());
+  for (size_t i = 0; i < in.tokens.size(); ++i) EXPECT_EQ(in.tokens[i], static_cast<int64_t>(ref["tokens"][i])) << i;
+  EXPECT_EQ(in.tokens[6], 1);  // "please" is not in the vocabulary
+  model::Chunk x(24, 9), e(24, 9);
+  for (int i = 0; i < 24 * 9; ++i)
+    x(i / 9, i % 9) = ref["x"][static_cast<size_t>(i)], e(i / 9, i % 9) = ref["e"][static_cast<size_t>(i)];
+  auto ctx = m.encode_inputs({in});
+  const auto v = m.velocity(*ctx.front(), x, ref["sigma"][0]);
+  const auto g = m.vjp(*ctx.front(), x, ref["sigma"][0], e);
+  double worst_v = 0, worst_g = 0;
+  for (int i = 0; i < 24 * 9; ++i) {
+    worst_v = std::max(worst_v, std::abs(v(i / 9, i % 9) - ref["v"][static_cast<size_t>(i)]));
+    worst_g = std::max(worst_g, std::abs(g(i / 9, i % 9) - ref["vjp"][static_cast<size_t>(i)]));
+  }
+  EXPECT_LT(worst_v, 1e-5);
+  EXPECT_LT(worst_g, 1e-5);
+  // A batch of two gives each item what it gives alone.
+  auto x2 = x;
+  x2.array() += 0.5;
+  auto ctx2 = m.encode_inputs({in, in});
+  const auto vb = m.velocity_batch({ctx2[0].get(), ctx2[1].get()}, {x, x2}, ref["sigma"][0]);
+  EXPECT_LT((vb[0] - v).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((vb[1] - m.velocity(*ctx.front(), x2, ref["sigma"][0])).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+TEST(Serving, AModuleThatIsNotAnExportIsRefusedByName) {
+  const auto policy = fresh_policy(9);
+  const auto dir = policy.parent_path();
+  EXPECT_THROW(learned::LearnedModel({(dir / "missing.pt").string(), 1, 9, 3}), model::ModelError);
+  std::ofstream(dir / "garbage.pt") << "not a TorchScript archive";
+  try {
+    learned::LearnedModel m({(dir / "garbage.pt").string(), 1, 9, 3});
+    FAIL() << "garbage accepted";
+  } catch (const model::ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("garbage.pt"), std::string::npos) << e.what();
+  }
+  // A 9-frame model in a service that keeps 1 frame, or another stride.
+  EXPECT_THROW(learned::LearnedModel({policy.string(), 1, 1, 3}), model::ModelError);
+  EXPECT_THROW(learned::LearnedModel({policy.string(), 1, 9, 2}), model::ModelError);
+}
+
+}  // namespace
