@@ -5,8 +5,10 @@
 #                       estimator, safety monitor, tracker, inference service serving the
 #                       privileged expert; deploy/fly_mission.sh): take off, fly the search task
 #                       "fly to the yellow foam mat", land; take off, track the orange cube
-#                       through a corridor, land; the paper-style metrics table, and the
-#                       flights' latency (recorded to MCAP, per-stage stamps of every chunk);
+#                       through a corridor, land; the same two flights with the learned policy
+#                       (offboard/learned/checkpoints/h9, served on libtorch); the paper-style
+#                       metrics table, and the flights' latency (recorded to MCAP, per-stage
+#                       stamps of every chunk);
 #   3. simulator check - the simulator and its scripted pilot as processes in lockstep;
 #   4. batch tables   - 20 seeded episodes per task at 1/2/5 Hz with the scripted pilot, the
 #                       paper's table layout; then the flight stack's libraries (expert, sampler,
@@ -34,19 +36,27 @@ echo "== 1/4 transport demo: every message type, Fast DDS <-> Cyclone DDS"
 echo "== 2/4 the mission: sim + estimator + safety + tracker + inference (expert) as processes, real time"
 "$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/search_yellow_mat.yaml" 1 25 2 "$OUT/mission-search"
 "$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/track_corridor.yaml" 1 25 2 "$OUT/mission-track"
-/usr/bin/python3 - "$OUT/mission-search/result.json" "$OUT/mission-track/result.json" <<'PY' | tee "$OUT/mission-metrics.md"
+echo "   the same with the learned policy (offboard/learned/checkpoints/h9, in the service on libtorch; it sees the camera)"
+LEARNED="$ROOT/offboard/learned/checkpoints/h9/policy.pt"
+"$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/search_yellow_mat.yaml" 1 25 2 "$OUT/mission-search-learned" \
+  --checkpoint "$LEARNED"
+"$ROOT/deploy/fly_mission.sh" "$ROOT/deploy/scenarios/track_corridor.yaml" 1 25 2 "$OUT/mission-track-learned" \
+  --checkpoint "$LEARNED"
+/usr/bin/python3 - "$OUT/mission-search/result.json" "$OUT/mission-track/result.json" \
+  "$OUT/mission-search-learned/result.json" "$OUT/mission-track-learned/result.json" <<'PY' | tee "$OUT/mission-metrics.md"
 import json, sys
 import os, re
 rows = [json.load(open(p))["episodes"][0] for p in sys.argv[1:]]
+policies = ["expert", "expert", "learned h=9", "learned h=9"]
 def failsafe(p):  # a failsafe that ended the policy's flight (the operator's landing is not one)
     log = open(os.path.join(os.path.dirname(p), "safety.log")).read()
     hits = [m for m in re.findall(r"mode policy -> (?:hold|land|killed): ([^\n]*)", log) if not m.startswith("operator")]
     return hits[0] if hits else "none"
-print("| task | scenario | seed | success | collision | ended early | failsafe | in-view % | centered % | final distance m |")
-print("|---|---|---|---|---|---|---|---|---|---|")
-for e, p in zip(rows, sys.argv[1:]):
+print("| policy | task | scenario | seed | success | collision | ended early | failsafe | in-view % | centered % | final distance m |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+for e, p, policy in zip(rows, sys.argv[1:], policies):
     ok = e["success"] if e["task"] == "search" else e["view_success"]
-    print(f"| {e['task']} | {e['scenario']} | {e['seed']} | {'yes' if ok else 'no'} | {'yes' if e['collided'] else 'no'} "
+    print(f"| {policy} | {e['task']} | {e['scenario']} | {e['seed']} | {'yes' if ok else 'no'} | {'yes' if e['collided'] else 'no'} "
           f"| {'yes' if e.get('ended_early') else 'no'} | {failsafe(p)} "
           f"| {100 * e['in_view_rate']:.1f} | {100 * e['centered_rate']:.1f} | {e['final_distance']:.2f} |")
 # Latency of the same flights, from the tracker's LatencyReports in each recording.
@@ -55,14 +65,14 @@ def pct(v, p):
     v = sorted(v); r = p / 100 * (len(v) - 1); lo = int(r); hi = min(lo + 1, len(v) - 1)
     return v[lo] + (r - lo) * (v[hi] - v[lo]) if v else float("nan")
 print()
-print("| task | chunks | refused | end to end p50 ms | p95 ms | p99 ms | inference p50 ms | clock offset ms |")
-print("|---|---|---|---|---|---|---|---|")
-for e, p in zip(rows, sys.argv[1:]):
+print("| policy | task | chunks | refused | end to end p50 ms | p95 ms | p99 ms | inference p50 ms | clock offset ms |")
+print("|---|---|---|---|---|---|---|---|---|")
+for e, p, policy in zip(rows, sys.argv[1:], policies):
     rs = list(csv.DictReader(open(os.path.join(os.path.dirname(p), "latency", "latency.csv"))))
     e2e = [1e3 * float(r["end to end s"]) for r in rs if r["accepted"] == "1" and r["end to end s"]]
     inf = [1e3 * float(r["inference s"]) for r in rs if r["inference s"]]
     off = rs[-1]["clock_offset_s"] if rs else "nan"
-    print(f"| {e['task']} | {len(rs)} | {sum(r['accepted'] != '1' for r in rs)} | {pct(e2e, 50):.1f} | {pct(e2e, 95):.1f} "
+    print(f"| {policy} | {e['task']} | {len(rs)} | {sum(r['accepted'] != '1' for r in rs)} | {pct(e2e, 50):.1f} | {pct(e2e, 95):.1f} "
           f"| {pct(e2e, 99):.1f} | {pct(inf, 50):.1f} | {1e3 * float(off):+.3f} |")
 PY
 

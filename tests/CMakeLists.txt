@@ -156,6 +156,7 @@ target_include_directories(inference_process_tests SYSTEM PRIVATE ${OPENCV_INCLU
 target_link_libraries(inference_process_tests PRIVATE aeroact_trajectory_config aeroact_transport aeroact_messages aeroact_process
   aeroact_model aeroact_trajectory aeroact_time ${AEROACT_TEST_OPENCV} aeroact_test_support aeroact_warnings)
 target_compile_definitions(inference_process_tests PRIVATE AEROACT_INFERENCE_BIN="$<TARGET_FILE:aeroact-inference>"
+  AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AEROACT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python" AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
 add_dependencies(inference_process_tests aeroact-inference aeroact_worker_python)
 gtest_discover_tests(inference_process_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180)

@@ -331,4 +331,32 @@ TEST(Serving, AModuleThatIsNotAnExportIsRefusedByName) {
   EXPECT_THROW(learned::LearnedModel({policy.string(), 1, 9, 2}), model::ModelError);
 }
 
+// The shipped checkpoint in the batch closed loop (camera, strided history, sampler, hand-off,
+// OM-MPC): every inference is accounted for (accepted, refused by the service or the tracker,
+// or in flight at the end), the chunks it sends are valid (the tracker accepts most), and the
+// same seed flies the same episode.
+TEST(Serving, TheShippedPolicyFliesAnEpisodeEveryChunkCountedAndTheSameSeedRepeats) {
+  const std::string policy = kSource + "/offboard/learned/checkpoints/h9/policy.pt";
+  ASSERT_TRUE(fs::exists(policy)) << policy;
+  learned::LearnedModel m({policy, 1, 9, 3});
+  const auto dir = test::temp_dir("learned-loop");
+  auto cfg = config::Config::defaults();
+  eval::Cell cell;
+  cell.scenario_file = short_scenario(dir, "track_corridor.yaml", 10).string();
+  cell.rate_hz = 2;
+  eval::FlightOptions options;
+  options.model = &m;
+  options.camera = true;
+  const auto a = eval::run_episode(cfg, cell, 3, options);
+  const auto b = eval::run_episode(cfg, cell, 3, options);
+  EXPECT_GE(a.inferences, 19);  // 10 s at 2 Hz
+  EXPECT_LE(a.chunks_accepted + a.chunks_refused, a.inferences);
+  EXPECT_GE(a.chunks_accepted + a.chunks_refused, a.inferences - 2);  // at most the last two still in flight
+  EXPECT_GE(a.chunks_accepted, a.inferences * 3 / 4) << a.first_refusal;
+  EXPECT_EQ(a.chunks_accepted, b.chunks_accepted);
+  EXPECT_EQ(a.chunks_refused, b.chunks_refused);
+  EXPECT_EQ(a.result.in_view_rate, b.result.in_view_rate);
+  EXPECT_EQ(a.result.final_distance, b.result.final_distance);
+}
+
 }  // namespace

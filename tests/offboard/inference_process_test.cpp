@@ -238,6 +238,41 @@ TEST(InferenceProcess, ServesTwoVehiclesWithGuidedChunksAndRefusesBadFrames) {
   }
 }
 
+// The production service with the shipped learned policy (libtorch, in process): chunks for the
+// vehicle's frames and instruction, named after the checkpoint, finite, 24 x 9, planned ahead.
+TEST(InferenceProcess, ServesTheShippedLearnedPolicyFromItsCheckpoint) {
+  const fs::path dir = test::temp_dir("inference_learned");
+  const uint32_t domain = test::kInferenceLearned;
+  const std::string checkpoint = std::string(AEROACT_SOURCE_DIR) + "/offboard/learned/checkpoints/h9/policy.pt";
+  process::ChildProcess service({AEROACT_INFERENCE_BIN, "--checkpoint", checkpoint, "--rate", "5", "--network",
+                                 "loopback", "--domain", std::to_string(domain)},
+                                {}, (dir / "inference.log").string());
+  ASSERT_TRUE(process::wait_for_text((dir / "inference.log").string(), "ready", milliseconds(20000)))
+      << test::read_file(dir / "inference.log");
+  auto opts = test::loopback_options("vehicles", transport::Implementation::CycloneDds, domain);
+  transport::Node node(opts);
+  FakeVehicle a(node, "drone0", 0, {1.0, 2.0, 1.2}, {0.5, 0.0, 0.0});
+  a.instruct("fly to the red cube");
+  stream({&a}, milliseconds(3500));
+  std::vector<aeroact_msgs::msg::ActionChunk> got;
+  while (auto c = a.chunks->take()) got.push_back(*c);
+  // 5 Hz once the history has a frame: about 15 chunks.
+  ASSERT_GE(got.size(), 8u) << test::read_file(dir / "inference.log");
+  uint64_t seq = 0;
+  for (const auto& c : got) {
+    EXPECT_EQ(c.model_id(), "learned:policy.pt (h=9)");
+    EXPECT_GT(c.sequence_number(), seq);
+    seq = c.sequence_number();
+    ASSERT_EQ(c.actions().size(), 24u * 9u);
+    for (float x : c.actions()) EXPECT_TRUE(std::isfinite(x));
+    EXPECT_GT(time::to_ns(c.t_exec()), time::to_ns(c.t_obs()));
+  }
+  const auto hb = a.latest_heartbeat();
+  ASSERT_TRUE(hb.has_value());
+  EXPECT_EQ(hb->health(), aeroact_msgs::msg::Heartbeat_Constants::HEALTH_OK) << hb->detail();
+  EXPECT_EQ(service.stop(), 0) << test::read_file(dir / "inference.log");
+}
+
 TEST(InferenceProcess, ReportsAnAbsentWorkerAndUsesItOnceItIsUp) {
   const fs::path dir = test::temp_dir("inference_worker");
   const uint32_t domain = test::kInferenceWorkerProcess;

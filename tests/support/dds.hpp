@@ -66,6 +66,7 @@ enum Domain : uint32_t {
   kMissionLinkCut = 207,
   kMissionArm64 = 208,
   kMissionFleet = 209,
+  kInferenceLearned = 210,
 };
 
 inline transport::NodeOptions loopback_options(const std::string& name, transport::Implementation impl,

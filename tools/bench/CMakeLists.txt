@@ -17,7 +17,7 @@ target_compile_definitions(aeroact-bench-sim PRIVATE AEROACT_SOURCE_DIR="${CMAKE
 
 add_executable(aeroact-bench-inference inference_bench.cpp)
 target_include_directories(aeroact-bench-inference SYSTEM PRIVATE ${OPENCV_INCLUDE_DIR})
-target_link_libraries(aeroact-bench-inference PRIVATE aeroact_inference_node aeroact_worker_client aeroact_process
+target_link_libraries(aeroact-bench-inference PRIVATE aeroact_inference_node aeroact_worker_client aeroact_learned aeroact_process
   aeroact_config ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY} aeroact_warnings)
 target_compile_definitions(aeroact-bench-inference PRIVATE AEROACT_PYTHON_DIR="${CMAKE_BINARY_DIR}/python"
   AEROACT_WORKER_PYTHON="${AEROACT_WORKER_PYTHON}")

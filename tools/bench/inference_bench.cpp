@@ -15,6 +15,7 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/inference/node.hpp"
+#include "aeroact/learned/learned_model.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/msg/eigen.hpp"
 #include "aeroact/process/child_process.hpp"
@@ -26,7 +27,7 @@ namespace {
 using namespace aeroact;
 using Clock = std::chrono::steady_clock;
 
-const char* kUsage = R"(usage: aeroact-bench-inference [--frames N] [--no-worker] [--fleet-only]
+const char* kUsage = R"(usage: aeroact-bench-inference [--frames N] [--no-worker] [--fleet-only] [--checkpoint FILE]
 
 Runs aeroact's inference service in this process (back to back: each frame starts an inference)
 and feeds it 320x240 JPEG frames at 20 Hz and states at 100 Hz over DDS (loopback, domain 91).
@@ -41,6 +42,8 @@ worker over ZeroMQ ipc (self), Python worker with RTC (VJP calls).
                (a GPU: a batch costs about one) and the in-process hover model; chunks per
                second in all and each vehicle's newest frame received -> chunk published
                (also printed after the other configurations)
+  --checkpoint FILE  also the learned policy (aeroact-train's policy.pt) in process on libtorch,
+               guidance self and rtc (its VJP through autograd); target model p99 <= 20 ms
 )";
 
 double percentile(std::vector<double> v, double q) {
@@ -230,6 +233,7 @@ void batching_figures(model::ActionModel& in_process, model::ActionModel* slow_w
 int main(int argc, char** argv) {
   int frames = 200;
   bool with_worker = true, fleet_only = false;
+  std::string checkpoint;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -241,6 +245,8 @@ int main(int argc, char** argv) {
       with_worker = false;
     } else if (a == "--fleet-only") {
       fleet_only = true;
+    } else if (a == "--checkpoint" && i + 1 < argc) {
+      checkpoint = argv[++i];
     } else {
       std::cerr << "aeroact-bench-inference: unknown argument '" << a << "'\n" << kUsage;
       return 2;
@@ -256,6 +262,13 @@ int main(int argc, char** argv) {
   try {
     model::HoverModel hover(trajectory::ChunkSpec{}, trajectory::YawRule{});
     if (!fleet_only) run("in-process model (hover), guidance self", hover, sampler::GuidanceMode::Self, frames);
+    if (!checkpoint.empty()) {
+      learned::LearnedModel m({checkpoint, 1, 9, 3});
+      run("in-process learned model (" + m.info().id + ", 1 thread), guidance self", m, sampler::GuidanceMode::Self,
+          frames);
+      run("in-process learned model (" + m.info().id + ", 1 thread), guidance rtc (VJP)", m, sampler::GuidanceMode::Rtc,
+          frames);
+    }
     if (!with_worker) {
       batching_figures(hover, nullptr, 10);
       return 0;

@@ -146,6 +146,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
       memory.fill(job);
       clock.set(o.t_obs_ns);
       auto r = engine.run(job, rng);
+      ++out.inferences;
       if (auto* chunk = std::get_if<inference::ChunkResult>(&r)) {
         chunk->sequence = ++sequence;
         memory.commit(*chunk);

@@ -40,13 +40,17 @@ class Episode:
         return len(self.proprio)
 
 
-def load(path):
+def load(path, keep_collided=False):
+    """The complete demos (an interrupted one, demo_k.partial, is not); demos that ended in a
+    collision are left out unless keep_collided (meta["collided"] lists them)."""
     with h5py.File(path, "r") as f:
         data = f["data"]
         names = sorted((k for k in data.keys() if k.startswith("demo_") and not k.endswith(".partial")),
                        key=lambda k: int(k[5:]))
         meta = {k: data.attrs[k] for k in data.attrs.keys()}
-        return [Episode(k, data[k]) for k in names], meta
+        collided = [k for k in names if int(data[k].attrs.get("collided", 0))]
+        meta["collided"] = collided
+        return [Episode(k, data[k]) for k in names if keep_collided or k not in collided], meta
 
 
 def split(episodes, val_fraction, seed):

@@ -7,7 +7,8 @@ Frames (B, h, 48, 64, 3) uint8 go through one convolutional encoder each (shared
 from scratch), are tagged with their slot and fused by an MLP; proprioception, the plan start and
 the instruction (mean of word embeddings) have their own MLPs (hidden 128 / 256, the paper's
 sizes); the action head is an MLP over the noisy chunk x (24 x 9, the sampler's space: raw
-actions, unit Gaussian noise), the flow time sigma and the context. Training's optional
+actions, unit Gaussian noise), the flow time sigma and the context that predicts the clean
+chunk, from which the velocity follows (velocity()). Training's optional
 consequence head predicts the encoder features of the next 8 frames (stride apart) from the
 context and the clean chunk (the paper's future-frame supervision, never used at inference).
 
@@ -92,10 +93,19 @@ class Policy(nn.Module):
         return self.fuse(torch.cat([vision, self.proprio(proprio), self.plan(plan), self.language(words)], dim=1))
 
     @torch.jit.export
-    def velocity(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
+    def denoise(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
+        """The clean chunk's estimate E[a | x_sigma, context]."""
         b = x.shape[0]
         h = torch.cat([self.action_in(x.reshape(b, -1)), self._sigma_embedding(sigma), context], dim=1)
         return self.action_out(h).reshape(b, self.num_actions, self.action_dim)
+
+    @torch.jit.export
+    def velocity(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
+        # On the interpolant a - x0 = (a - x_sigma) / (1 - sigma): the network predicts the clean
+        # chunk and the velocity follows exactly (a plain MLP that had to output a - x0 itself
+        # must learn the identity on x to cancel the noise, and left ~0.7 of it in the samples).
+        # 1 - sigma is bounded below for sigma -> 1; the sampler's steps stop at 0.75.
+        return (self.denoise(context, x, sigma) - x) / (1.0 - sigma).clamp(min=0.05).reshape(-1, 1, 1)
 
     def consequences(self, context: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
         b = actions.shape[0]

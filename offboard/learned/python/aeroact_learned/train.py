@@ -25,8 +25,10 @@ def to_tensors(batch):
 
 
 def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
-    """Flow matching: x_sigma = (1 - sigma) x0 + sigma a, target a - x0; plus the consequence
-    term (future frames' features, the targets from the same encoder without gradient)."""
+    """Flow matching: x_sigma = (1 - sigma) x0 + sigma a. The network predicts the clean chunk
+    (velocity (a_hat - x) / (1 - sigma)), trained on |a_hat - a|^2 (the velocity loss weighted by
+    (1 - sigma)^2, well conditioned near sigma = 1); plus the consequence term (future frames'
+    features, the targets from the same encoder without gradient)."""
     n = b["actions"].shape[0]
     if sigma is None:
         uniform = torch.rand(n, generator=generator)
@@ -37,8 +39,7 @@ def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
     a = b["actions"]
     x = (1 - sigma)[:, None, None] * noise + sigma[:, None, None] * a
     context = policy.encode(b["frames"], b["proprio"], b["plan"], b["tokens"])
-    v = policy.velocity(context, x, sigma)
-    action_loss = ((v - (a - noise)) ** 2).mean()
+    action_loss = ((policy.denoise(context, x, sigma) - a) ** 2).mean()
     aux = torch.zeros(())
     if aux_weight > 0:
         fut = b["future"]
@@ -79,6 +80,8 @@ def main(argv=None):
         print(f"aeroact-train: {args.data}: {len(episodes)} episode(s); at least 2 (train and validation)",
               file=sys.stderr)
         return 3
+    if meta["collided"]:
+        print(f"aeroact-train: {len(meta['collided'])} demos ended in a collision and are left out", file=sys.stderr)
     train_eps, val_eps = dataset.split(episodes, args.val_fraction, args.seed)
     train = dataset.Sampler(train_eps, args.history, args.stride, seed=args.seed)
     val = dataset.Sampler(val_eps, args.history, args.stride, seed=args.seed + 1)
@@ -131,6 +134,7 @@ def main(argv=None):
     plot(curve, os.path.join(args.out, "loss.png"), args)
     record = {"command": " ".join(["aeroact-train"] + (argv if argv is not None else sys.argv[1:])),
               "data": os.path.abspath(args.data), "data_env_args": str(meta.get("env_args", "")),
+              "left_out_collided": list(meta["collided"]),
               "episodes": {"train": [e.name for e in train_eps], "val": [e.name for e in val_eps]},
               "config": policy.config(), "seed": args.seed, "steps": args.steps, "batch": args.batch,
               "aux_weight": args.aux_weight, "final": dict(zip(["step", "train_action_loss", "train_aux_loss",

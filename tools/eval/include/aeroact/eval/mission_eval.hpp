@@ -39,6 +39,7 @@ struct EpisodeOutcome {
   double peak_accel_jump = 0, peak_jerk_jump = 0;  // reference at chunk switches
   tracker::SwitchGap mean_gap, peak_gap;           // |after - before| of p, v, a, j at the switches
   double consistency_m = -1;                       // mean RMS world distance of consecutive chunks over their overlap
+  int inferences = 0;  // every one: accepted + refused (by the service or the tracker) + still in flight at the end
   int chunks_accepted = 0, chunks_refused = 0, chunks_late = 0;
   std::string first_refusal;
   std::string instruction, target;  // what the episode flew to
