@@ -349,7 +349,10 @@ TEST(Serving, TheShippedPolicyFliesAnEpisodeEveryChunkCountedAndTheSameSeedRepea
   options.camera = true;
   const auto a = eval::run_episode(cfg, cell, 3, options);
   const auto b = eval::run_episode(cfg, cell, 3, options);
-  EXPECT_GE(a.inferences, 19);  // 10 s at 2 Hz
+  // 2 Hz over what was flown (the whole 10 s, or up to a collision).
+  const double flown = a.result.ended_early ? a.result.end_time_s : 10.0;
+  EXPECT_GE(a.inferences, static_cast<int>(flown * 2) - 1) << flown;
+  EXPECT_GT(flown, 3.0);
   EXPECT_LE(a.chunks_accepted + a.chunks_refused, a.inferences);
   EXPECT_GE(a.chunks_accepted + a.chunks_refused, a.inferences - 2);  // at most the last two still in flight
   EXPECT_GE(a.chunks_accepted, a.inferences * 3 / 4) << a.first_refusal;

@@ -93,11 +93,16 @@ class Policy(nn.Module):
         return self.fuse(torch.cat([vision, self.proprio(proprio), self.plan(plan), self.language(words)], dim=1))
 
     @torch.jit.export
-    def denoise(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
-        """The clean chunk's estimate E[a | x_sigma, context]."""
+    def denoise_cartesian(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
+        """The clean chunk's estimate with each endpoint as local x, y, z (not r, theta, psi)."""
         b = x.shape[0]
         h = torch.cat([self.action_in(x.reshape(b, -1)), self._sigma_embedding(sigma), context], dim=1)
         return self.action_out(h).reshape(b, self.num_actions, self.action_dim)
+
+    @torch.jit.export
+    def denoise(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
+        """The clean chunk's estimate E[a | x_sigma, context] in the action layout."""
+        return to_polar(self.denoise_cartesian(context, x, sigma))
 
     @torch.jit.export
     def velocity(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
@@ -120,6 +125,24 @@ class Policy(nn.Module):
         return {"history": self.history, "stride": self.stride, "num_actions": self.num_actions,
                 "action_dim": self.action_dim, "frame_features": self.frame_features,
                 "future_frames": self.future_frames}
+
+
+# The endpoint is regressed in Cartesian coordinates: a third of the labels are hovers (r ~ 0)
+# whose theta and psi are arbitrary (psi near +-pi as often as near 0), and psi wraps at +-pi, so
+# a regression on (r, theta, psi) averaged the heading away and the model never turned.
+def to_cartesian(a: torch.Tensor) -> torch.Tensor:
+    r, th, psi = a[..., 0], a[..., 1], a[..., 2]
+    xyz = torch.stack([r * torch.cos(th) * torch.cos(psi), r * torch.cos(th) * torch.sin(psi), r * torch.sin(th)], -1)
+    return torch.cat([xyz, a[..., 3:]], -1)
+
+
+def to_polar(c: torch.Tensor) -> torch.Tensor:
+    x, y, z = c[..., 0], c[..., 1], c[..., 2]
+    rho2 = x * x + y * y + 1e-12  # keeps the gradient finite at the origin
+    r = torch.sqrt(rho2 + z * z)
+    th = torch.atan2(z, torch.sqrt(rho2))
+    psi = torch.atan2(y, x + 1e-9)
+    return torch.cat([torch.stack([r, th, psi], -1), c[..., 3:]], -1)
 
 
 def sample(policy: Policy, context: torch.Tensor, noise: torch.Tensor, steps: int = 4) -> torch.Tensor:

@@ -15,7 +15,7 @@ import torch
 
 from . import data as dataset
 from .export import export
-from .model import Policy, sample
+from .model import Policy, sample, to_cartesian
 
 SIGMA_GRID = (0.0, 0.25, 0.5, 0.75)  # where the service's 4 Euler steps evaluate the field
 
@@ -26,7 +26,8 @@ def to_tensors(batch):
 
 def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
     """Flow matching: x_sigma = (1 - sigma) x0 + sigma a. The network predicts the clean chunk
-    (velocity (a_hat - x) / (1 - sigma)), trained on |a_hat - a|^2 (the velocity loss weighted by
+    (velocity (a_hat - x) / (1 - sigma)), trained on |a_hat - a|^2 with the endpoints in Cartesian
+    coordinates (model.to_cartesian) (the velocity loss weighted by
     (1 - sigma)^2, well conditioned near sigma = 1); plus the consequence term (future frames'
     features, the targets from the same encoder without gradient)."""
     n = b["actions"].shape[0]
@@ -39,7 +40,7 @@ def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
     a = b["actions"]
     x = (1 - sigma)[:, None, None] * noise + sigma[:, None, None] * a
     context = policy.encode(b["frames"], b["proprio"], b["plan"], b["tokens"])
-    action_loss = ((policy.denoise(context, x, sigma) - a) ** 2).mean()
+    action_loss = ((policy.denoise_cartesian(context, x, sigma) - to_cartesian(a)) ** 2).mean()
     aux = torch.zeros(())
     if aux_weight > 0:
         fut = b["future"]
