@@ -6,7 +6,6 @@
 #include <iostream>
 #include <random>
 #include <set>
-#include <sstream>
 
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
@@ -45,14 +44,6 @@ options:
 )";
 const char* kExitCodes = "\nexit codes: 0 done, 2 usage, 3 configuration/scenario/file error\n";
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string x; std::getline(in, x, ',');)
-    if (!x.empty()) out.push_back(x);
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,7 +61,7 @@ int main(int argc, char** argv) {
     else if (a == "--seed")
       plans.seed = static_cast<uint64_t>(args.number());
     else if (a == "--tasks")
-      plans.tasks = split(args.value());
+      plans.tasks = cli::split_list(args.value());
     else if (a == "--search-scenario")
       plans.search_scenario = args.value();
     else if (a == "--track-scenario")

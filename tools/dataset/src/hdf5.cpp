@@ -229,20 +229,24 @@ std::string Group::attr_string(const std::string& name) const {
   return out;
 }
 
-int64_t Group::attr_int(const std::string& name) const {
-  Handle a{H5Aopen(id_, name.c_str(), H5P_DEFAULT), H5Aclose};
-  check(a.id >= 0, "no attribute " + name + " on " + path_);
-  int64_t v = 0;
-  check(H5Aread(a.id, H5T_NATIVE_INT64, &v) >= 0, "cannot read attribute " + name + " of " + path_);
+namespace {
+// One scalar attribute read as `type` (the file's own type is converted).
+template <class T>
+T read_scalar_attr(hid_t obj, const std::string& path, const std::string& name, hid_t type) {
+  Handle a{H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose};
+  check(a.id >= 0, "no attribute " + name + " on " + path);
+  T v{};
+  check(H5Aread(a.id, type, &v) >= 0, "cannot read attribute " + name + " of " + path);
   return v;
+}
+}  // namespace
+
+int64_t Group::attr_int(const std::string& name) const {
+  return read_scalar_attr<int64_t>(id_, path_, name, H5T_NATIVE_INT64);
 }
 
 double Group::attr_double(const std::string& name) const {
-  Handle a{H5Aopen(id_, name.c_str(), H5P_DEFAULT), H5Aclose};
-  check(a.id >= 0, "no attribute " + name + " on " + path_);
-  double v = 0;
-  check(H5Aread(a.id, H5T_NATIVE_DOUBLE, &v) >= 0, "cannot read attribute " + name + " of " + path_);
-  return v;
+  return read_scalar_attr<double>(id_, path_, name, H5T_NATIVE_DOUBLE);
 }
 
 File::File(const std::string& filename, Mode mode) {

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
@@ -40,14 +39,6 @@ options:
 )";
 const char* kExitCodes = "\nexit codes: 0 done, 2 usage, 3 configuration/scenario error\n";
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string x; std::getline(in, x, ',');)
-    if (!x.empty()) out.push_back(x);
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -66,15 +57,15 @@ int main(int argc, char** argv) {
     else if (a == "--seed")
       seed = static_cast<uint64_t>(args.number());
     else if (a == "--tasks")
-      tasks = split(args.value());
+      tasks = cli::split_list(args.value());
     else if (a == "--rates")
-      rates = split(args.value());
+      rates = cli::split_list(args.value());
     else if (a == "--guidance")
-      guidance = split(args.value());
+      guidance = cli::split_list(args.value());
     else if (a == "--latency")
-      latency = split(args.value());
+      latency = cli::split_list(args.value());
     else if (a == "--compensation")
-      compensation = split(args.value());
+      compensation = cli::split_list(args.value());
     else if (a == "--search-scenario")
       search_file = args.value();
     else if (a == "--track-scenario")
@@ -131,7 +122,8 @@ int main(int argc, char** argv) {
     for (const auto& cell : cells) {
       for (int e = 0; e < episodes; ++e) {
         auto o = options;
-        if (!search_target.empty() && cell.scenario_file.find("search") != std::string::npos) o.target = search_target;
+        if (!search_target.empty() && cell.scenario_file == sim::cli::find_data_file(search_file))
+          o.target = search_target;
         outcomes.emplace_back(cell, eval::run_episode(cfg, cell, seed + static_cast<uint64_t>(e), o));
         ++done;
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

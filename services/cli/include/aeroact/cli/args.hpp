@@ -21,6 +21,21 @@ inline const char* kCommonHelp = R"(  --config FILE          YAML configuration 
   -h, --help             this text
 )";
 
+// A comma-separated list flag's value ("1,2,5"), empty items dropped.
+inline std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::string item;
+  for (char c : s + ",") {
+    if (c != ',') {
+      item += c;
+    } else if (!item.empty()) {
+      out.push_back(item);
+      item.clear();
+    }
+  }
+  return out;
+}
+
 class Args {
  public:
   Args(std::string program, std::string usage, int argc, char** argv)
