@@ -63,8 +63,12 @@ def split(episodes, val_fraction, seed):
 
 
 class Sampler:
-    def __init__(self, episodes, history, stride, future_frames=8, max_latency_steps=8, seed=0, t_data=0.1):
+    def __init__(self, episodes, history, stride, future_frames=8, max_latency_steps=8, seed=0, t_data=0.1,
+                 features=False):
+        """features: batches carry the frames' encoder features (Episode.features, set by the
+        trainer for a frozen encoder) under "features" instead of the images under "frames"."""
         self.episodes = episodes
+        self.features = features
         self.history, self.stride, self.future = history, stride, future_frames
         self.max_k = max_latency_steps
         self.t_data = t_data
@@ -86,13 +90,14 @@ class Sampler:
             # The observation is k steps before the label's start (k = 0 .. max latency).
             k = int(self.rng.integers(0, min(self.max_k, label_step) + 1))
             t = label_step - k
-            frames.append(ep.images[history_indices(t, self.history, self.stride)])
-            future.append(ep.images[[min(len(ep) - 1, t + self.stride * (j + 1)) for j in range(self.future)]])
+            source = ep.features if self.features else ep.images
+            frames.append(source[history_indices(t, self.history, self.stride)])
+            future.append(source[[min(len(ep) - 1, t + self.stride * (j + 1)) for j in range(self.future)]])
             proprio.append(ep.proprio[t])
             plan.append(plan_of(ep, t, label_step, k * self.t_data))
             tokens.append(ep.tokens)
             actions.append(ep.actions[label_step])
-        return {"frames": np.stack(frames), "future": np.stack(future), "proprio": np.stack(proprio),
+        return {"features" if self.features else "frames": np.stack(frames), "future": np.stack(future), "proprio": np.stack(proprio),
                 "plan": np.stack(plan), "tokens": np.stack(tokens), "actions": np.stack(actions)}
 
 

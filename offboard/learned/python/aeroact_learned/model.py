@@ -33,23 +33,57 @@ def _mlp(sizes, last_activation=False):
     return nn.Sequential(*layers)
 
 
-class FrameEncoder(nn.Module):
-    """64 x 48 RGB -> a feature vector (4 strided convolutions)."""
+class SpatialSoftmax(nn.Module):
+    """Each channel's expected image position under a softmax of its activations (keypoints):
+    the bearing of a salient object becomes two numbers a linear layer can read."""
 
-    def __init__(self, features: int = 128):
+    def __init__(self, height: int, width: int):
         super().__init__()
-        self.conv = nn.Sequential(
+        ys, xs = torch.meshgrid(torch.linspace(-1.0, 1.0, height), torch.linspace(-1.0, 1.0, width), indexing="ij")
+        self.register_buffer("grid_x", xs.reshape(-1))
+        self.register_buffer("grid_y", ys.reshape(-1))
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        n, c = features.shape[0], features.shape[1]
+        weights = torch.softmax(features.reshape(n, c, -1), dim=2)
+        return torch.cat([(weights * self.grid_x).sum(2), (weights * self.grid_y).sum(2)], dim=1)
+
+
+class FrameEncoder(nn.Module):
+    """64 x 48 RGB and the instruction -> a feature vector: keypoints (spatial softmax at 16 x 12)
+    and a coarse appearance map (3 x 4), from convolutions trained from scratch. The instruction
+    scales and shifts the keypoint maps (FiLM): which object a keypoint follows depends on the
+    words (the red cube, not the blue barrel beside it)."""
+
+    def __init__(self, features: int = 128, keypoints: int = 32, vocabulary: int = len(VOCABULARY)):
+        super().__init__()
+        self.keypoint_count = keypoints
+        self.film_words = nn.Embedding(vocabulary, 32, padding_idx=0)
+        self.film = nn.Linear(32, 2 * keypoints)
+        nn.init.zeros_(self.film.weight)  # starts as the identity
+        nn.init.zeros_(self.film.bias)
+        self.stem = nn.Sequential(
             nn.Conv2d(3, 16, 5, stride=2, padding=2), nn.SiLU(),
             nn.Conv2d(16, 32, 3, stride=2, padding=1), nn.SiLU(),
+        )
+        self.keypoint_maps = nn.Conv2d(32, keypoints, 3, padding=1)
+        self.keypoints = SpatialSoftmax(12, 16)
+        self.coarse = nn.Sequential(
             nn.Conv2d(32, 32, 3, stride=2, padding=1), nn.SiLU(),
             nn.Conv2d(32, 32, 3, stride=2, padding=1), nn.SiLU(),
         )
-        self.out = nn.Linear(32 * 3 * 4, features)
+        self.out = nn.Linear(2 * keypoints + 32 * 3 * 4, features)
 
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
-        # images: (N, 48, 64, 3) uint8
-        x = images.permute(0, 3, 1, 2).float() / 255.0 - 0.5
-        return self.out(self.conv(x).flatten(1))
+    def forward(self, images: torch.Tensor, tokens: torch.Tensor) -> torch.Tensor:
+        # images: (N, 48, 64, 3) uint8; tokens: (N, MAX_TOKENS), each image's instruction
+        x = self.stem(images.permute(0, 3, 1, 2).float() / 255.0 - 0.5)
+        mask = (tokens > 0).float().unsqueeze(2)
+        words = (self.film_words(tokens) * mask).sum(1) / mask.sum(1).clamp(min=1.0)
+        film = self.film(words)
+        gamma = film[:, :self.keypoint_count].unsqueeze(2).unsqueeze(3)
+        beta = film[:, self.keypoint_count:].unsqueeze(2).unsqueeze(3)
+        maps = self.keypoint_maps(x) * (1.0 + gamma) + beta
+        return self.out(torch.cat([self.keypoints(maps), self.coarse(x).flatten(1)], dim=1))
 
 
 class Policy(nn.Module):
@@ -75,6 +109,26 @@ class Policy(nn.Module):
         self.sigma_in = _mlp([32, 128, 128], last_activation=True)
         self.action_out = _mlp([256 + 128 + context, 512, 256, chunk])
         self.consequence = _mlp([context + 256, 256, future_frames * frame_features])
+        # The data's statistics (set_statistics, before training; saved with the weights): the
+        # network sees standardised proprioception and plan start, and predicts each label element
+        # in units of its spread, so a 0.3 m lateral endpoint weighs as much as a 1 m forward one.
+        self.register_buffer("proprio_mean", torch.zeros(9))
+        self.register_buffer("proprio_scale", torch.ones(9))
+        self.register_buffer("plan_mean", torch.zeros(PLAN_DIM))
+        self.register_buffer("plan_scale", torch.ones(PLAN_DIM))
+        self.register_buffer("label_mean", torch.zeros(num_actions, action_dim))
+        self.register_buffer("label_scale", torch.ones(num_actions, action_dim))
+
+    def set_statistics(self, proprio: torch.Tensor, plan: torch.Tensor, labels_cartesian: torch.Tensor,
+                       floor: float = 0.05) -> None:
+        """Means and spreads (std, at least `floor`) of a sample of inputs and Cartesian labels."""
+        with torch.no_grad():
+            self.proprio_mean.copy_(proprio.mean(0))
+            self.proprio_scale.copy_(proprio.std(0).clamp(min=floor))
+            self.plan_mean.copy_(plan.mean(0))
+            self.plan_scale.copy_(plan.std(0).clamp(min=floor))
+            self.label_mean.copy_(labels_cartesian.mean(0))
+            self.label_scale.copy_(labels_cartesian.std(0).clamp(min=floor))
 
     def _sigma_embedding(self, sigma: torch.Tensor) -> torch.Tensor:
         half = 16
@@ -86,18 +140,34 @@ class Policy(nn.Module):
     def encode(self, frames: torch.Tensor, proprio: torch.Tensor, plan: torch.Tensor,
                tokens: torch.Tensor) -> torch.Tensor:
         b = frames.shape[0]
-        f = self.frame_encoder(frames.reshape(b * self.history, 48, 64, 3)).reshape(b, self.history, -1)
+        f = self.frame_encoder(frames.reshape(b * self.history, 48, 64, 3),
+                               tokens.repeat_interleave(self.history, dim=0)).reshape(b, self.history, -1)
+        return self.encode_features(f, proprio, plan, tokens)
+
+    @torch.jit.export
+    def encode_features(self, f: torch.Tensor, proprio: torch.Tensor, plan: torch.Tensor,
+                        tokens: torch.Tensor) -> torch.Tensor:
+        """encode() from the frames' encoder features (B, h, frame_features): training with a
+        frozen encoder computes those once per frame (of an episode: they depend on its words)."""
+        b = f.shape[0]
         vision = self.vision((f + self.slot.unsqueeze(0)).reshape(b, -1))
         mask = (tokens > 0).float().unsqueeze(2)
         words = (self.words(tokens) * mask).sum(1) / mask.sum(1).clamp(min=1.0)
+        proprio = (proprio - self.proprio_mean) / self.proprio_scale
+        plan = (plan - self.plan_mean) / self.plan_scale
         return self.fuse(torch.cat([vision, self.proprio(proprio), self.plan(plan), self.language(words)], dim=1))
 
     @torch.jit.export
-    def denoise_cartesian(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
-        """The clean chunk's estimate with each endpoint as local x, y, z (not r, theta, psi)."""
+    def denoise_standardised(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
+        """The clean chunk's estimate in Cartesian coordinates (endpoints as local x, y, z, not
+        r, theta, psi), each element standardised by the label statistics (what training fits)."""
         b = x.shape[0]
         h = torch.cat([self.action_in(x.reshape(b, -1)), self._sigma_embedding(sigma), context], dim=1)
         return self.action_out(h).reshape(b, self.num_actions, self.action_dim)
+
+    @torch.jit.export
+    def denoise_cartesian(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:
+        return self.label_mean + self.label_scale * self.denoise_standardised(context, x, sigma)
 
     @torch.jit.export
     def denoise(self, context: torch.Tensor, x: torch.Tensor, sigma: torch.Tensor) -> torch.Tensor:

@@ -39,22 +39,64 @@ def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
         noise = torch.randn(b["actions"].shape, generator=generator)
     a = b["actions"]
     x = (1 - sigma)[:, None, None] * noise + sigma[:, None, None] * a
-    context = policy.encode(b["frames"], b["proprio"], b["plan"], b["tokens"])
-    action_loss = ((policy.denoise_cartesian(context, x, sigma) - to_cartesian(a)) ** 2).mean()
+    context = encode(policy, b)
+    target = (to_cartesian(a) - policy.label_mean) / policy.label_scale
+    action_loss = ((policy.denoise_standardised(context, x, sigma) - target) ** 2).mean()
     aux = torch.zeros(())
     if aux_weight > 0:
         fut = b["future"]
-        with torch.no_grad():
-            target = policy.frame_encoder(fut.reshape(-1, 48, 64, 3)).reshape(fut.shape[0], fut.shape[1], -1)
+        if "features" in b:
+            target = fut
+        else:
+            with torch.no_grad():
+                words = b["tokens"].repeat_interleave(fut.shape[1], dim=0)
+                target = policy.frame_encoder(fut.reshape(-1, 48, 64, 3), words).reshape(fut.shape[0], fut.shape[1], -1)
         aux = ((policy.consequences(context, a) - target) ** 2).mean()
     return action_loss, aux
+
+
+def load_all(paths):
+    """The episodes of every file (named FILE/demo_k when there are several), the collided ones
+    (left out) and each file's generator settings."""
+    episodes, collided, env_args = [], [], []
+    for path in paths:
+        try:
+            eps, meta = dataset.load(path)
+        except (OSError, KeyError) as e:
+            raise OSError(f"{path}: {e}") from e
+        prefix = os.path.basename(path) + "/" if len(paths) > 1 else ""
+        for ep in eps:
+            ep.name = prefix + ep.name
+        episodes += eps
+        collided += [prefix + k for k in meta["collided"]]
+        args = meta.get("env_args", "")
+        env_args.append(args.decode() if isinstance(args, bytes) else str(args))
+    return episodes, {"collided": collided, "env_args": env_args}
+
+
+def encode(policy, b):
+    if "features" in b:
+        return policy.encode_features(b["features"], b["proprio"], b["plan"], b["tokens"])
+    return policy.encode(b["frames"], b["proprio"], b["plan"], b["tokens"])
+
+
+def encode_episodes(policy, episodes, chunk=1024):
+    """Each frame's encoder features, once (a frozen encoder's output never changes)."""
+    policy.eval()
+    with torch.no_grad():
+        for ep in episodes:
+            tokens = torch.from_numpy(ep.tokens).unsqueeze(0)
+            ep.features = torch.cat([policy.frame_encoder(torch.from_numpy(ep.images[i:i + chunk]),
+                                                          tokens.expand(min(chunk, len(ep) - i), -1))
+                                     for i in range(0, len(ep), chunk)]).numpy()
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="aeroact-train", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
                                 epilog="exit codes: 0 trained, 2 usage, 3 data error")
-    p.add_argument("--data", required=True, help="HDF5 file from aeroact-dataset")
+    p.add_argument("--data", required=True, nargs="+", metavar="FILE",
+                   help="HDF5 file(s) from aeroact-dataset (several: their episodes together)")
     p.add_argument("--out", required=True, help="folder for policy.pt (TorchScript), checkpoint.pt, loss.png")
     p.add_argument("--history", type=int, default=9, help="reference frames h (1 or 9; default 9)")
     p.add_argument("--stride", type=int, default=3, help="frame stride in actions (default 3)")
@@ -66,31 +108,53 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     p.add_argument("--eval-every", type=int, default=100)
+    p.add_argument("--encoder-from", metavar="CHECKPOINT",
+                   help="start the frame encoder from another run's checkpoint.pt (e.g. h = 1's)")
+    p.add_argument("--freeze-encoder", action="store_true",
+                   help="keep the frame encoder as --encoder-from gave it; each frame is encoded once, "
+                        "so h = 9 trains at about h = 1's speed")
     args = p.parse_args(argv)
     if args.history < 1 or args.steps < 1 or args.batch < 1:
         p.error("--history, --steps and --batch must be positive")
+    if args.freeze_encoder and not args.encoder_from:
+        p.error("--freeze-encoder needs --encoder-from (a frozen random encoder learns nothing)")
 
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
     try:
-        episodes, meta = dataset.load(args.data)
+        episodes, meta = load_all(args.data)
     except (OSError, KeyError) as e:
-        print(f"aeroact-train: {args.data}: {e}", file=sys.stderr)
+        print(f"aeroact-train: {e}", file=sys.stderr)
         return 3
     if len(episodes) < 2:
-        print(f"aeroact-train: {args.data}: {len(episodes)} episode(s); at least 2 (train and validation)",
+        print(f"aeroact-train: {' '.join(args.data)}: {len(episodes)} episode(s); at least 2 (train and validation)",
               file=sys.stderr)
         return 3
     if meta["collided"]:
         print(f"aeroact-train: {len(meta['collided'])} demos ended in a collision and are left out", file=sys.stderr)
     train_eps, val_eps = dataset.split(episodes, args.val_fraction, args.seed)
-    train = dataset.Sampler(train_eps, args.history, args.stride, seed=args.seed)
-    val = dataset.Sampler(val_eps, args.history, args.stride, seed=args.seed + 1)
+    train = dataset.Sampler(train_eps, args.history, args.stride, seed=args.seed, features=args.freeze_encoder)
+    val = dataset.Sampler(val_eps, args.history, args.stride, seed=args.seed + 1, features=args.freeze_encoder)
     print(f"aeroact-train: {len(train_eps)} training episodes ({len(train)} samples), {len(val_eps)} validation "
           f"({len(val)}), h = {args.history}, stride {args.stride}", file=sys.stderr)
 
     policy = Policy(history=args.history, stride=args.stride)
-    opt = torch.optim.AdamW(policy.parameters(), lr=args.lr, weight_decay=1e-4)
+    if args.encoder_from:
+        try:
+            source = torch.load(args.encoder_from, map_location="cpu")["state_dict"]
+            policy.frame_encoder.load_state_dict({k[len("frame_encoder."):]: v for k, v in source.items()
+                                                  if k.startswith("frame_encoder.")})
+        except (OSError, KeyError, RuntimeError) as e:
+            print(f"aeroact-train: --encoder-from {args.encoder_from}: {e}", file=sys.stderr)
+            return 3
+    if args.freeze_encoder:
+        policy.frame_encoder.requires_grad_(False)
+        print("aeroact-train: encoding every frame once (frozen encoder)", file=sys.stderr)
+        encode_episodes(policy, train_eps + val_eps)
+    stats = to_tensors(train.batch(min(4096, 4 * len(train))))
+    policy.set_statistics(stats["proprio"], stats["plan"], to_cartesian(stats["actions"]).reshape(-1, 24, 9))
+    del stats
+    opt = torch.optim.AdamW([q for q in policy.parameters() if q.requires_grad], lr=args.lr, weight_decay=1e-4)
     warmup = max(1, args.steps // 20)  # linear warm-up, then cosine decay to 5 %
     sched = torch.optim.lr_scheduler.LambdaLR(opt, lambda i: min(1.0, (i + 1) / warmup) * (
         0.05 + 0.95 * 0.5 * (1 + np.cos(np.pi * min(1.0, i / args.steps)))))
@@ -100,6 +164,10 @@ def main(argv=None):
     vgen = torch.Generator().manual_seed(args.seed + 7)
     val_sigma = torch.rand(256, generator=vgen)
     val_noise = torch.randn(val_batch["actions"].shape, generator=vgen)
+    # The same on training samples: a smooth training curve (each step's batch loss is noisy).
+    probe_batch = to_tensors(train.batch(256))
+    probe_sigma = torch.rand(256, generator=vgen)
+    probe_noise = torch.randn(probe_batch["actions"].shape, generator=vgen)
 
     os.makedirs(args.out, exist_ok=True)
     curve = []
@@ -118,28 +186,41 @@ def main(argv=None):
             policy.eval()
             with torch.no_grad():
                 vl, _ = flow_loss(policy, val_batch, None, 0.0, val_sigma, val_noise)
-                ctx = policy.encode(val_batch["frames"], val_batch["proprio"], val_batch["plan"], val_batch["tokens"])
+                probe, _ = flow_loss(policy, probe_batch, None, 0.0, probe_sigma, probe_noise)
+                ctx = encode(policy, val_batch)
                 chunk = sample(policy, ctx, val_noise)
                 rms = float(((chunk - val_batch["actions"]) ** 2).mean().sqrt())
-            curve.append((step, float(action_loss), float(aux), float(vl), rms))
+                # The first action's endpoint (local x forward, y lateral): whether it steers.
+                err = to_cartesian(chunk)[:, 0, :2] - to_cartesian(val_batch["actions"])[:, 0, :2]
+                rms_x, rms_y = (float(v) for v in (err ** 2).mean(0).sqrt())
+                # At sigma = 0 the input is pure noise: the estimate is E[a | observation], the
+                # predictable part (a sample also carries the label's own spread).
+                mean = policy.denoise_cartesian(ctx, val_noise, torch.zeros(256))[:, 0, 1]
+                mean_y = float(((mean - to_cartesian(val_batch["actions"])[:, 0, 1]) ** 2).mean().sqrt())
+            curve.append((step, float(action_loss), float(aux), float(vl), rms, rms_x, rms_y, mean_y, float(probe)))
             wall = time.time() - start
             print(f"\rstep {step}/{args.steps}  loss {float(action_loss):.4f}  aux {float(aux):.4f}  "
-                  f"val {float(vl):.4f}  val sample rms {rms:.3f}  {wall:.0f} s, about "
+                  f"val {float(vl):.4f}  val sample rms {rms:.3f} (first endpoint x {rms_x:.3f} y {rms_y:.3f} m, mean y {mean_y:.3f})  {wall:.0f} s, about "
                   f"{wall / step * (args.steps - step):.0f} s left   ", end="", file=sys.stderr, flush=True)
     print("", file=sys.stderr)
 
     with open(os.path.join(args.out, "loss.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(["step", "train_action_loss", "train_aux_loss", "val_action_loss", "val_sample_rms"])
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["step", "train_action_loss", "train_aux_loss", "val_action_loss", "val_sample_rms",
+                    "val_first_endpoint_rms_x", "val_first_endpoint_rms_y", "val_first_endpoint_mean_rms_y",
+                    "train_probe_loss"])
         w.writerows(curve)
     plot(curve, os.path.join(args.out, "loss.png"), args)
     record = {"command": " ".join(["aeroact-train"] + (argv if argv is not None else sys.argv[1:])),
-              "data": os.path.abspath(args.data), "data_env_args": str(meta.get("env_args", "")),
+              "data": [os.path.abspath(d) for d in args.data], "data_env_args": meta["env_args"],
               "left_out_collided": list(meta["collided"]),
               "episodes": {"train": [e.name for e in train_eps], "val": [e.name for e in val_eps]},
               "config": policy.config(), "seed": args.seed, "steps": args.steps, "batch": args.batch,
-              "aux_weight": args.aux_weight, "final": dict(zip(["step", "train_action_loss", "train_aux_loss",
-                                                                "val_action_loss", "val_sample_rms"], curve[-1])),
+              "aux_weight": args.aux_weight, "final": dict(zip(["step", "train_action_loss", "train_aux_loss", "val_action_loss",
+                                                                "val_sample_rms", "val_first_endpoint_rms_x",
+                                                                "val_first_endpoint_rms_y",
+                                                                "val_first_endpoint_mean_rms_y",
+                                                                "train_probe_loss"], curve[-1])),
               "wall_s": time.time() - start}
     torch.save({"state_dict": policy.state_dict(), "config": policy.config(), "record": record},
                os.path.join(args.out, "checkpoint.pt"))
@@ -157,7 +238,7 @@ def plot(curve, path, args):
     import matplotlib.pyplot as plt
     c = np.array(curve)
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(c[:, 0], c[:, 1], label="train flow loss")
+    ax.plot(c[:, 0], c[:, 8], label="train flow loss (fixed samples)")
     ax.plot(c[:, 0], c[:, 3], label="validation flow loss")
     ax.plot(c[:, 0], c[:, 4], label="validation 4-step sample RMS")
     if args.aux_weight > 0:
