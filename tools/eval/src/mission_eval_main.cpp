@@ -1,6 +1,8 @@
 // aeroact-mission-eval: the paper's tables for the flight stack's libraries in batch: tracking
 // and searching over N episodes per cell of (frequency x guidance x latency x compensation).
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -10,6 +12,7 @@
 #include "aeroact/inference/engine.hpp"
 #include "aeroact/learned/learned_model.hpp"
 #include "aeroact/sim/data_files.hpp"
+#include "aeroact/world/scenario.hpp"
 
 namespace {
 
@@ -35,9 +38,37 @@ options:
                          the camera is rendered and the model sees the strided history
   --search-target NAME   search for this object of the scene instead (the unseen-object table)
   --csv FILE             per-episode results
+  --trace DIR            each episode's flight (10 Hz: t, position, yaw, velocity, the search
+                         target's position) as DIR/<task>-<rate>hz-<guidance>-seed<N>.csv
   --markdown FILE        the tables (also printed)
 )";
 const char* kExitCodes = "\nexit codes: 0 done, 2 usage, 3 configuration/scenario error\n";
+
+// One episode's flight for a look behind the tables (what a metric alone can hide).
+void write_trace(const std::string& dir, const aeroact::eval::Cell& cell, uint64_t seed,
+                 const aeroact::eval::EpisodeOutcome& outcome, const std::vector<aeroact::eval::TickSample>& ticks) {
+  std::filesystem::create_directories(dir);
+  const auto task = aeroact::world::to_string(outcome.result.task);
+  std::ostringstream name;
+  name << dir << "/" << task << "-" << cell.rate_hz << "hz-" << aeroact::sampler::to_string(cell.guidance) << "-seed"
+       << seed << ".csv";
+  std::ofstream out(name.str());
+  if (!out) throw std::runtime_error("--trace: cannot write " + name.str());
+  Eigen::Vector3d target = Eigen::Vector3d::Constant(std::nan(""));
+  const auto episode = aeroact::world::Scenario::load(cell.scenario_file).make_episode(seed);
+  for (const auto& o : episode.scene.objects)
+    if (o.name == outcome.target) target = o.shape.centre;
+  out << "# " << task << " '" << outcome.instruction << "', seed " << seed << ", success " << outcome.result.success
+      << ", collided " << outcome.result.collided << "\n";
+  out << "t,x,y,z,yaw,vx,vy,vz,target_x,target_y,target_z\n";
+  for (const auto& t : ticks) {
+    const auto& s = t.truth;
+    const auto r = s.orientation.toRotationMatrix();
+    out << t.t << "," << s.position.x() << "," << s.position.y() << "," << s.position.z() << ","
+        << std::atan2(r(1, 0), r(0, 0)) << "," << s.velocity.x() << "," << s.velocity.y() << "," << s.velocity.z()
+        << "," << target.x() << "," << target.y() << "," << target.z() << "\n";
+  }
+}
 
 }  // namespace
 
@@ -49,7 +80,7 @@ int main(int argc, char** argv) {
                            latency = {"0.184", "0.8"}, compensation = {"on", "off"};
   std::string search_file = "deploy/scenarios/search_yellow_mat.yaml",
               track_file = "deploy/scenarios/track_corridor.yaml";
-  std::string csv, markdown, checkpoint, search_target;
+  std::string csv, markdown, checkpoint, search_target, trace;
   cli::Args args("aeroact-mission-eval", std::string(kUsage) + cli::kCommonHelp + kExitCodes, argc, argv);
   args.parse([&](const std::string& a) {
     if (a == "--episodes")
@@ -70,6 +101,8 @@ int main(int argc, char** argv) {
       search_file = args.value();
     else if (a == "--track-scenario")
       track_file = args.value();
+    else if (a == "--trace")
+      trace = args.value();
     else if (a == "--checkpoint")
       checkpoint = args.value();
     else if (a == "--search-target")
@@ -124,7 +157,14 @@ int main(int argc, char** argv) {
         auto o = options;
         if (!search_target.empty() && cell.scenario_file == sim::cli::find_data_file(search_file))
           o.target = search_target;
-        outcomes.emplace_back(cell, eval::run_episode(cfg, cell, seed + static_cast<uint64_t>(e), o));
+        const uint64_t episode_seed = seed + static_cast<uint64_t>(e);
+        std::vector<eval::TickSample> ticks;
+        if (!trace.empty())
+          o.on_tick = [&ticks](const eval::TickSample& t) {  // 10 Hz of the control ticks
+            if (ticks.empty() || t.t >= ticks.back().t + 0.1 - 1e-9) ticks.push_back(t);
+          };
+        outcomes.emplace_back(cell, eval::run_episode(cfg, cell, episode_seed, o));
+        if (!trace.empty()) write_trace(trace, cell, episode_seed, outcomes.back().second, ticks);
         ++done;
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::cerr << "\r" << done << "/" << total << " episodes, " << static_cast<int>(wall) << " s, about "

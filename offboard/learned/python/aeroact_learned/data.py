@@ -64,9 +64,12 @@ def split(episodes, val_fraction, seed):
 
 class Sampler:
     def __init__(self, episodes, history, stride, future_frames=8, max_latency_steps=8, seed=0, t_data=0.1,
-                 features=False):
+                 features=False, turn_weight=0.0):
         """features: batches carry the frames' encoder features (Episode.features, set by the
-        trainer for a frozen encoder) under "features" instead of the images under "frames"."""
+        trainer for a frozen encoder) under "features" instead of the images under "frames".
+        turn_weight: a label is drawn with weight 1 + turn_weight * |lateral endpoint of its first
+        action| / 0.3 m, so the few steps that decide where to turn (a search's first chunks, a
+        recovery) are not drowned by the many that fly straight on or hover."""
         self.episodes = episodes
         self.features = features
         self.history, self.stride, self.future = history, stride, future_frames
@@ -77,12 +80,20 @@ class Sampler:
         self.index = [(e, s) for e, ep in enumerate(episodes) for s in np.nonzero(ep.usable)[0]]
         if not self.index:
             raise ValueError("no usable training sample in these episodes")
+        self.weights = None
+        if turn_weight > 0:
+            w = np.array([1.0 + turn_weight * abs(lateral_endpoint(episodes[e].actions[s][0])) / 0.3
+                          for e, s in self.index])
+            self.weights = w / w.sum()
 
     def __len__(self):
         return len(self.index)
 
     def batch(self, size):
-        picks = self.rng.integers(0, len(self.index), size)
+        if self.weights is None:
+            picks = self.rng.integers(0, len(self.index), size)
+        else:
+            picks = self.rng.choice(len(self.index), size, p=self.weights)
         frames, future, proprio, plan, tokens, actions = [], [], [], [], [], []
         for p in picks:
             e, label_step = self.index[p]
@@ -99,6 +110,11 @@ class Sampler:
             actions.append(ep.actions[label_step])
         return {"features" if self.features else "frames": np.stack(frames), "future": np.stack(future), "proprio": np.stack(proprio),
                 "plan": np.stack(plan), "tokens": np.stack(tokens), "actions": np.stack(actions)}
+
+
+def lateral_endpoint(action):
+    """y of an action's endpoint in its local frame: r cos(theta) sin(psi)."""
+    return float(action[0] * np.cos(action[1]) * np.sin(action[2]))
 
 
 def plan_of(ep, t, start, latency_s):

@@ -108,6 +108,8 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     p.add_argument("--eval-every", type=int, default=100)
+    p.add_argument("--turn-weight", type=float, default=0.0,
+                   help="draw training labels with weight 1 + W |first endpoint's lateral| / 0.3 m (default 0: uniform)")
     p.add_argument("--encoder-from", metavar="CHECKPOINT",
                    help="start the frame encoder from another run's checkpoint.pt (e.g. h = 1's)")
     p.add_argument("--freeze-encoder", action="store_true",
@@ -133,7 +135,8 @@ def main(argv=None):
     if meta["collided"]:
         print(f"aeroact-train: {len(meta['collided'])} demos ended in a collision and are left out", file=sys.stderr)
     train_eps, val_eps = dataset.split(episodes, args.val_fraction, args.seed)
-    train = dataset.Sampler(train_eps, args.history, args.stride, seed=args.seed, features=args.freeze_encoder)
+    train = dataset.Sampler(train_eps, args.history, args.stride, seed=args.seed, features=args.freeze_encoder,
+                            turn_weight=args.turn_weight)
     val = dataset.Sampler(val_eps, args.history, args.stride, seed=args.seed + 1, features=args.freeze_encoder)
     print(f"aeroact-train: {len(train_eps)} training episodes ({len(train)} samples), {len(val_eps)} validation "
           f"({len(val)}), h = {args.history}, stride {args.stride}", file=sys.stderr)
