@@ -2,8 +2,8 @@
 // reproduce the flown trajectory, a short training run, the TorchScript module in C++ against
 // the Python model, and the served model in the closed loop.
 #include <gtest/gtest.h>
-#include <algorithm>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>

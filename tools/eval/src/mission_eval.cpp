@@ -196,6 +196,9 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   out.consistency_m = consistency_n ? consistency_sum / consistency_n : -1;
   out.result = sim.result();
   out.instruction = episode.instruction, out.target = episode.target;
+  if (episode.task == world::Task::Search)
+    for (const auto& o : episode.scene.objects)
+      if (o.name == episode.target) out.target_position = o.shape.centre;
   out.result.frequency_hz = cell.rate_hz;
   out.result.label = cell.label();
   return out;

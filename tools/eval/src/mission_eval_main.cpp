@@ -1,10 +1,10 @@
 // aeroact-mission-eval: the paper's tables for the flight stack's libraries in batch: tracking
 // and searching over N episodes per cell of (frequency x guidance x latency x compensation).
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
@@ -54,19 +54,16 @@ void write_trace(const std::string& dir, const aeroact::eval::Cell& cell, uint64
        << seed << ".csv";
   std::ofstream out(name.str());
   if (!out) throw std::runtime_error("--trace: cannot write " + name.str());
-  Eigen::Vector3d target = Eigen::Vector3d::Constant(std::nan(""));
-  const auto episode = aeroact::world::Scenario::load(cell.scenario_file).make_episode(seed);
-  for (const auto& o : episode.scene.objects)
-    if (o.name == outcome.target) target = o.shape.centre;
+  const auto& target = outcome.target_position;
   out << "# " << task << " '" << outcome.instruction << "', seed " << seed << ", success " << outcome.result.success
       << ", collided " << outcome.result.collided << "\n";
   out << "t,x,y,z,yaw,vx,vy,vz,target_x,target_y,target_z\n";
   for (const auto& t : ticks) {
     const auto& s = t.truth;
-    const auto r = s.orientation.toRotationMatrix();
     out << t.t << "," << s.position.x() << "," << s.position.y() << "," << s.position.z() << ","
-        << std::atan2(r(1, 0), r(0, 0)) << "," << s.velocity.x() << "," << s.velocity.y() << "," << s.velocity.z()
-        << "," << target.x() << "," << target.y() << "," << target.z() << "\n";
+        << aeroact::trajectory::heading_of(s.orientation.toRotationMatrix()) << "," << s.velocity.x() << ","
+        << s.velocity.y() << "," << s.velocity.z() << "," << target.x() << "," << target.y() << "," << target.z()
+        << "\n";
   }
 }
 
@@ -152,11 +149,12 @@ int main(int argc, char** argv) {
     const size_t total = cells.size() * static_cast<size_t>(episodes);
     const auto start = std::chrono::steady_clock::now();
     size_t done = 0;
+    // --search-target applies to the search scenario's cells (the path cells carry).
+    const std::string search_path = search_target.empty() ? "" : sim::cli::find_data_file(search_file);
     for (const auto& cell : cells) {
       for (int e = 0; e < episodes; ++e) {
         auto o = options;
-        if (!search_target.empty() && cell.scenario_file == sim::cli::find_data_file(search_file))
-          o.target = search_target;
+        if (!search_target.empty() && cell.scenario_file == search_path) o.target = search_target;
         const uint64_t episode_seed = seed + static_cast<uint64_t>(e);
         std::vector<eval::TickSample> ticks;
         if (!trace.empty())

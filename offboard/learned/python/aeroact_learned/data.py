@@ -89,7 +89,9 @@ class Sampler:
     def __len__(self):
         return len(self.index)
 
-    def batch(self, size):
+    def batch(self, size, with_frames=True):
+        """size samples; with_frames False leaves out "frames"/"features" and "future" (the draws,
+        and so every later batch, stay the same)."""
         if self.weights is None:
             picks = self.rng.integers(0, len(self.index), size)
         else:
@@ -101,15 +103,20 @@ class Sampler:
             # The observation is k steps before the label's start (k = 0 .. max latency).
             k = int(self.rng.integers(0, min(self.max_k, label_step) + 1))
             t = label_step - k
-            source = ep.features if self.features else ep.images
-            frames.append(source[history_indices(t, self.history, self.stride)])
-            future.append(source[[min(len(ep) - 1, t + self.stride * (j + 1)) for j in range(self.future)]])
+            if with_frames:
+                source = ep.features if self.features else ep.images
+                frames.append(source[history_indices(t, self.history, self.stride)])
+                future.append(source[[min(len(ep) - 1, t + self.stride * (j + 1)) for j in range(self.future)]])
             proprio.append(ep.proprio[t])
             plan.append(plan_of(ep, t, label_step, k * self.t_data))
             tokens.append(ep.tokens)
             actions.append(ep.actions[label_step])
-        return {"features" if self.features else "frames": np.stack(frames), "future": np.stack(future), "proprio": np.stack(proprio),
-                "plan": np.stack(plan), "tokens": np.stack(tokens), "actions": np.stack(actions)}
+        out = {"proprio": np.stack(proprio), "plan": np.stack(plan), "tokens": np.stack(tokens),
+               "actions": np.stack(actions)}
+        if with_frames:
+            out["features" if self.features else "frames"] = np.stack(frames)
+            out["future"] = np.stack(future)
+        return out
 
 
 def lateral_endpoint(action):

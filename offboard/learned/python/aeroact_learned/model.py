@@ -33,6 +33,13 @@ def _mlp(sizes, last_activation=False):
     return nn.Sequential(*layers)
 
 
+def mean_of_words(embedded: torch.Tensor, tokens: torch.Tensor) -> torch.Tensor:
+    """The instruction as the mean of its words' embeddings (B, MAX_TOKENS, D) -> (B, D), the
+    padding (token id 0) left out."""
+    mask = (tokens > 0).float().unsqueeze(2)
+    return (embedded * mask).sum(1) / mask.sum(1).clamp(min=1.0)
+
+
 class SpatialSoftmax(nn.Module):
     """Each channel's expected image position under a softmax of its activations (keypoints):
     the bearing of a salient object becomes two numbers a linear layer can read."""
@@ -77,9 +84,7 @@ class FrameEncoder(nn.Module):
     def forward(self, images: torch.Tensor, tokens: torch.Tensor) -> torch.Tensor:
         # images: (N, 48, 64, 3) uint8; tokens: (N, MAX_TOKENS), each image's instruction
         x = self.stem(images.permute(0, 3, 1, 2).float() / 255.0 - 0.5)
-        mask = (tokens > 0).float().unsqueeze(2)
-        words = (self.film_words(tokens) * mask).sum(1) / mask.sum(1).clamp(min=1.0)
-        film = self.film(words)
+        film = self.film(mean_of_words(self.film_words(tokens), tokens))
         gamma = film[:, :self.keypoint_count].unsqueeze(2).unsqueeze(3)
         beta = film[:, self.keypoint_count:].unsqueeze(2).unsqueeze(3)
         maps = self.keypoint_maps(x) * (1.0 + gamma) + beta
@@ -151,8 +156,7 @@ class Policy(nn.Module):
         frozen encoder computes those once per frame (of an episode: they depend on its words)."""
         b = f.shape[0]
         vision = self.vision((f + self.slot.unsqueeze(0)).reshape(b, -1))
-        mask = (tokens > 0).float().unsqueeze(2)
-        words = (self.words(tokens) * mask).sum(1) / mask.sum(1).clamp(min=1.0)
+        words = mean_of_words(self.words(tokens), tokens)
         proprio = (proprio - self.proprio_mean) / self.proprio_scale
         plan = (plan - self.plan_mean) / self.plan_scale
         return self.fuse(torch.cat([vision, self.proprio(proprio), self.plan(plan), self.language(words)], dim=1))

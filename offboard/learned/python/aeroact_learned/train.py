@@ -18,6 +18,10 @@ from .export import export
 from .model import Policy, sample, to_cartesian
 
 SIGMA_GRID = (0.0, 0.25, 0.5, 0.75)  # where the service's 4 Euler steps evaluate the field
+# One row of the training curve (loss.csv, train.json's "final", loss.png).
+CURVE_COLUMNS = ("step", "train_action_loss", "train_aux_loss", "val_action_loss", "val_sample_rms",
+                 "val_first_endpoint_rms_x", "val_first_endpoint_rms_y", "val_first_endpoint_mean_rms_y",
+                 "train_probe_loss")
 
 
 def to_tensors(batch):
@@ -26,10 +30,10 @@ def to_tensors(batch):
 
 def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
     """Flow matching: x_sigma = (1 - sigma) x0 + sigma a. The network predicts the clean chunk
-    (velocity (a_hat - x) / (1 - sigma)), trained on |a_hat - a|^2 with the endpoints in Cartesian
-    coordinates (model.to_cartesian) (the velocity loss weighted by
-    (1 - sigma)^2, well conditioned near sigma = 1); plus the consequence term (future frames'
-    features, the targets from the same encoder without gradient)."""
+    (velocity (a_hat - x) / (1 - sigma)), trained on |a_hat - a|^2 (the velocity loss weighted by
+    (1 - sigma)^2, well conditioned near sigma = 1) with the endpoints in Cartesian coordinates
+    (model.to_cartesian) and every element standardised by the label statistics; plus the
+    consequence term (future frames' features, the targets from the same encoder without gradient)."""
     n = b["actions"].shape[0]
     if sigma is None:
         uniform = torch.rand(n, generator=generator)
@@ -125,7 +129,7 @@ def main(argv=None):
     torch.manual_seed(args.seed)
     try:
         episodes, meta = load_all(args.data)
-    except (OSError, KeyError) as e:
+    except OSError as e:
         print(f"aeroact-train: {e}", file=sys.stderr)
         return 3
     if len(episodes) < 2:
@@ -154,7 +158,7 @@ def main(argv=None):
         policy.frame_encoder.requires_grad_(False)
         print("aeroact-train: encoding every frame once (frozen encoder)", file=sys.stderr)
         encode_episodes(policy, train_eps + val_eps)
-    stats = to_tensors(train.batch(min(4096, 4 * len(train))))
+    stats = to_tensors(train.batch(min(4096, 4 * len(train)), with_frames=False))
     policy.set_statistics(stats["proprio"], stats["plan"], to_cartesian(stats["actions"]).reshape(-1, 24, 9))
     del stats
     opt = torch.optim.AdamW([q for q in policy.parameters() if q.requires_grad], lr=args.lr, weight_decay=1e-4)
@@ -209,9 +213,7 @@ def main(argv=None):
 
     with open(os.path.join(args.out, "loss.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
-        w.writerow(["step", "train_action_loss", "train_aux_loss", "val_action_loss", "val_sample_rms",
-                    "val_first_endpoint_rms_x", "val_first_endpoint_rms_y", "val_first_endpoint_mean_rms_y",
-                    "train_probe_loss"])
+        w.writerow(CURVE_COLUMNS)
         w.writerows(curve)
     plot(curve, os.path.join(args.out, "loss.png"), args)
     record = {"command": " ".join(["aeroact-train"] + (argv if argv is not None else sys.argv[1:])),
@@ -219,11 +221,7 @@ def main(argv=None):
               "left_out_collided": list(meta["collided"]),
               "episodes": {"train": [e.name for e in train_eps], "val": [e.name for e in val_eps]},
               "config": policy.config(), "seed": args.seed, "steps": args.steps, "batch": args.batch,
-              "aux_weight": args.aux_weight, "final": dict(zip(["step", "train_action_loss", "train_aux_loss", "val_action_loss",
-                                                                "val_sample_rms", "val_first_endpoint_rms_x",
-                                                                "val_first_endpoint_rms_y",
-                                                                "val_first_endpoint_mean_rms_y",
-                                                                "train_probe_loss"], curve[-1])),
+              "aux_weight": args.aux_weight, "final": dict(zip(CURVE_COLUMNS, curve[-1])),
               "wall_s": time.time() - start}
     torch.save({"state_dict": policy.state_dict(), "config": policy.config(), "record": record},
                os.path.join(args.out, "checkpoint.pt"))
@@ -240,12 +238,14 @@ def plot(curve, path, args):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     c = np.array(curve)
+    col = {name: i for i, name in enumerate(CURVE_COLUMNS)}
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(c[:, 0], c[:, 8], label="train flow loss (fixed samples)")
-    ax.plot(c[:, 0], c[:, 3], label="validation flow loss")
-    ax.plot(c[:, 0], c[:, 4], label="validation 4-step sample RMS")
+    step = c[:, col["step"]]
+    ax.plot(step, c[:, col["train_probe_loss"]], label="train flow loss (fixed samples)")
+    ax.plot(step, c[:, col["val_action_loss"]], label="validation flow loss")
+    ax.plot(step, c[:, col["val_sample_rms"]], label="validation 4-step sample RMS")
     if args.aux_weight > 0:
-        ax.plot(c[:, 0], c[:, 2], label="train consequence loss")
+        ax.plot(step, c[:, col["train_aux_loss"]], label="train consequence loss")
     ax.set_xlabel("step")
     ax.set_yscale("log")
     ax.set_title(f"aeroact-train, h = {args.history}")

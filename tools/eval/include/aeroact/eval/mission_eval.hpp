@@ -5,6 +5,7 @@
 // arrival), and the tracker (hand-off + OM-MPC) flying the simulator on ground-truth state.
 // One episode per (cell, seed); the paper's metrics plus the reference's discontinuity at chunk
 // switches (peak jump in acceleration and jerk).
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -42,7 +43,8 @@ struct EpisodeOutcome {
   int inferences = 0;  // every one: accepted + refused (by the service or the tracker) + still in flight at the end
   int chunks_accepted = 0, chunks_refused = 0, chunks_late = 0;
   std::string first_refusal;
-  std::string instruction, target;  // what the episode flew to
+  std::string instruction, target;                                              // what the episode flew to
+  trajectory::Vec3 target_position = trajectory::Vec3::Constant(std::nan(""));  // search: the target object's centre
 };
 
 // One control tick of a flight, for an observer (the dataset writer): the true state and, on the
