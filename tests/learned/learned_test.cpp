@@ -120,6 +120,8 @@ TEST(Dataset, H5pyReadsWhatTheWriterWroteShapesTypesAndValues) {
         {"obs/yaw", stats_of(r.yaw, "float64", n)},
         {"obs/t", stats_of(r.t, "float64", n)},
         {"obs/perturbed", stats_of(as_doubles(r.perturbed), "uint8", n)},
+        {"obs/target_position", stats_of(r.target_position, "float64", n + ",3")},
+        {"obs/target_image", stats_of(r.target_image, "float64", n + ",3")},
     };
     for (const auto& [key, e] : expect) {
       const auto& line = lines[demo + "/" + key];
@@ -154,6 +156,38 @@ TEST(Dataset, H5pyReadsWhatTheWriterWroteShapesTypesAndValues) {
   // The two tasks, each with its drawn phrasing.
   EXPECT_EQ(c.records[0].task, "search");
   EXPECT_EQ(c.records[1].task, "track");
+}
+
+// The privileged target label (an auxiliary training aid) against a pinhole camera written out
+// here from the defaults (320 x 240, fx = 231, centred, 5 cm ahead of the body, no tilt): the
+// image x of the target is -fx y / x of its body-frame position, over the image's half width.
+TEST(Dataset, TheTargetsImagePositionIsWhereAPinholeCameraSeesIt) {
+  const auto& c = collected();
+  for (const auto& r : c.records) {
+    size_t seen = 0;
+    for (size_t j = 0; j < r.steps(); ++j) {
+      const Eigen::Vector3d p(r.position[3 * j], r.position[3 * j + 1], r.position[3 * j + 2]);
+      const Eigen::Quaterniond q(r.orientation[4 * j], r.orientation[4 * j + 1], r.orientation[4 * j + 2],
+                                 r.orientation[4 * j + 3]);
+      const Eigen::Vector3d target(r.target_position[3 * j], r.target_position[3 * j + 1],
+                                   r.target_position[3 * j + 2]);
+      const Eigen::Vector3d body = q.toRotationMatrix().transpose() * (target - p) - Eigen::Vector3d(0.05, 0, 0.02);
+      const double x = -231.0 * body.y() / body.x() / 160.0, y = -231.0 * body.z() / body.x() / 120.0;
+      const bool inside = body.x() > 0.05 && std::abs(x) <= 1 && std::abs(y) <= 1;
+      const double flag = r.target_image[3 * j];
+      if (std::abs(std::abs(x) - 1) < 1e-3 || std::abs(std::abs(y) - 1) < 1e-3) continue;  // on the edge
+      ASSERT_EQ(flag > 0.5, inside) << r.task << " step " << j << ": image position " << x << ", " << y;
+      if (!inside) continue;
+      ++seen;
+      EXPECT_NEAR(r.target_image[3 * j + 1], x, 1e-6) << r.task << " step " << j;
+      EXPECT_NEAR(r.target_image[3 * j + 2], y, 1e-6) << r.task << " step " << j;
+    }
+    EXPECT_GT(seen, r.steps() / 10) << r.task << ": the target is never in view";
+    if (r.task == "search") {  // a search target stands still, where the outcome says it is
+      const Eigen::Vector3d first(r.target_position[0], r.target_position[1], r.target_position[2]);
+      EXPECT_LT((first - r.outcome.target_position).norm(), 1e-12);
+    }
+  }
 }
 
 // Decoding a step's label from the flown state there reproduces the flown trajectory: segment k
@@ -249,6 +283,15 @@ TEST(Training, ThirtyStepsLowerTheLossAndWriteACheckpoint) {
   // evaluation) falls. Not the validation loss: with two demos the split leaves one episode on
   // each side, of different tasks, whose labels lie outside the other's standardisation.
   EXPECT_LT(rows.back()[probe], 0.8 * rows.front()[probe]) << test::read_file(out / "loss.csv");
+  // The dataset has the target's image position, so the target term is trained and scored.
+  auto column = [&](const char* name) {
+    const auto i = static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+    EXPECT_LT(i, header.size()) << "no " << name << " in loss.csv";
+    return i < header.size() ? rows.back()[i] : std::nan("");
+  };
+  EXPECT_GT(column("train_target_loss"), 0.0);
+  const double accuracy = column("val_target_in_view_accuracy");
+  EXPECT_TRUE(accuracy >= 0.0 && accuracy <= 1.0) << accuracy;
 }
 
 // An untrained policy exported as aeroact-train exports one (the comparisons need no training).

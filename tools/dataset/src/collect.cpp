@@ -89,6 +89,8 @@ EpisodeRecord collect_episode(const config::Config& cfg, const EpisodePlan& plan
     rec.yaw.push_back(trajectory::heading_of(x.orientation.toRotationMatrix()));
     rec.proprioception.insert(rec.proprioception.end(), x.proprioception.begin(), x.proprioception.end());
     rec.perturbed.push_back(s.perturbed ? 1 : 0);
+    for (int i = 0; i < 3; ++i) rec.target_position.push_back(s.target_position[i]);
+    rec.target_image.insert(rec.target_image.end(), {s.target_in_view ? 1.0 : 0.0, s.target_image_x, s.target_image_y});
     for (const auto& a : label_from_flight(rec.flown, s.t, settings.spec, settings.yaw)) {
       const auto v = a.to_vector();
       for (int i = 0; i < 9; ++i) rec.actions.push_back(static_cast<float>(v[i]));
@@ -159,6 +161,8 @@ void write_episode(const File& file, int index, const EpisodeRecord& r) {
     obs.write("yaw", {n}, r.yaw);
     obs.write("proprio", {n, 9}, r.proprioception);
     obs.write("perturbed", {n}, r.perturbed);
+    obs.write("target_position", {n, 3}, r.target_position);
+    obs.write("target_image", {n, 3}, r.target_image);
     const uint64_t p = n ? r.actions.size() / (n * 9) : 0;
     demo.write("actions", {n, p, 9}, r.actions);
   }

@@ -107,6 +107,12 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
     const auto s9 = trajectory::proprioception({truth.p, truth.v, sim.acceleration(), truth.q});
     for (int i = 0; i < 9; ++i) tick_sample.truth.proprioception[i] = s9[i];
     tick_sample.perturbed = t < perturbed_until;
+    tick_sample.target_position = sim.target_position();
+    if (const auto seen = sim.target_projection(); sim::in_view(seen)) {
+      tick_sample.target_in_view = true;
+      tick_sample.target_image_x = 2 * seen.u / sim_settings.camera.width - 1;
+      tick_sample.target_image_y = 2 * seen.v / sim_settings.camera.height - 1;
+    }
     if (renderer && t + 1e-9 >= next_frame) {
       next_frame += 1.0 / sim_settings.camera.rate_hz;
       const auto image = renderer->render(sim.scene(), truth.p, truth.q);

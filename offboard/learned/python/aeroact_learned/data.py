@@ -26,6 +26,9 @@ class Episode:
         self.acceleration = obs["acceleration"][()]
         self.yaw = obs["yaw"][()]
         self.perturbed = obs["perturbed"][()].astype(bool)
+        # The target's image position (in view, x, y), privileged: an auxiliary label only
+        # (datasets written before it have none).
+        self.target_image = obs["target_image"][()].astype(np.float32) if "target_image" in obs else None
         self.actions = group["actions"][()].astype(np.float32)  # (n, p, 9)
         self.tokens = np.array(tokenize(self.instruction), dtype=np.int64)
         n = len(self.proprio)
@@ -78,6 +81,7 @@ class Sampler:
         self.rng = np.random.default_rng(seed)
         # (episode, step) of every usable label.
         self.index = [(e, s) for e, ep in enumerate(episodes) for s in np.nonzero(ep.usable)[0]]
+        self.has_target_image = all(ep.target_image is not None for ep in episodes)
         if not self.index:
             raise ValueError("no usable training sample in these episodes")
         self.weights = None
@@ -96,7 +100,7 @@ class Sampler:
             picks = self.rng.integers(0, len(self.index), size)
         else:
             picks = self.rng.choice(len(self.index), size, p=self.weights)
-        frames, future, proprio, plan, tokens, actions = [], [], [], [], [], []
+        frames, future, proprio, plan, tokens, actions, target_image = [], [], [], [], [], [], []
         for p in picks:
             e, label_step = self.index[p]
             ep = self.episodes[e]
@@ -111,8 +115,12 @@ class Sampler:
             plan.append(plan_of(ep, t, label_step, k * self.t_data))
             tokens.append(ep.tokens)
             actions.append(ep.actions[label_step])
+            if self.has_target_image:
+                target_image.append(ep.target_image[t])  # of the newest frame
         out = {"proprio": np.stack(proprio), "plan": np.stack(plan), "tokens": np.stack(tokens),
                "actions": np.stack(actions)}
+        if self.has_target_image:
+            out["target_image"] = np.stack(target_image)
         if with_frames:
             out["features" if self.features else "frames"] = np.stack(frames)
             out["future"] = np.stack(future)

@@ -80,6 +80,10 @@ class FrameEncoder(nn.Module):
             nn.Conv2d(32, 32, 3, stride=2, padding=1), nn.SiLU(),
         )
         self.out = nn.Linear(2 * keypoints + 32 * 3 * 4, features)
+        # Training only (never at inference): where the instructed object is in this image (in
+        # view logit, x, y in -1 .. 1), read from the features. The dataset's privileged label
+        # teaches the instruction-modulated keypoints to find *that* object (see locate()).
+        self.target_head = _mlp([features, 64, 3])
 
     def forward(self, images: torch.Tensor, tokens: torch.Tensor) -> torch.Tensor:
         # images: (N, 48, 64, 3) uint8; tokens: (N, MAX_TOKENS), each image's instruction
@@ -89,6 +93,10 @@ class FrameEncoder(nn.Module):
         beta = film[:, self.keypoint_count:].unsqueeze(2).unsqueeze(3)
         maps = self.keypoint_maps(x) * (1.0 + gamma) + beta
         return self.out(torch.cat([self.keypoints(maps), self.coarse(x).flatten(1)], dim=1))
+
+    def locate(self, features: torch.Tensor) -> torch.Tensor:
+        """(N, features) -> (N, 3): the instructed object's in-view logit and image x, y."""
+        return self.target_head(features)
 
 
 class Policy(nn.Module):
@@ -144,10 +152,13 @@ class Policy(nn.Module):
     @torch.jit.export
     def encode(self, frames: torch.Tensor, proprio: torch.Tensor, plan: torch.Tensor,
                tokens: torch.Tensor) -> torch.Tensor:
+        return self.encode_features(self.encode_frames(frames, tokens), proprio, plan, tokens)
+
+    def encode_frames(self, frames: torch.Tensor, tokens: torch.Tensor) -> torch.Tensor:
+        """(B, h, 48, 64, 3) frames, (B, MAX_TOKENS) -> (B, h, frame_features)."""
         b = frames.shape[0]
-        f = self.frame_encoder(frames.reshape(b * self.history, 48, 64, 3),
-                               tokens.repeat_interleave(self.history, dim=0)).reshape(b, self.history, -1)
-        return self.encode_features(f, proprio, plan, tokens)
+        return self.frame_encoder(frames.reshape(b * self.history, 48, 64, 3),
+                                  tokens.repeat_interleave(self.history, dim=0)).reshape(b, self.history, -1)
 
     @torch.jit.export
     def encode_features(self, f: torch.Tensor, proprio: torch.Tensor, plan: torch.Tensor,

@@ -21,19 +21,22 @@ SIGMA_GRID = (0.0, 0.25, 0.5, 0.75)  # where the service's 4 Euler steps evaluat
 # One row of the training curve (loss.csv, train.json's "final", loss.png).
 CURVE_COLUMNS = ("step", "train_action_loss", "train_aux_loss", "val_action_loss", "val_sample_rms",
                  "val_first_endpoint_rms_x", "val_first_endpoint_rms_y", "val_first_endpoint_mean_rms_y",
-                 "train_probe_loss")
+                 "train_probe_loss", "train_target_loss", "val_target_loss", "val_target_in_view_accuracy",
+                 "val_target_image_rms")
 
 
 def to_tensors(batch):
     return {k: torch.from_numpy(v) for k, v in batch.items()}
 
 
-def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
+def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None, target_weight=0.0):
     """Flow matching: x_sigma = (1 - sigma) x0 + sigma a. The network predicts the clean chunk
     (velocity (a_hat - x) / (1 - sigma)), trained on |a_hat - a|^2 (the velocity loss weighted by
     (1 - sigma)^2, well conditioned near sigma = 1) with the endpoints in Cartesian coordinates
     (model.to_cartesian) and every element standardised by the label statistics; plus the
-    consequence term (future frames' features, the targets from the same encoder without gradient)."""
+    consequence term (future frames' features, the targets from the same encoder without gradient)
+    and the target term (target_loss on the newest frame's features; not for a frozen encoder).
+    Returns (action loss, consequence loss, target loss)."""
     n = b["actions"].shape[0]
     if sigma is None:
         uniform = torch.rand(n, generator=generator)
@@ -43,7 +46,11 @@ def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
         noise = torch.randn(b["actions"].shape, generator=generator)
     a = b["actions"]
     x = (1 - sigma)[:, None, None] * noise + sigma[:, None, None] * a
-    context = encode(policy, b)
+    f = b["features"] if "features" in b else policy.encode_frames(b["frames"], b["tokens"])
+    context = policy.encode_features(f, b["proprio"], b["plan"], b["tokens"])
+    target_term = torch.zeros(())
+    if target_weight > 0 and "features" not in b and "target_image" in b:
+        target_term = target_loss(policy.frame_encoder.locate(f[:, -1]), b["target_image"])
     target = (to_cartesian(a) - policy.label_mean) / policy.label_scale
     action_loss = ((policy.denoise_standardised(context, x, sigma) - target) ** 2).mean()
     aux = torch.zeros(())
@@ -56,7 +63,24 @@ def flow_loss(policy, b, generator, aux_weight, sigma=None, noise=None):
                 words = b["tokens"].repeat_interleave(fut.shape[1], dim=0)
                 target = policy.frame_encoder(fut.reshape(-1, 48, 64, 3), words).reshape(fut.shape[0], fut.shape[1], -1)
         aux = ((policy.consequences(context, a) - target) ** 2).mean()
-    return action_loss, aux
+    return action_loss, aux, target_term
+
+
+def target_loss(predicted, label):
+    """Where the instructed object is in the image: logistic loss on in view, squared error of
+    its image position over the frames that show it. label (N, 3): in view 0 / 1, x, y."""
+    seen = label[:, 0]
+    in_view = torch.nn.functional.binary_cross_entropy_with_logits(predicted[:, 0], seen)
+    position = (((predicted[:, 1:] - label[:, 1:]) ** 2).sum(1) * seen).sum() / seen.sum().clamp(min=1.0)
+    return in_view + position
+
+
+def target_scores(predicted, label):
+    """In-view accuracy and the image position's RMS error (frames that show it)."""
+    seen = label[:, 0] > 0.5
+    accuracy = float(((predicted[:, 0] > 0) == seen).float().mean())
+    rms = float((((predicted[seen, 1:] - label[seen, 1:]) ** 2).sum(1).mean()).sqrt()) if seen.any() else float("nan")
+    return accuracy, rms
 
 
 def load_all(paths):
@@ -112,6 +136,9 @@ def main(argv=None):
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     p.add_argument("--eval-every", type=int, default=100)
+    p.add_argument("--target-weight", type=float, default=1.0,
+                   help="weight of the target term: the frame encoder learns where the instructed object is "
+                        "in the image from the dataset's privileged obs/target_image (default 1; 0 off)")
     p.add_argument("--turn-weight", type=float, default=0.0,
                    help="draw training labels with weight 1 + W |first endpoint's lateral| / 0.3 m (default 0: uniform)")
     p.add_argument("--encoder-from", metavar="CHECKPOINT",
@@ -142,6 +169,13 @@ def main(argv=None):
     train = dataset.Sampler(train_eps, args.history, args.stride, seed=args.seed, features=args.freeze_encoder,
                             turn_weight=args.turn_weight)
     val = dataset.Sampler(val_eps, args.history, args.stride, seed=args.seed + 1, features=args.freeze_encoder)
+    target_weight = args.target_weight
+    if target_weight > 0 and args.freeze_encoder:
+        target_weight = 0.0  # the frozen encoder learnt it already
+    elif target_weight > 0 and not (train.has_target_image and val.has_target_image):
+        print("aeroact-train: the data has no obs/target_image (written before it was recorded): "
+              "training without the target term", file=sys.stderr)
+        target_weight = 0.0
     print(f"aeroact-train: {len(train_eps)} training episodes ({len(train)} samples), {len(val_eps)} validation "
           f"({len(val)}), h = {args.history}, stride {args.stride}", file=sys.stderr)
 
@@ -182,8 +216,8 @@ def main(argv=None):
     for step in range(1, args.steps + 1):
         policy.train()
         b = to_tensors(train.batch(args.batch))
-        action_loss, aux = flow_loss(policy, b, gen, args.aux_weight)
-        loss = action_loss + args.aux_weight * aux
+        action_loss, aux, target_term = flow_loss(policy, b, gen, args.aux_weight, target_weight=target_weight)
+        loss = action_loss + args.aux_weight * aux + target_weight * target_term
         opt.zero_grad()
         loss.backward()
         torch.nn.utils.clip_grad_norm_(policy.parameters(), 1.0)
@@ -192,8 +226,13 @@ def main(argv=None):
         if step % args.eval_every == 0 or step == args.steps or step == 1:
             policy.eval()
             with torch.no_grad():
-                vl, _ = flow_loss(policy, val_batch, None, 0.0, val_sigma, val_noise)
-                probe, _ = flow_loss(policy, probe_batch, None, 0.0, probe_sigma, probe_noise)
+                vl, _, vt = flow_loss(policy, val_batch, None, 0.0, val_sigma, val_noise, target_weight)
+                probe, _, _ = flow_loss(policy, probe_batch, None, 0.0, probe_sigma, probe_noise)
+                t_acc, t_rms = float("nan"), float("nan")
+                if target_weight > 0:
+                    t_acc, t_rms = target_scores(
+                        policy.frame_encoder.locate(policy.encode_frames(val_batch["frames"], val_batch["tokens"])[:, -1]),
+                        val_batch["target_image"])
                 ctx = encode(policy, val_batch)
                 chunk = sample(policy, ctx, val_noise)
                 rms = float(((chunk - val_batch["actions"]) ** 2).mean().sqrt())
@@ -204,10 +243,12 @@ def main(argv=None):
                 # predictable part (a sample also carries the label's own spread).
                 mean = policy.denoise_cartesian(ctx, val_noise, torch.zeros(256))[:, 0, 1]
                 mean_y = float(((mean - to_cartesian(val_batch["actions"])[:, 0, 1]) ** 2).mean().sqrt())
-            curve.append((step, float(action_loss), float(aux), float(vl), rms, rms_x, rms_y, mean_y, float(probe)))
+            curve.append((step, float(action_loss), float(aux), float(vl), rms, rms_x, rms_y, mean_y, float(probe),
+                          float(target_term), float(vt), t_acc, t_rms))
             wall = time.time() - start
             print(f"\rstep {step}/{args.steps}  loss {float(action_loss):.4f}  aux {float(aux):.4f}  "
-                  f"val {float(vl):.4f}  val sample rms {rms:.3f} (first endpoint x {rms_x:.3f} y {rms_y:.3f} m, mean y {mean_y:.3f})  {wall:.0f} s, about "
+                  f"val {float(vl):.4f}  val sample rms {rms:.3f} (first endpoint x {rms_x:.3f} y {rms_y:.3f} m, mean y {mean_y:.3f})  "
+                  f"target in view {t_acc:.2f} image rms {t_rms:.3f}  {wall:.0f} s, about "
                   f"{wall / step * (args.steps - step):.0f} s left   ", end="", file=sys.stderr, flush=True)
     print("", file=sys.stderr)
 
@@ -221,7 +262,8 @@ def main(argv=None):
               "left_out_collided": list(meta["collided"]),
               "episodes": {"train": [e.name for e in train_eps], "val": [e.name for e in val_eps]},
               "config": policy.config(), "seed": args.seed, "steps": args.steps, "batch": args.batch,
-              "aux_weight": args.aux_weight, "final": dict(zip(CURVE_COLUMNS, curve[-1])),
+              "aux_weight": args.aux_weight, "target_weight": target_weight,
+              "final": dict(zip(CURVE_COLUMNS, curve[-1])),
               "wall_s": time.time() - start}
     torch.save({"state_dict": policy.state_dict(), "config": policy.config(), "record": record},
                os.path.join(args.out, "checkpoint.pt"))
@@ -246,6 +288,8 @@ def plot(curve, path, args):
     ax.plot(step, c[:, col["val_sample_rms"]], label="validation 4-step sample RMS")
     if args.aux_weight > 0:
         ax.plot(step, c[:, col["train_aux_loss"]], label="train consequence loss")
+    if not np.isnan(c[:, col["val_target_image_rms"]]).all():
+        ax.plot(step, c[:, col["val_target_loss"]], label="validation target loss")
     ax.set_xlabel("step")
     ax.set_yscale("log")
     ax.set_title(f"aeroact-train, h = {args.history}")

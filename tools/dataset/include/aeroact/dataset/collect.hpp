@@ -51,8 +51,11 @@ struct EpisodeRecord {
   std::vector<double> position, velocity, acceleration, orientation, yaw,
       proprioception;              // n x 3, 3, 3, 4 (w x y z), 1, 9
   std::vector<uint8_t> perturbed;  // a perturbed chunk was flown at this step
-  std::vector<float> actions;      // n x p x 9 labels
-  std::vector<FlownTick> flown;    // the whole flight at the control rate
+  // Privileged, for auxiliary losses only: the target's world position (n x 3) and its image
+  // position (n x 3: in view 0 / 1, x, y in -1 .. 1; 0, 0 when out of view).
+  std::vector<double> target_position, target_image;
+  std::vector<float> actions;    // n x p x 9 labels
+  std::vector<FlownTick> flown;  // the whole flight at the control rate
   size_t steps() const { return t.size(); }
 };
 

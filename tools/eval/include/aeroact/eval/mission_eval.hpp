@@ -55,6 +55,12 @@ struct TickSample {
   observation::VehicleState truth;                  // world p, v, a, orientation; proprioception filled
   std::shared_ptr<const observation::Frame> frame;  // null on ticks without one
   bool perturbed = false;                           // a perturbed chunk (FlightOptions::chunk_noise) is being flown
+  // The task's target (the search object, the tracked target) now, and where the camera sees it:
+  // its centre in the frustum (the metrics' v(t)) and its image position, -1 .. 1 from the
+  // image's left / top edge to its right / bottom one (privileged: a training aid, never an input).
+  trajectory::Vec3 target_position = trajectory::Vec3::Zero();
+  bool target_in_view = false;
+  double target_image_x = 0, target_image_y = 0;
 };
 
 // What an episode flies with besides its cell. The defaults are the grid's: the privileged
