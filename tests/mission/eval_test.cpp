@@ -1,12 +1,15 @@
 // The batch evaluation: a fixed seed reproduces the same per-episode numbers in a fresh process
 // (the CLI run twice), the summary's means equal the episodes' own figures, and the libraries
-// fly a search episode to the object without collision.
+// fly a search episode to the object without collision, also after a model has flown its start
+// (DAgger's hand-over).
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/eval/mission_eval.hpp"
+#include "aeroact/inference/engine.hpp"
+#include "aeroact/model/builtin.hpp"
 #include "aeroact/process/child_process.hpp"
 #include "support/test_files.hpp"
 
@@ -71,6 +74,36 @@ TEST(MissionEval, TheLibrariesFlyASearchEpisodeToTheObject) {
   EXPECT_LT(o.result.final_distance, 2.0);
   EXPECT_EQ(o.chunks_refused, 0) << o.first_refusal;
   EXPECT_GT(o.chunks_accepted, 40);
+}
+
+// DAgger's hand-over: a model that only hovers flies the first 6 s, then the expert takes over
+// and still reaches the object; the ticks are flagged until the expert's first chunk is flown.
+TEST(MissionEval, TheExpertTakesOverFromAModelAndStillFindsTheObject) {
+  eval::Cell cell;
+  cell.scenario_file = AEROACT_SCENARIOS "/search_yellow_mat.yaml";
+  cell.rate_hz = 2;
+  cell.latency_s = 0.184;
+  const auto cfg = config::Config::defaults();
+  const auto settings = inference::InferenceSettings::from_config(cfg);
+  model::HoverModel hover(settings.spec(), settings.yaw);
+  eval::FlightOptions options;
+  options.model = &hover;
+  options.expert_from_s = 6;
+  trajectory::Vec3 start = trajectory::Vec3::Constant(std::nan("")), at_hand_over = start;
+  double last_flagged = -1, first_unflagged = -1;
+  options.on_tick = [&](const eval::TickSample& s) {
+    if (std::isnan(start.x())) start = s.truth.position;
+    if (s.t <= 6.0) at_hand_over = s.truth.position;
+    if (s.perturbed) last_flagged = s.t;
+    if (!s.perturbed && first_unflagged < 0) first_unflagged = s.t;
+  };
+  const auto o = eval::run_episode(cfg, cell, 1, options);
+  EXPECT_LT((at_hand_over - start).norm(), 0.3) << "the hover model flew";
+  EXPECT_NEAR(last_flagged, 6.0 + 0.5 + 0.184, 0.02);  // a period and the latency after the hand-over
+  EXPECT_GT(first_unflagged, last_flagged);
+  EXPECT_TRUE(o.result.success) << "final distance " << o.result.final_distance;
+  EXPECT_FALSE(o.result.collided);
+  EXPECT_EQ(o.chunks_refused, 0) << o.first_refusal;
 }
 
 }  // namespace

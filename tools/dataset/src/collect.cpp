@@ -50,6 +50,10 @@ EpisodeRecord collect_episode(const config::Config& cfg, const EpisodePlan& plan
   options.chunk_noise = plan.chunk_noise;
   options.chunk_noise_std = plan.chunk_noise_std;
   options.noise_seed = plan.seed;
+  if (settings.model && plan.expert_from_s >= 0) {
+    options.model = settings.model;
+    options.expert_from_s = plan.expert_from_s;
+  }
   std::vector<eval::TickSample> steps;
   double previous_yaw = 0;
   options.on_tick = [&](const eval::TickSample& s) {
@@ -140,6 +144,7 @@ void write_episode(const File& file, int index, const EpisodeRecord& r) {
     demo.attr("latency_s", r.plan.latency_s);
     demo.attr("chunk_noise", r.plan.chunk_noise);
     demo.attr("chunk_noise_std", r.plan.chunk_noise_std);
+    demo.attr("expert_from_s", r.plan.expert_from_s);
     demo.attr("start_offset", std::vector<double>{r.plan.start_offset.x(), r.plan.start_offset.y(),
                                                   r.plan.start_offset.z(), r.plan.start_yaw_offset});
     const auto& res = r.outcome.result;

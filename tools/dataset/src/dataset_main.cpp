@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <set>
 
@@ -11,6 +12,8 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/dataset/collect.hpp"
 #include "aeroact/dataset/plan.hpp"
+#include "aeroact/inference/engine.hpp"
+#include "aeroact/learned/learned_model.hpp"
 #include "aeroact/sim/data_files.hpp"
 #include "aeroact/trajectory/settings.hpp"
 
@@ -39,6 +42,10 @@ options:
                          evaluation's unseen object); "" none
   --noise P              probability a chunk is flown with noise (default 0.3)
   --noise-std X          per action element (default 0.1)
+  --dagger CHECKPOINT    DAgger: this learned policy (aeroact-train's policy.pt) flies each
+                         episode until a drawn time, then the expert takes over; only the
+                         expert's steps are labelled (the steps before are flagged perturbed)
+  --hand-over-max S      the hand-over time is drawn in [0, S] s (default 12)
   --resume               keep the complete episodes FILE has, collect the rest
   --force                overwrite FILE
 )";
@@ -72,6 +79,10 @@ int main(int argc, char** argv) {
       plans.chunk_noise = args.number();
     else if (a == "--noise-std")
       plans.chunk_noise_std = args.number();
+    else if (a == "--dagger")
+      plans.dagger_checkpoint = args.value();
+    else if (a == "--hand-over-max")
+      plans.hand_over_max_s = args.number();
     else if (a == "--resume")
       resume = true;
     else if (a == "--force")
@@ -87,6 +98,7 @@ int main(int argc, char** argv) {
     if (t != "search" && t != "track") args.usage_error("--tasks: '" + t + "' is not search | track");
   if (!(plans.chunk_noise >= 0 && plans.chunk_noise <= 1)) args.usage_error("--noise must be in [0, 1]");
   if (resume && force) args.usage_error("--resume and --force exclude each other");
+  if (!(plans.hand_over_max_s >= 0)) args.usage_error("--hand-over-max must be at least 0");
   try {
     const auto cfg = args.load();
     plans.search_scenario = sim::cli::find_data_file(plans.search_scenario);
@@ -95,6 +107,16 @@ int main(int argc, char** argv) {
     const auto traj = trajectory::TrajectorySettings::from_config(cfg);
     settings.spec = traj.spec;
     settings.yaw = traj.yaw;
+    std::unique_ptr<learned::LearnedModel> dagger;
+    if (!plans.dagger_checkpoint.empty()) {
+      learned::LearnedSettings ls;
+      ls.checkpoint = plans.dagger_checkpoint;
+      const auto history = inference::InferenceSettings::from_config(cfg).history;
+      ls.service_frames = history.frames, ls.service_stride = history.stride;
+      dagger = std::make_unique<learned::LearnedModel>(ls);
+      settings.model = dagger.get();
+      std::cerr << "aeroact-dataset: DAgger with " << dagger->info().id << "\n";
+    }
     const bool exists = std::filesystem::exists(out);
     if (exists && !resume && !force) {
       std::cerr << "aeroact-dataset: " << out << " exists (--resume to continue it, --force to overwrite)\n";

@@ -49,6 +49,8 @@ EpisodePlan plan_episode(const PlanSettings& s, const config::Config&, int k) {
   plan.start_offset = trajectory::Vec3(0.5 * unit(rng), 0.5 * unit(rng), 0.2 * unit(rng));
   plan.start_yaw_offset = 0.3 * unit(rng);
   plan.chunk_noise = s.chunk_noise, plan.chunk_noise_std = s.chunk_noise_std;
+  // Drawn last: the draws above stay those of a dataset without DAgger.
+  if (!s.dagger_checkpoint.empty()) plan.expert_from_s = s.hand_over_max_s * 0.5 * (1 + unit(rng));
   return plan;
 }
 
@@ -58,7 +60,10 @@ std::string plan_json(const PlanSettings& s) {
   for (size_t i = 0; i < s.tasks.size(); ++i) j << (i ? ", " : "") << "\"" << s.tasks[i] << "\"";
   j << "], \"search_scenario\": \"" << s.search_scenario << "\", \"track_scenario\": \"" << s.track_scenario
     << "\", \"hold_out\": \"" << s.hold_out << "\", \"chunk_noise\": " << s.chunk_noise
-    << ", \"chunk_noise_std\": " << s.chunk_noise_std << "}";
+    << ", \"chunk_noise_std\": " << s.chunk_noise_std;
+  if (!s.dagger_checkpoint.empty())
+    j << ", \"dagger_checkpoint\": \"" << s.dagger_checkpoint << "\", \"hand_over_max_s\": " << s.hand_over_max_s;
+  j << "}";
   return j.str();
 }
 
@@ -82,7 +87,8 @@ void Summary::print(std::ostream& out, int kept) const {
   out << std::fixed << std::setprecision(2);
   out << "episodes collected " << episodes << " (kept from before " << kept << "): " << successes << " succeeded, "
       << collisions << " collided, " << refused_chunks << " chunks refused\n";
-  out << "steps " << steps << " (frames; " << perturbed << " flown with noise), flight " << flight_s / 3600.0 << " h\n";
+  out << "steps " << steps << " (frames; " << perturbed << " flown with noise or by the DAgger policy), flight "
+      << flight_s / 3600.0 << " h\n";
   static const char* names[] = {"r", "theta", "psi", "v_end.x", "v_end.y", "v_end.z", "a_end.x", "a_end.y", "a_end.z"};
   if (action_rows > 0) {
     out << "action labels (mean +- std over " << action_rows << " actions):";

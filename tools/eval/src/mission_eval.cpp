@@ -4,6 +4,7 @@
 #include <deque>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <random>
 #include <sstream>
@@ -71,6 +72,9 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
   model::ActionModel& model = options.model ? *options.model : expert;
   time::SimClock clock;
   inference::InferenceEngine engine(inference_settings, model, clock);
+  const bool hand_over = options.model && options.expert_from_s >= 0;
+  std::optional<inference::InferenceEngine> expert_engine;
+  if (hand_over) expert_engine.emplace(inference_settings, expert, clock);
   std::mt19937_64 rng(seed * 7919 + 17);
   std::mt19937_64 noise_rng(options.noise_seed * 104729 + seed);
   std::normal_distribution<double> noise(0.0, options.chunk_noise_std);
@@ -106,7 +110,9 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
     tick_sample.truth.acceleration = sim.acceleration(), tick_sample.truth.orientation = truth.q;
     const auto s9 = trajectory::proprioception({truth.p, truth.v, sim.acceleration(), truth.q});
     for (int i = 0; i < 9; ++i) tick_sample.truth.proprioception[i] = s9[i];
-    tick_sample.perturbed = t < perturbed_until;
+    // The model's last chunk is flown until the expert's first one arrives (a period and the
+    // latency after the hand-over).
+    tick_sample.perturbed = t < perturbed_until || (hand_over && t < options.expert_from_s + period + cell.latency_s);
     tick_sample.target_position = sim.target_position();
     if (const auto seen = sim.target_projection(); sim::in_view(seen)) {
       tick_sample.target_in_view = true;
@@ -151,7 +157,7 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
                       expert::EpisodeTruth{episode.scenario, episode.seed, sim.episode_time()});
       memory.fill(job);
       clock.set(o.t_obs_ns);
-      auto r = engine.run(job, rng);
+      auto r = (hand_over && t + 1e-9 >= options.expert_from_s ? *expert_engine : engine).run(job, rng);
       ++out.inferences;
       if (auto* chunk = std::get_if<inference::ChunkResult>(&r)) {
         chunk->sequence = ++sequence;

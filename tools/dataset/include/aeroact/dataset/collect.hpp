@@ -31,6 +31,9 @@ struct EpisodePlan {
   trajectory::Vec3 start_offset = trajectory::Vec3::Zero();
   double start_yaw_offset = 0;
   double chunk_noise = 0.3, chunk_noise_std = 0.1;
+  // DAgger (CollectSettings::model set): the model flies until this episode time, then the expert
+  // takes over; the steps before (perturbed) give no label, the expert's recovery does.
+  double expert_from_s = -1;
 };
 
 struct FlownTick {
@@ -62,7 +65,8 @@ struct EpisodeRecord {
 struct CollectSettings {
   int downsample = 5;
   trajectory::ChunkSpec spec;
-  trajectory::YawRule yaw;  // the decoder's (trajectory.yaw_rule)
+  trajectory::YawRule yaw;              // the decoder's (trajectory.yaw_rule)
+  model::ActionModel* model = nullptr;  // DAgger: what flies before EpisodePlan::expert_from_s
 };
 
 // The label of the step at time t0: the chunk whose chained decoding from the flown state at t0

@@ -18,6 +18,10 @@ struct PlanSettings {
   std::string track_scenario = "deploy/scenarios/track_corridor.yaml";
   std::string hold_out = "green crate";
   double chunk_noise = 0.3, chunk_noise_std = 0.1;
+  // DAgger: a learned policy (aeroact-train's policy.pt) flies each episode until a time drawn
+  // in [0, hand_over_max_s], then the expert takes over ("" the expert flies throughout).
+  std::string dagger_checkpoint;
+  double hand_over_max_s = 12;
 };
 
 // The phrasings an instruction is drawn from ({} is the object's name).

@@ -54,7 +54,9 @@ struct TickSample {
   double t = 0;                                     // episode time
   observation::VehicleState truth;                  // world p, v, a, orientation; proprioception filled
   std::shared_ptr<const observation::Frame> frame;  // null on ticks without one
-  bool perturbed = false;                           // a perturbed chunk (FlightOptions::chunk_noise) is being flown
+  // A chunk not the expert's own is being flown: a perturbed one (FlightOptions::chunk_noise), or
+  // the model's before the expert takes over (FlightOptions::expert_from_s).
+  bool perturbed = false;
   // The task's target (the search object, the tracked target) now, and where the camera sees it:
   // its centre in the frustum (the metrics' v(t)) and its image position, -1 .. 1 from the
   // image's left / top edge to its right / bottom one (privileged: a training aid, never an input).
@@ -76,6 +78,9 @@ struct FlightOptions {
   // of chunk_noise_std per action element added (the expert then recovers from where it ends).
   double chunk_noise = 0, chunk_noise_std = 0.1;
   uint64_t noise_seed = 0;
+  // With a model: the expert takes over from it at this episode time (negative: never). DAgger's
+  // data: the expert's recoveries from the states the model's own flight leads to.
+  double expert_from_s = -1;
   std::function<void(const TickSample&)> on_tick;
 };
 
