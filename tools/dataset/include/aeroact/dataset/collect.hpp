@@ -81,7 +81,8 @@ EpisodeRecord collect_episode(const config::Config& cfg, const EpisodePlan& plan
 // robomimic's layout: /data (attrs total, env_args JSON, the format's constants) with one group
 // per episode, data/demo_<k>: attrs num_samples and the episode's metadata, obs/<key> per step
 // (camera_jpeg vlen uint8, camera_rgb N x H x W x 3 uint8, position, velocity, acceleration,
-// orientation (w x y z), yaw, proprio, t, perturbed) and actions N x p x 9 (float32).
+// orientation (w x y z), yaw, proprio, t, perturbed, and the privileged target_position /
+// target_image) and actions N x p x 9 (float32).
 // A demo is written under a temporary name and renamed when complete, so an interrupted run
 // leaves no half episode behind (resume deletes any).
 void write_episode(const File& file, int index, const EpisodeRecord& record);
