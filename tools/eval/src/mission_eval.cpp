@@ -113,11 +113,13 @@ EpisodeOutcome run_episode(const config::Config& base, const Cell& cell, uint64_
     // The model's last chunk is flown until the expert's first one arrives (a period and the
     // latency after the hand-over).
     tick_sample.perturbed = t < perturbed_until || (hand_over && t < options.expert_from_s + period + cell.latency_s);
-    tick_sample.target_position = sim.target_position();
-    if (const auto seen = sim.target_projection(); sim::in_view(seen)) {
-      tick_sample.target_in_view = true;
-      tick_sample.target_image_x = 2 * seen.u / sim_settings.camera.width - 1;
-      tick_sample.target_image_y = 2 * seen.v / sim_settings.camera.height - 1;
+    if (options.on_tick) {  // only an observer reads where the target is (the grid has none)
+      tick_sample.target_position = sim.target_position();
+      if (const auto seen = sim.target_projection(); sim::in_view(seen)) {
+        tick_sample.target_in_view = true;
+        tick_sample.target_image_x = 2 * seen.u / sim_settings.camera.width - 1;
+        tick_sample.target_image_y = 2 * seen.v / sim_settings.camera.height - 1;
+      }
     }
     if (renderer && t + 1e-9 >= next_frame) {
       next_frame += 1.0 / sim_settings.camera.rate_hz;
