@@ -83,7 +83,7 @@ target_link_libraries(aeroact_inference_node PUBLIC aeroact_inference aeroact_tr
 # production program: no simulator code (tests/offboard checks it with ldd and nm).
 add_library(aeroact_inference_service STATIC inference/src/service.cpp)
 target_link_libraries(aeroact_inference_service PUBLIC aeroact_inference_node aeroact_cli
-  PRIVATE aeroact_runner aeroact_worker_client aeroact_learned aeroact_config aeroact_warnings)
+  PRIVATE aeroact_runner aeroact_worker_client aeroact_learned aeroact_learned_settings aeroact_config aeroact_warnings)
 add_executable(aeroact-inference inference/src/inference_main.cpp)
 target_link_libraries(aeroact-inference PRIVATE aeroact_inference_service aeroact_warnings)
 
@@ -117,6 +117,11 @@ target_include_directories(aeroact_learned_features PUBLIC learned/include)
 target_link_libraries(aeroact_learned_features PUBLIC aeroact_observation PRIVATE aeroact_trajectory aeroact_warnings)
 add_library(aeroact_learned STATIC learned/src/learned_model.cpp)
 target_link_libraries(aeroact_learned PUBLIC aeroact_model aeroact_learned_features PRIVATE torch aeroact_warnings)
+# Its settings from the config (inference.model.learned, inference.history): the service and the
+# tools that load a model read them through one function.
+add_library(aeroact_learned_settings STATIC learned/src/settings.cpp)
+target_link_libraries(aeroact_learned_settings PUBLIC aeroact_learned_features aeroact_config
+  PRIVATE aeroact_inference aeroact_warnings)
 file(GLOB AEROACT_LEARNED_PY CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/learned/python/aeroact_learned/*.py)
 set(AEROACT_LEARNED_PY_OUT)
 foreach(py ${AEROACT_LEARNED_PY})

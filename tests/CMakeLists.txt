@@ -300,5 +300,5 @@ target_link_libraries(learned_tests PRIVATE aeroact_dataset aeroact_learned aero
   aeroact_trajectory_config aeroact_test_support aeroact_warnings)
 target_compile_definitions(learned_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   AEROACT_BUILD_DIR="${CMAKE_BINARY_DIR}" AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
-add_dependencies(learned_tests aeroact_learned_python aeroact_worker_python)
+add_dependencies(learned_tests aeroact_learned_python aeroact_worker_python aeroact-dataset)
 gtest_discover_tests(learned_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)

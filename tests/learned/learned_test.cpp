@@ -248,6 +248,48 @@ TEST(Dataset, AnInterruptedEpisodeIsNotKept) {
             static_cast<int64_t>(c.records[0].steps() + c.records[1].steps()));
 }
 
+// aeroact-dataset records the configuration it flew with (--set) and refuses to --resume a
+// file with other settings (the episodes would mix two experts); with the same ones it goes on.
+TEST(Dataset, AResumeWithOtherSettingsIsRefusedAndWithTheSameItContinues) {
+  const auto dir = test::temp_dir("dataset-resume");
+  const auto file = dir / "demos.h5";
+  const std::vector<std::string> base = {kBuild + "/tools/dataset/aeroact-dataset",
+                                         "--out",
+                                         file.string(),
+                                         "--tasks",
+                                         "track",
+                                         "--track-scenario",
+                                         short_scenario(dir, "track_corridor.yaml", 9).string(),
+                                         "--noise",
+                                         "0",
+                                         "--seed",
+                                         "11"};
+  auto with = [&](std::vector<std::string> extra) {
+    auto argv = base;
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return argv;
+  };
+  const std::string standoff = "expert.search_standoff=1.0";
+  ASSERT_EQ(run(with({"--episodes", "1", "--set", standoff}), dir / "first.log"), 0)
+      << test::read_file(dir / "first.log");
+  auto demos = [&] {
+    dataset::File f(file.string(), dataset::File::Mode::ReadOnly);
+    return f.open_group("data").children();
+  };
+  {
+    dataset::File f(file.string(), dataset::File::Mode::ReadOnly);
+    EXPECT_NE(f.open_group("data").attr_string("env_args").find("\"set\": [\"" + standoff + "\"]"), std::string::npos)
+        << f.open_group("data").attr_string("env_args");
+  }
+  EXPECT_EQ(run(with({"--episodes", "2", "--resume"}), dir / "other.log"), 3);
+  EXPECT_NE(test::read_file(dir / "other.log").find("collected with other settings"), std::string::npos)
+      << test::read_file(dir / "other.log");
+  EXPECT_EQ(demos(), (std::vector<std::string>{"demo_0"}));
+  ASSERT_EQ(run(with({"--episodes", "2", "--resume", "--set", standoff}), dir / "same.log"), 0)
+      << test::read_file(dir / "same.log");
+  EXPECT_EQ(demos(), (std::vector<std::string>{"demo_0", "demo_1"}));
+}
+
 TEST(Training, ThirtyStepsLowerTheLossAndWriteACheckpoint) {
   const auto& c = collected();
   const auto out = c.dir / "trained";

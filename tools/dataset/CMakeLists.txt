@@ -12,6 +12,6 @@ target_link_libraries(aeroact_dataset PUBLIC aeroact_hdf5 aeroact_mission_eval a
   PRIVATE aeroact_world aeroact_config aeroact_warnings)
 
 add_executable(aeroact-dataset src/dataset_main.cpp)
-target_link_libraries(aeroact-dataset PRIVATE aeroact_dataset aeroact_learned aeroact_inference aeroact_cli
+target_link_libraries(aeroact-dataset PRIVATE aeroact_dataset aeroact_learned aeroact_learned_settings aeroact_cli
   aeroact_config aeroact_trajectory_config aeroact_sim aeroact_warnings)
 target_compile_definitions(aeroact-dataset PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

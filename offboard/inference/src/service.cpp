@@ -4,7 +4,7 @@
 
 #include "aeroact/config/checked.hpp"
 #include "aeroact/inference/node.hpp"
-#include "aeroact/learned/learned_model.hpp"
+#include "aeroact/learned/settings.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/runner/runner.hpp"
 #include "aeroact/trajectory/settings.hpp"
@@ -41,20 +41,15 @@ void register_production_models(model::ModelRegistry& registry) {
                  }
                  return model;
                });
-  registry.add(
-      "learned", "the learned policy, a TorchScript export of aeroact-train (inference.model.learned)",
-      [](const model::ModelSite& site) -> std::unique_ptr<model::ActionModel> {
-        const auto& cfg = site.cfg;
-        learned::LearnedSettings ls;
-        ls.checkpoint = cfg.get<std::string>("inference.model.learned.checkpoint");
-        ls.threads =
-            static_cast<int>(config::get_number(cfg, "inference.model.learned.threads", config::Bound::Positive));
-        const auto history = InferenceSettings::from_config(cfg).history;
-        ls.service_frames = history.frames, ls.service_stride = history.stride;
-        auto model = std::make_unique<learned::LearnedModel>(ls);
-        std::cout << "aeroact-inference: learned model " << model->info().id << " from " << ls.checkpoint << std::endl;
-        return model;
-      });
+  registry.add("learned", "the learned policy, a TorchScript export of aeroact-train (inference.model.learned)",
+               [](const model::ModelSite& site) -> std::unique_ptr<model::ActionModel> {
+                 const auto& cfg = site.cfg;
+                 const auto ls = learned::settings_of(cfg);
+                 auto model = std::make_unique<learned::LearnedModel>(ls);
+                 std::cout << "aeroact-inference: learned model " << model->info().id << " from " << ls.checkpoint
+                           << std::endl;
+                 return model;
+               });
 }
 
 int run_service(const ServiceVariant& variant, int argc, char** argv) {

@@ -12,8 +12,7 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/dataset/collect.hpp"
 #include "aeroact/dataset/plan.hpp"
-#include "aeroact/inference/engine.hpp"
-#include "aeroact/learned/learned_model.hpp"
+#include "aeroact/learned/settings.hpp"
 #include "aeroact/sim/data_files.hpp"
 #include "aeroact/trajectory/settings.hpp"
 
@@ -99,6 +98,8 @@ int main(int argc, char** argv) {
   if (!(plans.chunk_noise >= 0 && plans.chunk_noise <= 1)) args.usage_error("--noise must be in [0, 1]");
   if (resume && force) args.usage_error("--resume and --force exclude each other");
   if (!(plans.hand_over_max_s >= 0)) args.usage_error("--hand-over-max must be at least 0");
+  plans.config_file = args.config_file();
+  plans.config_sets = args.user_sets();
   try {
     const auto cfg = args.load();
     plans.search_scenario = sim::cli::find_data_file(plans.search_scenario);
@@ -109,10 +110,8 @@ int main(int argc, char** argv) {
     settings.yaw = traj.yaw;
     std::unique_ptr<learned::LearnedModel> dagger;
     if (!plans.dagger_checkpoint.empty()) {
-      learned::LearnedSettings ls;
+      auto ls = learned::settings_of(cfg);
       ls.checkpoint = plans.dagger_checkpoint;
-      const auto history = inference::InferenceSettings::from_config(cfg).history;
-      ls.service_frames = history.frames, ls.service_stride = history.stride;
       dagger = std::make_unique<learned::LearnedModel>(ls);
       settings.model = dagger.get();
       std::cerr << "aeroact-dataset: DAgger with " << dagger->info().id << "\n";

@@ -9,8 +9,7 @@
 #include "aeroact/cli/args.hpp"
 #include "aeroact/config/config.hpp"
 #include "aeroact/eval/mission_eval.hpp"
-#include "aeroact/inference/engine.hpp"
-#include "aeroact/learned/learned_model.hpp"
+#include "aeroact/learned/settings.hpp"
 #include "aeroact/sim/data_files.hpp"
 #include "aeroact/world/scenario.hpp"
 
@@ -136,10 +135,8 @@ int main(int argc, char** argv) {
     std::unique_ptr<learned::LearnedModel> learned;
     eval::FlightOptions options;
     if (!checkpoint.empty()) {
-      learned::LearnedSettings ls;
+      auto ls = learned::settings_of(cfg);
       ls.checkpoint = checkpoint;
-      const auto history = inference::InferenceSettings::from_config(cfg).history;
-      ls.service_frames = history.frames, ls.service_stride = history.stride;
       learned = std::make_unique<learned::LearnedModel>(ls);
       options.model = learned.get();
       options.camera = true;

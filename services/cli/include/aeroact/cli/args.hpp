@@ -54,7 +54,7 @@ class Args {
       if (a == "--config")
         config_file_ = value();
       else if (a == "--set")
-        sets_.push_back(value());
+        sets_.push_back(value()), user_sets_.push_back(sets_.back());
       else if (a == "--implementation")
         sets_.push_back("transport.implementation=" + value());
       else if (a == "--domain")
@@ -104,6 +104,10 @@ class Args {
     return cfg;
   }
   const std::string& program() const { return program_; }
+  // What the user gave over the defaults: the --config file ("" none) and the --set assignments
+  // in order (not the DDS flags): a tool that writes data records them with it.
+  const std::string& config_file() const { return config_file_; }
+  const std::vector<std::string>& user_sets() const { return user_sets_; }
 
  private:
   std::string program_, usage_;
@@ -112,7 +116,7 @@ class Args {
   int i_ = 0;
   std::string config_file_;
   bool print_config_ = false;
-  std::vector<std::string> sets_;
+  std::vector<std::string> sets_, user_sets_;
 };
 
 }  // namespace aeroact::cli

@@ -22,6 +22,10 @@ struct PlanSettings {
   // in [0, hand_over_max_s], then the expert takes over ("" the expert flies throughout).
   std::string dagger_checkpoint;
   double hand_over_max_s = 12;
+  // The configuration over the defaults that the episodes were flown with (--config, --set):
+  // recorded so that --resume refuses a file made with other settings.
+  std::string config_file;
+  std::vector<std::string> config_sets;
 };
 
 // The phrasings an instruction is drawn from ({} is the object's name).
