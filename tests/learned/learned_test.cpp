@@ -336,6 +336,26 @@ TEST(Training, ThirtyStepsLowerTheLossAndWriteACheckpoint) {
   EXPECT_TRUE(accuracy >= 0.0 && accuracy <= 1.0) << accuracy;
 }
 
+// --task-balance: with the search demo three times over, uniform draws give search its share of
+// the usable labels (~3/4); balanced, each task half.
+TEST(Training, TaskBalanceDrawsEachTaskAsOften) {
+  const auto& c = collected();
+  const auto log = c.dir / "draws.txt";
+  ASSERT_EQ(run({AEROACT_PYTHON_EXE, kSource + "/tests/learned/reference.py", "draws", c.file.string(), "20000"}, log,
+                python_env()),
+            0)
+      << test::read_file(log);
+  std::map<std::string, double> v;
+  std::istringstream in(test::read_file(log));
+  for (std::string key; in >> key;) in >> v[key];
+  ASSERT_GT(v["usable_search"], 0) << test::read_file(log);
+  ASSERT_GT(v["usable_track"], 0) << test::read_file(log);
+  const double share = v["usable_search"] / (v["usable_search"] + v["usable_track"]);
+  EXPECT_GT(share, 0.6);  // the fixture is unbalanced, or the test shows nothing
+  EXPECT_NEAR(v["uniform"], share, 0.02) << test::read_file(log);
+  EXPECT_NEAR(v["balanced"], 0.5, 0.02) << test::read_file(log);
+}
+
 // An untrained policy exported as aeroact-train exports one (the comparisons need no training).
 fs::path fresh_policy(int history) {
   const auto dir = test::temp_dir("learned-policy");

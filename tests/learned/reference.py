@@ -5,6 +5,9 @@ text for the C++ test to compare with.
   reference.py model POLICY.pt OUT.txt  seeded inputs and the module's velocity and VJP on them,
                                         plus features.py's plan features and tokens
   reference.py export OUT.pt HISTORY    an untrained policy (seeded), exported as aeroact-train does
+  reference.py draws FILE.h5 N          the training sampler's share of search labels in N draws
+                                        over the search demos taken three times and the others
+                                        once, uniform and with task_balance, and the usable counts
 """
 import sys
 
@@ -82,9 +85,23 @@ def export_fresh(out, history):
     export(Policy(history=history), out)
 
 
+def draws(path, n):
+    from aeroact_learned import data
+    episodes, _ = data.load(path)
+    episodes = [e for e in episodes for _ in range(3 if e.task == "search" else 1)]
+    for name, balance in (("uniform", False), ("balanced", True)):
+        sampler = data.Sampler(episodes, 1, 3, seed=4, task_balance=balance)
+        tasks = [sampler.episodes[sampler.index[p][0]].task for p in sampler.picks(n)]
+        print(f"{name} {sum(t == 'search' for t in tasks) / n:.6f}")
+    for task in ("search", "track"):
+        print(f"usable_{task} {sum(int(e.usable.sum()) for e in episodes if e.task == task)}")
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "dataset":
         dataset(sys.argv[2])
+    elif sys.argv[1] == "draws":
+        draws(sys.argv[2], int(sys.argv[3]))
     elif sys.argv[1] == "export":
         export_fresh(sys.argv[2], int(sys.argv[3]))
     else:

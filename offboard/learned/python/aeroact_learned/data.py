@@ -67,12 +67,14 @@ def split(episodes, val_fraction, seed):
 
 class Sampler:
     def __init__(self, episodes, history, stride, future_frames=8, max_latency_steps=8, seed=0, t_data=0.1,
-                 features=False, turn_weight=0.0):
+                 features=False, turn_weight=0.0, task_balance=False):
         """features: batches carry the frames' encoder features (Episode.features, set by the
         trainer for a frozen encoder) under "features" instead of the images under "frames".
         turn_weight: a label is drawn with weight 1 + turn_weight * |lateral endpoint of its first
         action| / 0.3 m, so the few steps that decide where to turn (a search's first chunks, a
-        recovery) are not drowned by the many that fly straight on or hover."""
+        recovery) are not drowned by the many that fly straight on or hover.
+        task_balance: each task's labels together are drawn as often as every other task's (files
+        of search-only DAgger episodes would otherwise crowd out the tracking steps)."""
         self.episodes = episodes
         self.features = features
         self.history, self.stride, self.future = history, stride, future_frames
@@ -85,21 +87,31 @@ class Sampler:
         if not self.index:
             raise ValueError("no usable training sample in these episodes")
         self.weights = None
+        w = np.ones(len(self.index))
         if turn_weight > 0:
-            w = np.array([1.0 + turn_weight * abs(lateral_endpoint(episodes[e].actions[s][0])) / 0.3
-                          for e, s in self.index])
+            w *= np.array([1.0 + turn_weight * abs(lateral_endpoint(episodes[e].actions[s][0])) / 0.3
+                           for e, s in self.index])
+        if task_balance:
+            tasks = np.array([episodes[e].task for e, _ in self.index])
+            for task in np.unique(tasks):
+                mine = tasks == task
+                w[mine] /= w[mine].sum()
+        if turn_weight > 0 or task_balance:
             self.weights = w / w.sum()
 
     def __len__(self):
         return len(self.index)
 
+    def picks(self, size):
+        """size draws of self.index positions (uniform, or by the weights)."""
+        if self.weights is None:
+            return self.rng.integers(0, len(self.index), size)
+        return self.rng.choice(len(self.index), size, p=self.weights)
+
     def batch(self, size, with_frames=True):
         """size samples; with_frames False leaves out "frames"/"features" and "future" (the draws,
         and so every later batch, stay the same)."""
-        if self.weights is None:
-            picks = self.rng.integers(0, len(self.index), size)
-        else:
-            picks = self.rng.choice(len(self.index), size, p=self.weights)
+        picks = self.picks(size)
         frames, future, proprio, plan, tokens, actions, target_image = [], [], [], [], [], [], []
         for p in picks:
             e, label_step = self.index[p]

@@ -141,6 +141,9 @@ def main(argv=None):
                         "in the image from the dataset's privileged obs/target_image (default 1; 0 off)")
     p.add_argument("--turn-weight", type=float, default=0.0,
                    help="draw training labels with weight 1 + W |first endpoint's lateral| / 0.3 m (default 0: uniform)")
+    p.add_argument("--task-balance", action="store_true",
+                   help="draw as many labels of each task (search, track) whatever the files hold "
+                        "(default: every usable label equally often)")
     p.add_argument("--encoder-from", metavar="CHECKPOINT",
                    help="start the frame encoder from another run's checkpoint.pt (e.g. h = 1's)")
     p.add_argument("--freeze-encoder", action="store_true",
@@ -167,7 +170,7 @@ def main(argv=None):
         print(f"aeroact-train: {len(meta['collided'])} demos ended in a collision and are left out", file=sys.stderr)
     train_eps, val_eps = dataset.split(episodes, args.val_fraction, args.seed)
     train = dataset.Sampler(train_eps, args.history, args.stride, seed=args.seed, features=args.freeze_encoder,
-                            turn_weight=args.turn_weight)
+                            turn_weight=args.turn_weight, task_balance=args.task_balance)
     val = dataset.Sampler(val_eps, args.history, args.stride, seed=args.seed + 1, features=args.freeze_encoder)
     target_weight = args.target_weight
     if target_weight > 0 and args.freeze_encoder:
