@@ -120,7 +120,7 @@ target_link_libraries(aeroact_learned PUBLIC aeroact_model aeroact_learned_featu
 # Its settings from the config (inference.model.learned, inference.history): the service and the
 # tools that load a model read them through one function.
 add_library(aeroact_learned_settings STATIC learned/src/settings.cpp)
-target_link_libraries(aeroact_learned_settings PUBLIC aeroact_learned_features aeroact_config
+target_link_libraries(aeroact_learned_settings PUBLIC aeroact_model aeroact_learned_features aeroact_config
   PRIVATE aeroact_inference aeroact_warnings)
 file(GLOB AEROACT_LEARNED_PY CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/learned/python/aeroact_learned/*.py)
 set(AEROACT_LEARNED_PY_OUT)

@@ -1,4 +1,5 @@
 add_subdirectory(log)
+add_subdirectory(json)
 add_subdirectory(config)
 add_subdirectory(cli)
 add_subdirectory(messages)

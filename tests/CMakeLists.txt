@@ -78,7 +78,8 @@ gtest_discover_tests(chunk_cli_tests DISCOVERY_TIMEOUT 60)
 add_executable(sim_tests sim/dynamics_test.cpp sim/flight_controller_test.cpp sim/sensors_test.cpp
   sim/contact_metrics_test.cpp sim/renderer_test.cpp sim/scenario_batch_test.cpp)
 target_link_libraries(sim_tests PRIVATE aeroact_sim aeroact_sim_render aeroact_config aeroact_test_support aeroact_warnings)
-target_compile_definitions(sim_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(sim_tests PRIVATE AEROACT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  AEROACT_PYTHON_EXE="${AEROACT_WORKER_PYTHON}")
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(sim_process_tests sim/sim_process_test.cpp)

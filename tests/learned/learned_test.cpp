@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -288,6 +289,33 @@ TEST(Dataset, AResumeWithOtherSettingsIsRefusedAndWithTheSameItContinues) {
   ASSERT_EQ(run(with({"--episodes", "2", "--resume", "--set", standoff}), dir / "same.log"), 0)
       << test::read_file(dir / "same.log");
   EXPECT_EQ(demos(), (std::vector<std::string>{"demo_0", "demo_1"}));
+}
+
+// env_args is JSON that Python's json reads back to the very settings text, whatever it holds
+// (a --set value may carry quotes, backslashes or a newline).
+TEST(Dataset, TheEnvArgsAreJsonThatKeepTheSettingsText) {
+  dataset::PlanSettings s;
+  s.config_file = "my \"lab\" \\ config.yaml";
+  s.config_sets = {"expert.search_standoff=1.0", "mission.note=\"two\nlines\tand a \x01\""};
+  s.dagger_checkpoint = "runs/h9 \u00e9/policy.pt";
+  const auto dir = test::temp_dir("dataset-env-args");
+  std::ofstream(dir / "env_args.json") << dataset::plan_json(s);
+  const auto log = dir / "decoded.txt";
+  ASSERT_EQ(run({AEROACT_PYTHON_EXE, "-c",
+                 "import json,sys; d=json.load(open(sys.argv[1],encoding='utf-8')); "
+                 "print('\\n'.join([d['config'], *d['set'], d['dagger_checkpoint'], str(d['seed'])]).encode().hex())",
+                 (dir / "env_args.json").string()},
+                log),
+            0)
+      << test::read_file(log) << test::read_file(dir / "env_args.json");
+  std::string expect;
+  for (const auto& part :
+       {s.config_file, s.config_sets[0], s.config_sets[1], s.dagger_checkpoint, std::to_string(s.seed)})
+    expect += (expect.empty() ? "" : "\n") + part;
+  std::string hex;
+  char b[3];
+  for (unsigned char c : expect) std::snprintf(b, sizeof b, "%02x", c), hex += b;
+  EXPECT_EQ(test::read_file(log), hex + "\n");
 }
 
 TEST(Training, ThirtyStepsLowerTheLossAndWriteACheckpoint) {

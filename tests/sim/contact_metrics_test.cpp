@@ -2,9 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 
 #include "aeroact/sim/metrics.hpp"
 #include "support/sim_episodes.hpp"
+#include "support/test_files.hpp"
 
 namespace {
 
@@ -274,4 +278,37 @@ TEST(Scoring, AHardFloorImpactBetweenTicksIsACollision) {
   EXPECT_TRUE(r.ended_early);
   EXPECT_FALSE(r.success);
   EXPECT_NEAR(r.end_time_s, events.collision_t, 1e-9);
+}
+
+// Every byte of a free-text column survives the JSON results file, read back by Python's json
+// (an independent parser): quotes, backslashes, control characters, UTF-8.
+TEST(Metrics, TheJsonResultsKeepEveryCharacterOfALabel) {
+  std::string label;
+  for (int c = 0; c < 0x80; ++c) label += static_cast<char>(c);
+  label += "\xc3\xa9 \xe2\x86\x92 end";  // é →
+  EpisodeResult e;
+  e.scenario = "scenario \"one\"\n";
+  e.label = label;
+  const auto dir = aeroact::test::temp_dir("metrics-json");
+  {
+    std::ofstream out(dir / "results.json");
+    write_json(out, {e}, aggregate({e}));
+  }
+  // The label and scenario as Python decodes them, in hex, one per line.
+  const std::string script =
+      "import json,sys; d=json.load(open(sys.argv[1],encoding='utf-8')); e=d['episodes'][0]; "
+      "print(e['label'].encode('utf-8').hex()); print(e['scenario'].encode('utf-8').hex()); "
+      "print(d['tables'][0]['label'].encode('utf-8').hex())";
+  const auto cmd = std::string(AEROACT_PYTHON_EXE) + " -c \"" + script + "\" " + (dir / "results.json").string() +
+                   " > " + (dir / "decoded.txt").string();
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "Python's json refused the file:\n"
+                                         << aeroact::test::read_file(dir / "results.json");
+  auto hex = [](const std::string& s) {
+    std::string h;
+    char b[3];
+    for (unsigned char c : s) std::snprintf(b, sizeof b, "%02x", c), h += b;
+    return h;
+  };
+  EXPECT_EQ(aeroact::test::read_file(dir / "decoded.txt"),
+            hex(label) + "\n" + hex(e.scenario) + "\n" + hex(label) + "\n");
 }

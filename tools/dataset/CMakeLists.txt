@@ -9,7 +9,7 @@ target_link_libraries(aeroact_hdf5 PRIVATE ${HDF5_C_LIBRARIES} aeroact_warnings)
 add_library(aeroact_dataset STATIC src/collect.cpp src/plan.cpp)
 target_include_directories(aeroact_dataset PUBLIC include)
 target_link_libraries(aeroact_dataset PUBLIC aeroact_hdf5 aeroact_mission_eval aeroact_trajectory
-  PRIVATE aeroact_world aeroact_config aeroact_warnings)
+  PRIVATE aeroact_world aeroact_config aeroact_json aeroact_warnings)
 
 add_executable(aeroact-dataset src/dataset_main.cpp)
 target_link_libraries(aeroact-dataset PRIVATE aeroact_dataset aeroact_learned aeroact_learned_settings aeroact_cli

@@ -5,7 +5,7 @@ add_library(aeroact_sim STATIC src/vehicle.cpp src/flight_controller.cpp src/cam
   src/sensors.cpp src/metrics.cpp src/simulator.cpp src/pilot.cpp src/wire.cpp src/batch.cpp src/fleet.cpp)
 target_include_directories(aeroact_sim PUBLIC include)
 target_link_libraries(aeroact_sim PUBLIC aeroact_world aeroact_trajectory aeroact_control aeroact_control_config aeroact_messages aeroact_time
-  PRIVATE aeroact_config yaml-cpp aeroact_warnings)
+  PRIVATE aeroact_config aeroact_json yaml-cpp aeroact_warnings)
 
 # Closed-loop tracking runs (tracker + simulator, batch): for tests and aeroact-bench-tracker.
 add_library(aeroact_sim_tracking STATIC src/tracking_run.cpp)

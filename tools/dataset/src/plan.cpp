@@ -5,6 +5,7 @@
 #include <random>
 #include <sstream>
 
+#include "aeroact/json/json.hpp"
 #include "aeroact/world/scenario.hpp"
 
 namespace aeroact::dataset {
@@ -54,32 +55,21 @@ EpisodePlan plan_episode(const PlanSettings& s, const config::Config&, int k) {
   return plan;
 }
 
-namespace {
-// A JSON string literal (the values are paths, names and KEY=VALUE assignments).
-std::string quoted(const std::string& text) {
-  std::string q = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q + "\"";
-}
-}  // namespace
-
 std::string plan_json(const PlanSettings& s) {
   std::ostringstream j;
   j << "{\"generator\": \"aeroact-dataset\", \"seed\": " << s.seed << ", \"tasks\": [";
-  for (size_t i = 0; i < s.tasks.size(); ++i) j << (i ? ", " : "") << quoted(s.tasks[i]);
-  j << "], \"search_scenario\": " << quoted(s.search_scenario) << ", \"track_scenario\": " << quoted(s.track_scenario)
-    << ", \"hold_out\": " << quoted(s.hold_out) << ", \"chunk_noise\": " << s.chunk_noise
-    << ", \"chunk_noise_std\": " << s.chunk_noise_std;
+  for (size_t i = 0; i < s.tasks.size(); ++i) j << (i ? ", " : "") << json::quoted(s.tasks[i]);
+  j << "], \"search_scenario\": " << json::quoted(s.search_scenario)
+    << ", \"track_scenario\": " << json::quoted(s.track_scenario) << ", \"hold_out\": " << json::quoted(s.hold_out)
+    << ", \"chunk_noise\": " << s.chunk_noise << ", \"chunk_noise_std\": " << s.chunk_noise_std;
   if (!s.dagger_checkpoint.empty())
-    j << ", \"dagger_checkpoint\": " << quoted(s.dagger_checkpoint) << ", \"hand_over_max_s\": " << s.hand_over_max_s;
+    j << ", \"dagger_checkpoint\": " << json::quoted(s.dagger_checkpoint)
+      << ", \"hand_over_max_s\": " << s.hand_over_max_s;
   // Only when given: the env_args of files made with the defaults stay as they were.
-  if (!s.config_file.empty()) j << ", \"config\": " << quoted(s.config_file);
+  if (!s.config_file.empty()) j << ", \"config\": " << json::quoted(s.config_file);
   if (!s.config_sets.empty()) {
     j << ", \"set\": [";
-    for (size_t i = 0; i < s.config_sets.size(); ++i) j << (i ? ", " : "") << quoted(s.config_sets[i]);
+    for (size_t i = 0; i < s.config_sets.size(); ++i) j << (i ? ", " : "") << json::quoted(s.config_sets[i]);
     j << "]";
   }
   j << "}";

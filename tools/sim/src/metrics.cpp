@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "aeroact/config/config.hpp"
+#include "aeroact/json/json.hpp"
 
 namespace aeroact::sim {
 
@@ -131,27 +132,16 @@ void write_csv(std::ostream& out, const std::vector<EpisodeResult>& results) {
         << e.ended_early << ',' << e.end_time_s << '\n';
 }
 
-namespace {
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out + "\"";
-}
-}  // namespace
-
 void write_json(std::ostream& out, const std::vector<EpisodeResult>& results, const std::vector<TableRow>& rows) {
   out << std::setprecision(10) << "{\n  \"episodes\": [\n";
   for (size_t i = 0; i < results.size(); ++i) {
     const auto& e = results[i];
-    out << "    {\"scenario\": " << quoted(e.scenario) << ", \"task\": \"" << to_string(e.task)
-        << "\", \"seed\": " << e.seed << ", \"frequency_hz\": " << e.frequency_hz << ", \"label\": " << quoted(e.label)
-        << ", \"steps\": " << e.steps << ", \"final_distance\": " << e.final_distance
-        << ", \"min_distance\": " << e.min_distance << ", \"in_view_rate\": " << e.in_view_rate
-        << ", \"centered_rate\": " << e.centered_rate << ", \"view_success\": " << (e.view_success ? "true" : "false")
+    out << "    {\"scenario\": " << json::quoted(e.scenario) << ", \"task\": \"" << to_string(e.task)
+        << "\", \"seed\": " << e.seed << ", \"frequency_hz\": " << e.frequency_hz
+        << ", \"label\": " << json::quoted(e.label) << ", \"steps\": " << e.steps
+        << ", \"final_distance\": " << e.final_distance << ", \"min_distance\": " << e.min_distance
+        << ", \"in_view_rate\": " << e.in_view_rate << ", \"centered_rate\": " << e.centered_rate
+        << ", \"view_success\": " << (e.view_success ? "true" : "false")
         << ", \"collided\": " << (e.collided ? "true" : "false") << ", \"reached\": " << (e.reached ? "true" : "false")
         << ", \"success\": " << (e.success ? "true" : "false")
         << ", \"ended_early\": " << (e.ended_early ? "true" : "false") << ", \"end_time_s\": " << e.end_time_s << "}"
@@ -161,7 +151,7 @@ void write_json(std::ostream& out, const std::vector<EpisodeResult>& results, co
   for (size_t i = 0; i < rows.size(); ++i) {
     const auto& r = rows[i];
     out << "    {\"task\": \"" << to_string(r.task) << "\", \"frequency_hz\": " << r.frequency_hz
-        << ", \"label\": " << quoted(r.label) << ", \"episodes\": " << r.episodes
+        << ", \"label\": " << json::quoted(r.label) << ", \"episodes\": " << r.episodes
         << ", \"view_success\": " << r.view_success << ", \"in_view\": " << r.in_view
         << ", \"centered\": " << r.centered << ", \"success\": " << r.success << ", \"collision\": " << r.collision
         << ", \"final_distance\": " << r.final_distance << "}" << (i + 1 < rows.size() ? "," : "") << "\n";

@@ -1,0 +1,3 @@
+# Header only: the JSON string escaping our result and dataset writers share.
+add_library(aeroact_json INTERFACE)
+target_include_directories(aeroact_json INTERFACE include)
