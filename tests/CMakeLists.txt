@@ -193,7 +193,7 @@ add_dependencies(launch_tests aeroact-mocap-natnet aeroact-mocap-vrpn aeroact-fc
 gtest_discover_tests(launch_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 
 add_executable(mission_eval_tests mission/eval_test.cpp)
-target_link_libraries(mission_eval_tests PRIVATE aeroact_mission_eval aeroact_model aeroact_inference aeroact_process
+target_link_libraries(mission_eval_tests PRIVATE aeroact_mission_eval aeroact_model aeroact_inference aeroact_world aeroact_process
   aeroact_config aeroact_test_support aeroact_warnings)
 target_compile_definitions(mission_eval_tests PRIVATE AEROACT_SCENARIOS="${CMAKE_SOURCE_DIR}/deploy/scenarios"
   AEROACT_EVAL_BIN="$<TARGET_FILE:aeroact-mission-eval>")

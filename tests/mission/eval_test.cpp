@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/eval/mission_eval.hpp"
 #include "aeroact/inference/engine.hpp"
 #include "aeroact/model/builtin.hpp"
 #include "aeroact/process/child_process.hpp"
+#include "aeroact/world/scenario.hpp"
 #include "support/test_files.hpp"
 
 namespace {
@@ -33,6 +35,42 @@ TEST(MissionEval, AFixedSeedReproducesTheSameNumbersInAFreshProcess) {
   EXPECT_EQ(csv[0], csv[1]);
   const auto table = test::read_file(dir / "run0.log");
   EXPECT_NE(table.find("rtc, 0.184 s, comp | 2 Hz | 1 |"), std::string::npos) << table;
+}
+
+// --trace writes where the task's target is at each tick: a tracked target along its path (the
+// scenario's own, drawn for the seed), seen by the camera while the expert keeps it in view.
+TEST(MissionEval, ATrackingTraceFollowsTheTargetAlongItsPath) {
+  const fs::path dir = test::temp_dir("mission_eval_trace");
+  process::ChildProcess p(
+      {AEROACT_EVAL_BIN, "--episodes", "1", "--seed", "4", "--rates", "2", "--guidance", "rtc", "--latency", "0.184",
+       "--compensation", "on", "--tasks", "track", "--trace", (dir / "trace").string()},
+      {}, (dir / "eval.log").string());
+  ASSERT_EQ(p.wait(std::chrono::seconds(60)).value_or(-1), 0) << test::read_file(dir / "eval.log");
+  const auto episode = world::Scenario::load(std::string(AEROACT_SCENARIOS) + "/track_corridor.yaml").make_episode(4);
+  std::istringstream in(test::read_file(dir / "trace" / "track-2hz-rtc-seed4.csv"));
+  std::string line;
+  std::getline(in, line);  // the episode's comment
+  std::getline(in, line);
+  ASSERT_EQ(line, "t,x,y,z,yaw,vx,vy,vz,target_x,target_y,target_z,target_in_view,target_image_x,target_image_y");
+  int rows = 0, in_view = 0;
+  double moved = 0;
+  for (; std::getline(in, line); ++rows) {
+    std::vector<double> v;
+    std::istringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
+    ASSERT_EQ(v.size(), 14u) << line;
+    const Eigen::Vector3d target(v[8], v[9], v[10]);
+    EXPECT_LT((target - episode.target_position(v[0])).norm(), 1e-5) << "t = " << v[0];
+    moved = std::max(moved, (target - episode.target_position(0)).norm());
+    if (v[11] == 1) {
+      ++in_view;
+      EXPECT_LE(std::abs(v[12]), 1.0);
+      EXPECT_LE(std::abs(v[13]), 1.0);
+    }
+  }
+  EXPECT_GT(rows, 100);
+  EXPECT_GT(moved, 2.0);              // the target does move
+  EXPECT_GT(in_view, rows * 8 / 10);  // and the expert keeps it in view
 }
 
 TEST(MissionEval, SummaryMeansAreTheEpisodesMeans) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <sstream>
 
@@ -37,8 +38,10 @@ options:
                          the camera is rendered and the model sees the strided history
   --search-target NAME   search for this object of the scene instead (the unseen-object table)
   --csv FILE             per-episode results
-  --trace DIR            each episode's flight (10 Hz: t, position, yaw, velocity, the search
-                         target's position) as DIR/<task>-<rate>hz-<guidance>-seed<N>.csv
+  --trace DIR            each episode's flight (10 Hz: t, position, yaw, velocity, the task's
+                         target then -- the search object, the tracked target where it has
+                         moved -- and whether the camera sees it, where in the image: -1..1)
+                         as DIR/<task>-<rate>hz-<guidance>-seed<N>.csv
   --markdown FILE        the tables (also printed)
 )";
 const char* kExitCodes = "\nexit codes: 0 done, 2 usage, 3 configuration/scenario error\n";
@@ -53,16 +56,18 @@ void write_trace(const std::string& dir, const aeroact::eval::Cell& cell, uint64
        << seed << ".csv";
   std::ofstream out(name.str());
   if (!out) throw std::runtime_error("--trace: cannot write " + name.str());
-  const auto& target = outcome.target_position;
   out << "# " << task << " '" << outcome.instruction << "', seed " << seed << ", success " << outcome.result.success
       << ", collided " << outcome.result.collided << "\n";
-  out << "t,x,y,z,yaw,vx,vy,vz,target_x,target_y,target_z\n";
+  out << "t,x,y,z,yaw,vx,vy,vz,target_x,target_y,target_z,target_in_view,target_image_x,target_image_y\n";
+  out << std::setprecision(9);
   for (const auto& t : ticks) {
     const auto& s = t.truth;
+    // The target where it is at this tick (a tracked one moves), not where the episode began.
+    const auto& target = t.target_position;
     out << t.t << "," << s.position.x() << "," << s.position.y() << "," << s.position.z() << ","
         << aeroact::trajectory::heading_of(s.orientation.toRotationMatrix()) << "," << s.velocity.x() << ","
-        << s.velocity.y() << "," << s.velocity.z() << "," << target.x() << "," << target.y() << "," << target.z()
-        << "\n";
+        << s.velocity.y() << "," << s.velocity.z() << "," << target.x() << "," << target.y() << "," << target.z() << ","
+        << t.target_in_view << "," << t.target_image_x << "," << t.target_image_y << "\n";
   }
 }
 
