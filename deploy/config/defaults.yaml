@@ -348,6 +348,10 @@ inference:
     height: 240
     max_future_s: 0.5            # capture stamps this far ahead of our clock are refused
     max_age_s: 1.0               # frames older than this on arrival are refused (stale)
+    # The camera's rate at most: pixel buffers for the frames the history keeps at this rate are
+    # made ready at start (each ~1 ms of page faults on a small VM, paid once; a faster camera
+    # still works, its extra buffers cost that while the history first fills).
+    rate_hz: 30
   state_tolerance_s: 0.1         # the state snapshot used must be this close to the newest frame
   sampler:
     steps: 4                     # Euler steps (sigma 0 = noise -> 1 = data; offboard/sampler/.../flow.hpp)

@@ -1,7 +1,10 @@
-// The strided history: slot times, start-up padding, gaps, refusals with reasons; JPEG decoding.
+// The strided history: slot times, start-up padding, gaps, refusals with reasons; JPEG decoding;
+// its pool of pixel buffers.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "aeroact/observation/history.hpp"
 
@@ -105,6 +108,84 @@ TEST(History, DecodesJpegToRgb) {
   EXPECT_FALSE(f.jpeg.empty());
   EXPECT_NE(h.push(now + 100 * kMs, "jpeg", jpeg_of(160, 120, 1), now + 100 * kMs).find("size 160x120"),
             std::string::npos);
+}
+
+// A camera-like frame (smooth random colours), different for each k.
+std::vector<uint8_t> textured_jpeg(int k) {
+  cv::RNG rng(static_cast<uint64_t>(k) + 1);
+  cv::Mat coarse(24, 32, CV_8UC3), img;
+  rng.fill(coarse, cv::RNG::UNIFORM, 0, 256);
+  cv::resize(coarse, img, cv::Size(320, 240), 0, 0, cv::INTER_LINEAR);
+  std::vector<uint8_t> out;
+  cv::imencode(".jpg", img, out);
+  return out;
+}
+
+// What OpenCV alone makes of a JPEG, in RGB: the independent decode the history must match.
+std::vector<uint8_t> reference_rgb(const std::vector<uint8_t>& jpeg) {
+  cv::Mat rgb;
+  cv::cvtColor(cv::imdecode(jpeg, cv::IMREAD_COLOR), rgb, cv::COLOR_BGR2RGB);
+  return {rgb.data, rgb.data + rgb.total() * 3};
+}
+
+long minor_faults_of_this_thread() {
+  rusage u{};
+  getrusage(RUSAGE_THREAD, &u);
+  return u.ru_minflt;
+}
+
+TEST(History, AFramesPixelsStayItsOwnWhileHeldAndItsBufferIsReusedAfter) {
+  StridedHistory h({});
+  h.reserve_buffers(4);
+  EXPECT_EQ(h.buffers_ready(), 4u);
+  const int64_t t0 = 10'000 * kMs, period = 33 * kMs;
+  std::vector<std::vector<uint8_t>> jpegs;
+  for (int k = 0; k < 121; ++k) jpegs.push_back(textured_jpeg(k));
+  ASSERT_EQ(h.push(t0, "jpeg", jpegs[0], t0), "");
+  auto held = h.select().frames.back();  // as an inference holds its selection
+  for (int k = 1; k < 121; ++k) ASSERT_EQ(h.push(t0 + k * period, "jpeg", jpegs[k], t0 + k * period), "") << k;
+  ASSERT_GT(h.select().frames.front()->stamp_ns, t0) << "the first frame has left the history";
+  // No later frame was decoded into its buffer.
+  EXPECT_EQ(held->rgb, reference_rgb(jpegs[0]));
+  EXPECT_EQ(held->stamp_ns, t0);
+  const size_t ready = h.buffers_ready();
+  const uint8_t* held_pixels = held->rgb.data();
+  held.reset();
+  EXPECT_EQ(h.buffers_ready(), ready + 1) << "the last holder gave its buffer back";
+  ASSERT_EQ(h.push(t0 + 121 * period, "jpeg", jpegs[0], t0 + 121 * period), "");
+  EXPECT_EQ(h.select().frames.back()->rgb.data(), held_pixels) << "the next frame is decoded into it";
+  // Decoded in place over another frame's pixels: the JPEG's pixels, none of the old ones.
+  EXPECT_EQ(h.select().frames.back()->rgb, reference_rgb(jpegs[0]));
+  EXPECT_EQ(h.select().frames[7]->rgb, reference_rgb(jpegs[121 - 9]));
+}
+
+TEST(History, BuffersReservedForTheCameraRateServeItsFramesWithoutPageFaults) {
+  HistorySettings cfg;  // h = 9, a 30 Hz camera
+  StridedHistory h(cfg);
+  h.reserve_buffers(cfg.frames_alive());
+  EXPECT_EQ(h.buffers_ready(), cfg.frames_alive());
+  const int64_t t0 = 10'000 * kMs, period = 1'000'000'000 / 30;
+  std::vector<std::vector<uint8_t>> jpegs;
+  for (int k = 0; k < 8; ++k) jpegs.push_back(textured_jpeg(k));
+  ASSERT_EQ(h.push(t0, "jpeg", jpegs[0], t0), "");  // the decoder's own first allocations
+  const long before = minor_faults_of_this_thread();
+  size_t least_ready = h.buffers_ready();
+  const int frames = 150;  // 5 s: the history fills and then turns over
+  for (int k = 1; k <= frames; ++k) {
+    const int64_t t = t0 + k * period;
+    ASSERT_EQ(h.push(t, "jpeg", jpegs[static_cast<size_t>(k) % jpegs.size()], t), "") << k;
+    least_ready = std::min(least_ready, h.buffers_ready());
+  }
+  const long faults = minor_faults_of_this_thread() - before;
+  // Fresh pixel buffers would cost 57 pages each (320x240x3 bytes), ~4900 faults here. What is
+  // left: the pages of the JPEG copies the frames keep (fresh until the history turns over),
+  // and a page a frame of slack.
+  size_t jpeg_bytes = 0;
+  for (const auto& j : jpegs) jpeg_bytes = std::max(jpeg_bytes, j.size());
+  const long jpeg_pages = static_cast<long>(cfg.frames_alive() * (jpeg_bytes / 4096 + 2));
+  EXPECT_LT(faults, jpeg_pages + frames) << faults << " page faults in " << frames << " frames";
+  // What the history kept never emptied the pool: h frames an inference holds remain.
+  EXPECT_GE(least_ready, static_cast<size_t>(cfg.frames));
 }
 
 }  // namespace

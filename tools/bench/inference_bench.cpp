@@ -77,6 +77,42 @@ struct Figures {
   size_t chunks = 0;
 };
 
+// Where the overhead went: p50 / p99 of each stage, and the stages' means over the slowest 2 %
+// of chunks (what makes the tail).
+void print_stages(std::vector<inference::ChunkTiming> timings) {
+  if (timings.empty()) return;
+  struct Stage {
+    const char* name;
+    double (*of)(const inference::ChunkTiming&);
+  };
+  const Stage stages[] = {
+      {"decode", [](const inference::ChunkTiming& t) { return t.decode_s; }},
+      {"queued", [](const inference::ChunkTiming& t) { return t.queued_s; }},
+      {"prepare", [](const inference::ChunkTiming& t) { return t.prepare_s; }},
+      {"run - model + publish",
+       [](const inference::ChunkTiming& t) { return t.start_to_publish_s - t.model_s - t.emulated_wait_s; }},
+  };
+  std::vector<size_t> order(timings.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return timings[a].overhead_s() > timings[b].overhead_s(); });
+  const size_t tail = std::max<size_t>(1, timings.size() / 50);
+  std::cout << "  overhead by stage, ms (p50 / p99 / mean of the slowest " << tail << "):";
+  for (const auto& st : stages) {
+    std::vector<double> v;
+    double tail_sum = 0;
+    for (size_t i = 0; i < timings.size(); ++i) {
+      v.push_back(st.of(timings[order[i]]) * 1e3);
+      if (i < tail) tail_sum += v.back();
+    }
+    std::cout << "  " << st.name << " " << percentile(v, 0.5) << " / " << percentile(v, 0.99) << " / "
+              << tail_sum / static_cast<double>(tail);
+  }
+  std::cout << "\n  the slowest are chunks";  // in publishing order, from 0: warm-up or steady state
+  for (size_t i = 0; i < tail; ++i) std::cout << " " << order[i];
+  std::cout << " of " << timings.size() << "\n";
+}
+
 Figures run(const std::string& label, model::ActionModel& model, sampler::GuidanceMode guidance, int frames) {
   auto cfg = config::Config::defaults();
   cfg.set("inference.rate_hz=0");
@@ -131,7 +167,8 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   chunks.reset();
-  for (const auto& t : service.timings(0)) {
+  const auto timings = service.timings(0);
+  for (const auto& t : timings) {
     f.overhead_ms.push_back(t.overhead_s() * 1e3);
     f.model_ms.push_back(t.model_s * 1e3);
   }
@@ -143,6 +180,7 @@ Figures run(const std::string& label, model::ActionModel& model, sampler::Guidan
             << percentile(f.model_ms, 0.99) << " ms\n"
             << "  frame publish -> chunk received (end to end): p50 " << percentile(f.end_to_end_ms, 0.5) << " ms  p99 "
             << percentile(f.end_to_end_ms, 0.99) << " ms\n";
+  print_stages(timings);
   return f;
 }
 

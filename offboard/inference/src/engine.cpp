@@ -49,6 +49,7 @@ InferenceSettings InferenceSettings::from_config(const config::Config& cfg) {
   s.history.height = static_cast<int>(config::get_number(cfg, b + "image.height", Bound::Positive));
   s.history.max_future_s = config::get_number(cfg, b + "image.max_future_s", Bound::NonNegative);
   s.history.max_age_s = config::get_number(cfg, b + "image.max_age_s", Bound::Positive);
+  s.history.camera_rate_hz = config::get_number(cfg, b + "image.rate_hz", Bound::Positive);
   s.state_tolerance_s = config::get_number(cfg, b + "state_tolerance_s", Bound::Positive);
   s.sampler.steps = static_cast<int>(config::get_number(cfg, b + "sampler.steps", Bound::Positive));
   s.sampler.rtc_beta = config::get_number(cfg, b + "sampler.rtc_beta", Bound::Positive);
@@ -89,7 +90,10 @@ VehicleChannel::VehicleChannel(VehicleEntry entry, const InferenceSettings& sett
       state_tolerance_s_(settings.state_tolerance_s),
       history_(settings.history),
       memory_(settings.latency),
-      rng_(settings.seed * 1000003ULL + entry_.id) {}
+      rng_(settings.seed * 1000003ULL + entry_.id) {
+  // At start, not while the history fills with the first frames of a flight.
+  history_.reserve_buffers(settings.history.frames_alive());
+}
 
 std::string VehicleChannel::on_frame(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data,
                                      int64_t now_ns) {

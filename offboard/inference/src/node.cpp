@@ -64,11 +64,12 @@ struct InferenceNode::Vehicle {
   VehicleChannel channel;
   VehicleStats stats;
   std::vector<ChunkTiming> timings;
-  // The last frames taken: capture stamp, arrival, DDS source timestamp (sender's clock) and
-  // our clock at arrival (the chunk's frame_sent / frame_received stages).
+  // The last frames taken: capture stamp, arrival, in the history (decoded), DDS source
+  // timestamp (sender's clock) and our clock at arrival (the chunk's frame_sent / frame_received
+  // stages).
   struct Arrival {
     int64_t stamp_ns;
-    std::chrono::steady_clock::time_point at;
+    std::chrono::steady_clock::time_point at, decoded;
     int64_t sent_ns, received_ns;
   };
   std::deque<Arrival> arrivals;
@@ -112,7 +113,7 @@ InferenceNode::InferenceNode(InferenceSettings settings, transport::Node& node, 
               log::warn(kLog, vp->channel.entry().ns, ": camera frame refused: ", why);
               return;
             }
-            vp->arrivals.push_back({stamp, arrival, info.source_timestamp_ns, now});
+            vp->arrivals.push_back({stamp, arrival, std::chrono::steady_clock::now(), info.source_timestamp_ns, now});
             if (vp->arrivals.size() > 64) vp->arrivals.pop_front();
           }
           {
@@ -216,8 +217,8 @@ std::optional<Job> InferenceNode::take_job(Vehicle& v) {
   return std::move(std::get<Job>(job));
 }
 
-bool InferenceNode::publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out,
-                                   std::chrono::steady_clock::time_point started, size_t batch_size) {
+bool InferenceNode::publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out, const JobTimes& times,
+                                   size_t batch_size) {
   std::lock_guard lock(v.mutex);
   if (auto* why = std::get_if<std::string>(&out)) {
     ++v.stats.failures;
@@ -243,10 +244,15 @@ bool InferenceNode::publish_result(Vehicle& v, std::variant<ChunkResult, std::st
   if (batch_size > 1) ++v.stats.batched;
   const auto published = std::chrono::steady_clock::now();
   ChunkTiming timing;
-  timing.start_to_publish_s = std::chrono::duration<double>(published - started).count();
+  using Seconds = std::chrono::duration<double>;
+  timing.start_to_publish_s = Seconds(published - times.started).count();
   timing.receive_to_publish_s = timing.start_to_publish_s;
-  if (arrival != v.arrivals.end())
-    timing.receive_to_publish_s = std::chrono::duration<double>(published - arrival->at).count();
+  if (arrival != v.arrivals.end()) {
+    timing.receive_to_publish_s = Seconds(published - arrival->at).count();
+    timing.decode_s = Seconds(arrival->decoded - arrival->at).count();
+    timing.queued_s = Seconds(times.taking - arrival->decoded).count();
+    timing.prepare_s = Seconds(times.taken - times.taking).count();
+  }
   timing.model_s = r.model_s;
   timing.emulated_wait_s = r.emulated_wait_s;
   timing.batch_size = batch_size;
@@ -292,9 +298,13 @@ void InferenceNode::schedule_loop() {
       std::erase_if(due, [&](Vehicle* v) { return waits_for_fresh_frame(*v, now); });
     std::vector<Vehicle*> members;
     std::vector<Job> jobs;
+    std::vector<JobTimes> times;
     for (Vehicle* v : due) {
       if (stop_) break;
-      if (auto job = take_job(*v)) members.push_back(v), jobs.push_back(std::move(*job));
+      const auto taking = std::chrono::steady_clock::now();
+      if (auto job = take_job(*v))
+        members.push_back(v), jobs.push_back(std::move(*job)),
+            times.push_back({taking, std::chrono::steady_clock::now(), {}});
     }
     // One model call per step for the batch, or one vehicle after the other.
     const size_t group = settings_.batch ? std::max<size_t>(members.size(), 1) : 1;
@@ -305,11 +315,12 @@ void InferenceNode::schedule_loop() {
       for (size_t i = first; i < first + n; ++i)
         batch_jobs.push_back(&jobs[i]), rngs.push_back(&members[i]->channel.rng());
       const auto started = std::chrono::steady_clock::now();
+      for (size_t i = first; i < first + n; ++i) times[i].started = started;
       auto results = engine_->run_batch(batch_jobs, rngs);
       for (size_t i = 0; i < n; ++i) {
         Vehicle& v = *members[first + i];
         const uint64_t failures_before = v.stats.failures;
-        if (publish_result(v, results[i], started, n)) {
+        if (publish_result(v, results[i], times[first + i], n)) {
           ran = true;
           v.next_due_ns = next_slot(v.next_due_ns, now, period);
         } else if (v.stats.failures != failures_before) {

@@ -110,6 +110,26 @@ LearnedModel::LearnedModel(const LearnedSettings& settings) : impl_(std::make_un
                             std::to_string(settings.service_stride) + " (inference.history.stride)");
   at::set_num_threads(std::max(1, settings.threads));
   id_ = "learned:" + std::filesystem::path(path).filename().string() + " (h=" + std::to_string(spec_.history) + ")";
+  warm_up();
+}
+
+void LearnedModel::warm_up() {
+  // TorchScript's profiling executor optimises each method over its first calls: here ~130 ms
+  // for the first encode and four velocities, ~20 ms for the second, then 5-7 ms. Made at load
+  // on inputs of the served shape (one vehicle), not on the first chunks of a flight.
+  Inputs zeros;
+  zeros.frames.assign(static_cast<size_t>(spec_.history) * spec_.height * spec_.width * 3, 0);
+  zeros.tokens.assign(static_cast<size_t>(spec_.max_tokens), 0);
+  const model::Chunk x = model::Chunk::Zero(impl_->num_actions, impl_->action_dim);
+  try {
+    for (int call = 0; call < 3; ++call) {
+      auto ctx = encode_inputs({zeros});
+      velocity(*ctx.front(), x, 0.5);
+      vjp(*ctx.front(), x, 0.5, x);  // RTC's path through autograd
+    }
+  } catch (const model::ModelError& e) {
+    throw model::ModelError(id_ + " fails on zero inputs at load: " + e.what());
+  }
 }
 
 LearnedModel::~LearnedModel() = default;

@@ -5,11 +5,68 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <mutex>
 
 namespace aeroact::observation {
 using log::seconds;
 
-StridedHistory::StridedHistory(HistorySettings settings) : settings_(settings) {}
+// Frame-sized pixel buffers not held by any frame. A frame's deleter may run on any thread (the
+// last holder can be an inference), hence the lock.
+struct StridedHistory::BufferPool {
+  size_t buffer_bytes = 0;
+  size_t limit = 0;  // kept at most: reserved, or what the history needed so far
+  std::mutex mutex;
+  std::vector<std::vector<uint8_t>> free;
+
+  std::vector<uint8_t> take() {
+    std::lock_guard lock(mutex);
+    if (free.empty()) return {};
+    auto b = std::move(free.back());
+    free.pop_back();
+    return b;
+  }
+  void give_back(std::vector<uint8_t>&& b) {
+    std::lock_guard lock(mutex);
+    if (b.size() == buffer_bytes && free.size() < limit) free.push_back(std::move(b));
+  }
+};
+
+StridedHistory::StridedHistory(HistorySettings settings) : settings_(settings), pool_(std::make_shared<BufferPool>()) {
+  pool_->buffer_bytes = static_cast<size_t>(settings_.width) * settings_.height * 3;
+}
+
+void StridedHistory::reserve_buffers(size_t n) {
+  std::lock_guard lock(pool_->mutex);
+  pool_->limit = std::max(pool_->limit, n);
+  while (pool_->free.size() < n) {
+    std::vector<uint8_t> b(pool_->buffer_bytes);  // value-initialised: every page written once
+    pool_->free.push_back(std::move(b));
+  }
+}
+
+size_t StridedHistory::buffers_ready() const {
+  std::lock_guard lock(pool_->mutex);
+  return pool_->free.size();
+}
+
+std::shared_ptr<Frame> StridedHistory::pooled_frame() {
+  auto buffer = pool_->take();
+  if (buffer.empty()) {
+    // Every pooled buffer is held: the history needs one more than so far (it grows to what
+    // it keeps at the camera's rate, plus the frames inferences still hold).
+    std::lock_guard lock(pool_->mutex);
+    ++pool_->limit;
+    buffer.resize(pool_->buffer_bytes);
+  }
+  std::shared_ptr<Frame> frame(new Frame, [pool = pool_](Frame* f) {
+    pool->give_back(std::move(f->rgb));
+    delete f;
+  });
+  frame->width = settings_.width, frame->height = settings_.height;
+  frame->rgb = std::move(buffer);
+  return frame;
+}
 
 std::string StridedHistory::push(int64_t stamp_ns, const std::string& format, std::vector<uint8_t> data,
                                  int64_t now_ns) {
@@ -20,7 +77,7 @@ std::string StridedHistory::push(int64_t stamp_ns, const std::string& format, st
     return "format '" + format + "' is not JPEG";
   // Stamp checks first: a refused frame costs no decoding.
   if (auto problem = stamp_problem(stamp_ns, now_ns); !problem.empty()) return problem;
-  auto frame = std::make_shared<Frame>();
+  auto frame = pooled_frame();
   frame->stamp_ns = stamp_ns;
   if (const auto e = decode_jpeg(data, *frame); !e.empty()) return e;
   frame->jpeg = std::move(data);

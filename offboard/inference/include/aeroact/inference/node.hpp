@@ -32,6 +32,10 @@ struct ChunkTiming {
   double model_s = 0;               // of which in the model
   double emulated_wait_s = 0;       // of which emulated model latency
   size_t batch_size = 1;            // vehicles in the model calls that made it
+  // The stages before the start (0 when the frame's arrival is no longer known): in the camera
+  // callback (JPEG decode, into the history), waiting for the scheduler (its wake-up, its turn
+  // after other vehicles), taking the job (history selection, state match, chunk memory).
+  double decode_s = 0, queued_s = 0, prepare_s = 0;
   // The service's own share: receive -> publish minus model and emulated time.
   double overhead_s() const { return receive_to_publish_s - model_s - emulated_wait_s; }
 };
@@ -60,8 +64,12 @@ class InferenceNode {
   void heartbeat_loop();
   std::optional<Job> take_job(Vehicle& v);  // the vehicle's next job, or none (waiting is set)
   // Publishes (or holds) an inference's chunk, or counts its failure; true when published.
-  bool publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out,
-                      std::chrono::steady_clock::time_point started, size_t batch_size);
+  // When the job was taken (from, to) and its inference started: the chunk's timing stages.
+  struct JobTimes {
+    std::chrono::steady_clock::time_point taking, taken, started;
+  };
+  bool publish_result(Vehicle& v, std::variant<ChunkResult, std::string>& out, const JobTimes& times,
+                      size_t batch_size);
   bool waits_for_fresh_frame(Vehicle& v, int64_t now) const;
   int64_t next_slot(int64_t due_ns, int64_t pass_ns, int64_t period) const;  // rate mode
   int64_t now_ns() const;

@@ -42,6 +42,8 @@ class LearnedModel : public model::ActionModel {
   std::vector<std::unique_ptr<model::ModelContext>> encode_inputs(const std::vector<Inputs>& inputs);
 
  private:
+  void warm_up();  // the first calls, at load (see the .cpp)
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   FeatureSpec spec_;
