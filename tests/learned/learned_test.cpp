@@ -364,6 +364,76 @@ TEST(Training, ThirtyStepsLowerTheLossAndWriteACheckpoint) {
   EXPECT_TRUE(accuracy >= 0.0 && accuracy <= 1.0) << accuracy;
 }
 
+// --feature-cache: the frozen encoder's features of a data file are written once, named by the
+// file's content and the encoder's weights; a copy of the file hits, a damaged cache file or
+// another encoder misses; and a run on cached features trains exactly as one that encodes.
+TEST(Training, AFrozenEncodersFeaturesAreCachedAndTrainAsEncodedOnes) {
+  const auto& c = collected();
+  const auto dir = test::temp_dir("feature-cache");
+  const auto cache = dir / "cache";
+  auto train = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> argv = {kBuild + "/bin/aeroact-train",
+                                     "--out",
+                                     (dir / name).string(),
+                                     "--batch",
+                                     "16",
+                                     "--eval-every",
+                                     "5",
+                                     "--threads",
+                                     "1",
+                                     "--aux-weight",
+                                     "0"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    const auto log = dir / (name + ".log");
+    EXPECT_EQ(run(argv, log), 0) << test::read_file(log);
+    return test::read_file(log);
+  };
+  auto encoder = [&](const std::string& name, const std::string& seed) {
+    train(name, {"--data", c.file.string(), "--history", "1", "--steps", "2", "--seed", seed});
+    return (dir / name / "checkpoint.pt").string();
+  };
+  auto cache_files = [&] {
+    std::vector<fs::path> out;
+    if (fs::exists(cache))
+      for (const auto& e : fs::directory_iterator(cache)) out.push_back(e.path());
+    return out;
+  };
+  const auto enc = encoder("encoder", "3");
+  auto head = [&](const std::string& name, const fs::path& data, const std::string& from, bool cached) {
+    std::vector<std::string> a = {"--data", data.string(), "--history",      "9",  "--steps",         "10",
+                                  "--seed", "2",           "--encoder-from", from, "--freeze-encoder"};
+    if (cached) a.insert(a.end(), {"--feature-cache", cache.string()});
+    return train(name, a);
+  };
+  head("plain", c.file, enc, false);
+  const auto encoded_loss = test::read_file(dir / "plain" / "loss.csv");
+  ASSERT_FALSE(encoded_loss.empty());
+
+  auto log = head("first", c.file, enc, true);
+  EXPECT_NE(log.find("encoding its frames (no cache file)"), std::string::npos) << log;
+  ASSERT_EQ(cache_files().size(), 1u);
+  EXPECT_EQ(test::read_file(dir / "first" / "loss.csv"), encoded_loss);
+
+  const auto copy = dir / "copy.h5";
+  fs::copy_file(c.file, copy);
+  log = head("hit", copy, enc, true);
+  EXPECT_NE(log.find("features from " + cache_files().front().string()), std::string::npos) << log;
+  EXPECT_EQ(log.find("encoding"), std::string::npos) << log;
+  EXPECT_EQ(test::read_file(dir / "hit" / "loss.csv"), encoded_loss) << "cached features train as encoded ones";
+
+  const auto damaged = cache_files().front();
+  fs::resize_file(damaged, fs::file_size(damaged) / 2);
+  log = head("damaged", c.file, enc, true);
+  EXPECT_NE(log.find("does not read"), std::string::npos) << log;
+  EXPECT_EQ(test::read_file(dir / "damaged" / "loss.csv"), encoded_loss);
+  EXPECT_GT(fs::file_size(damaged), fs::file_size(c.file) / 1000) << "written anew, whole";
+
+  log = head("other-encoder", c.file, encoder("encoder2", "4"), true);
+  EXPECT_NE(log.find("encoding its frames (no cache file)"), std::string::npos) << log;
+  EXPECT_EQ(cache_files().size(), 2u);
+  EXPECT_NE(test::read_file(dir / "other-encoder" / "loss.csv"), encoded_loss);
+}
+
 // --task-balance: with the search demo three times over, uniform draws give search its share of
 // the usable labels (~3/4); balanced, each task half.
 TEST(Training, TaskBalanceDrawsEachTaskAsOften) {

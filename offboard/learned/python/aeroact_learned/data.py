@@ -10,16 +10,19 @@ from .features import history_indices, plan_features, tokenize
 
 
 class Episode:
-    def __init__(self, name, group):
+    def __init__(self, name, group, images=True):
+        """images False leaves self.images None (a frozen encoder's cached features stand in for
+        them; load_images reads them later)."""
         obs = group["obs"]
         self.name = name
+        self.demo = name  # its group in the file (name may be prefixed with the file's)
         self.task = group.attrs["task"]
         self.instruction = group.attrs["instruction"]
         if isinstance(self.instruction, bytes):
             self.instruction = self.instruction.decode()
         if isinstance(self.task, bytes):
             self.task = self.task.decode()
-        self.images = obs["camera_rgb"][()]          # (n, 48, 64, 3) uint8
+        self.images = obs["camera_rgb"][()] if images else None  # (n, 48, 64, 3) uint8
         self.proprio = obs["proprio"][()].astype(np.float32)
         self.position = obs["position"][()]
         self.velocity = obs["velocity"][()]
@@ -43,9 +46,10 @@ class Episode:
         return len(self.proprio)
 
 
-def load(path, keep_collided=False):
+def load(path, keep_collided=False, images=True):
     """The complete demos (an interrupted one, demo_k.partial, is not); demos that ended in a
-    collision are left out unless keep_collided (meta["collided"] lists them)."""
+    collision are left out unless keep_collided (meta["collided"] lists them). images False: the
+    episodes without their frames (see Episode)."""
     with h5py.File(path, "r") as f:
         data = f["data"]
         names = sorted((k for k in data.keys() if k.startswith("demo_") and not k.endswith(".partial")),
@@ -53,7 +57,14 @@ def load(path, keep_collided=False):
         meta = {k: data.attrs[k] for k in data.attrs.keys()}
         collided = [k for k in names if int(data[k].attrs.get("collided", 0))]
         meta["collided"] = collided
-        return [Episode(k, data[k]) for k in names if keep_collided or k not in collided], meta
+        return [Episode(k, data[k], images) for k in names if keep_collided or k not in collided], meta
+
+
+def load_images(path, episodes):
+    """Reads the frames of episodes loaded from path without them."""
+    with h5py.File(path, "r") as f:
+        for ep in episodes:
+            ep.images = f["data"][ep.demo]["obs"]["camera_rgb"][()]
 
 
 def split(episodes, val_fraction, seed):

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 
 from . import data as dataset
+from . import feature_cache
 from .export import export
 from .model import Policy, sample, to_cartesian
 
@@ -83,15 +84,16 @@ def target_scores(predicted, label):
     return accuracy, rms
 
 
-def load_all(paths):
+def load_all(paths, images=True):
     """The episodes of every file (named FILE/demo_k when there are several), the collided ones
-    (left out) and each file's generator settings."""
-    episodes, collided, env_args = [], [], []
+    (left out), each file's generator settings and (path, its episodes) of each file."""
+    episodes, collided, env_args, files = [], [], [], []
     for path in paths:
         try:
-            eps, meta = dataset.load(path)
+            eps, meta = dataset.load(path, images=images)
         except (OSError, KeyError) as e:
             raise OSError(f"{path}: {e}") from e
+        files.append((path, eps))
         prefix = os.path.basename(path) + "/" if len(paths) > 1 else ""
         for ep in eps:
             ep.name = prefix + ep.name
@@ -99,13 +101,33 @@ def load_all(paths):
         collided += [prefix + k for k in meta["collided"]]
         args = meta.get("env_args", "")
         env_args.append(args.decode() if isinstance(args, bytes) else str(args))
-    return episodes, {"collided": collided, "env_args": env_args}
+    return episodes, {"collided": collided, "env_args": env_args, "files": files}
 
 
 def encode(policy, b):
     if "features" in b:
         return policy.encode_features(b["features"], b["proprio"], b["plan"], b["tokens"])
     return policy.encode(b["frames"], b["proprio"], b["plan"], b["tokens"])
+
+
+def features_from_cache(policy, files, cache_dir):
+    """Each file's episodes' features from the cache, or encoded (their frames read, then
+    dropped) and written to it; progress on stderr."""
+    encoder_key = feature_cache.encoder_digest(policy.frame_encoder)
+    for path, eps in files:
+        t0 = time.time()
+        cached = feature_cache.path_of(cache_dir, feature_cache.file_digest(path), encoder_key)
+        why = feature_cache.load(cached, eps)
+        if not why:
+            print(f"aeroact-train: {path}: features from {cached} ({time.time() - t0:.0f} s)", file=sys.stderr)
+            continue
+        print(f"aeroact-train: {path}: encoding its frames ({why})", file=sys.stderr)
+        dataset.load_images(path, eps)
+        encode_episodes(policy, eps)
+        feature_cache.save(cached, eps)
+        for ep in eps:
+            ep.images = None
+        print(f"aeroact-train: {path}: wrote {cached} ({time.time() - t0:.0f} s)", file=sys.stderr)
 
 
 def encode_episodes(policy, episodes, chunk=1024):
@@ -149,16 +171,22 @@ def main(argv=None):
     p.add_argument("--freeze-encoder", action="store_true",
                    help="keep the frame encoder as --encoder-from gave it; each frame is encoded once, "
                         "so h = 9 trains at about h = 1's speed")
+    p.add_argument("--feature-cache", metavar="DIR",
+                   help="with --freeze-encoder: keep each data file's frame features in DIR, named by the "
+                        "file's content and the encoder's weights, and take them from there on the next run "
+                        "(no encoding, no images in memory)")
     args = p.parse_args(argv)
     if args.history < 1 or args.steps < 1 or args.batch < 1:
         p.error("--history, --steps and --batch must be positive")
     if args.freeze_encoder and not args.encoder_from:
         p.error("--freeze-encoder needs --encoder-from (a frozen random encoder learns nothing)")
+    if args.feature_cache and not args.freeze_encoder:
+        p.error("--feature-cache needs --freeze-encoder (a trained encoder's features change every step)")
 
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
     try:
-        episodes, meta = load_all(args.data)
+        episodes, meta = load_all(args.data, images=not args.feature_cache)
     except OSError as e:
         print(f"aeroact-train: {e}", file=sys.stderr)
         return 3
@@ -193,8 +221,15 @@ def main(argv=None):
             return 3
     if args.freeze_encoder:
         policy.frame_encoder.requires_grad_(False)
-        print("aeroact-train: encoding every frame once (frozen encoder)", file=sys.stderr)
-        encode_episodes(policy, train_eps + val_eps)
+        if args.feature_cache:
+            try:
+                features_from_cache(policy, meta["files"], args.feature_cache)
+            except OSError as e:
+                print(f"aeroact-train: --feature-cache {args.feature_cache}: {e}", file=sys.stderr)
+                return 3
+        else:
+            print("aeroact-train: encoding every frame once (frozen encoder)", file=sys.stderr)
+            encode_episodes(policy, train_eps + val_eps)
     stats = to_tensors(train.batch(min(4096, 4 * len(train)), with_frames=False))
     policy.set_statistics(stats["proprio"], stats["plan"], to_cartesian(stats["actions"]).reshape(-1, 24, 9))
     del stats
