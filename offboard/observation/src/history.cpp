@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <mutex>
 
 namespace aeroact::observation {
@@ -21,7 +20,12 @@ struct StridedHistory::BufferPool {
 
   std::vector<uint8_t> take() {
     std::lock_guard lock(mutex);
-    if (free.empty()) return {};
+    if (free.empty()) {
+      // Every pooled buffer is held: the history needs one more than so far (it grows to what
+      // it keeps at the camera's rate, plus the frames inferences still hold).
+      ++limit;
+      return std::vector<uint8_t>(buffer_bytes);
+    }
     auto b = std::move(free.back());
     free.pop_back();
     return b;
@@ -52,13 +56,6 @@ size_t StridedHistory::buffers_ready() const {
 
 std::shared_ptr<Frame> StridedHistory::pooled_frame() {
   auto buffer = pool_->take();
-  if (buffer.empty()) {
-    // Every pooled buffer is held: the history needs one more than so far (it grows to what
-    // it keeps at the camera's rate, plus the frames inferences still hold).
-    std::lock_guard lock(pool_->mutex);
-    ++pool_->limit;
-    buffer.resize(pool_->buffer_bytes);
-  }
   std::shared_ptr<Frame> frame(new Frame, [pool = pool_](Frame* f) {
     pool->give_back(std::move(f->rgb));
     delete f;
