@@ -31,6 +31,11 @@ add_executable(safety_tests safety/safety_test.cpp)
 target_link_libraries(safety_tests PRIVATE aeroact_safety aeroact_sim aeroact_config aeroact_test_support aeroact_warnings)
 gtest_discover_tests(safety_tests DISCOVERY_TIMEOUT 60)
 
+# One of them freezes a CPU on purpose for 0.15 s: alone (RUN_SERIAL), not under a neighbour's timing.
+add_executable(host_tests host/cpu_witness_test.cpp)
+target_link_libraries(host_tests PRIVATE aeroact_host aeroact_warnings GTest::gtest_main)
+gtest_discover_tests(host_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+
 add_executable(tracker_tests tracker/handoff_test.cpp tracker/closed_loop_test.cpp)
 target_link_libraries(tracker_tests PRIVATE aeroact_tracker aeroact_sim_tracking aeroact_config aeroact_test_support aeroact_warnings)
 gtest_discover_tests(tracker_tests DISCOVERY_TIMEOUT 60)
@@ -239,7 +244,7 @@ target_link_libraries(faults_tests PRIVATE aeroact_trajectory_config aeroact_fau
 gtest_discover_tests(faults_tests DISCOVERY_TIMEOUT 60)
 set(AEROACT_FAULT_CASES baseline inference_killed_restarted inference_killed inference_stopped tracker_killed
   tracker_stopped estimator_killed safety_killed mocap_dropout_0.2s mocap_dropout_1s mocap_lost hostile_chunks
-  operator_misuse host_freeze inference_crash_loop safety_killed_restarted)
+  operator_misuse host_freeze cpu_freeze inference_crash_loop safety_killed_restarted)
 set(domain 170)
 foreach(case ${AEROACT_FAULT_CASES})
   add_test(NAME FaultMatrix.${case}

@@ -223,6 +223,13 @@ safety:
   # the monitor was awake: frozen time is left out up to twice the trigger's timeout (a dead input
   # is still caught within three timeouts). Each stall is logged and counted. At least 1/rate_hz.
   stall_after_s: 0.05
+  # Part of the host may freeze while the monitor goes on: a hypervisor stops one virtual CPU
+  # (the CI saw the tracker frozen 0.114 s, the monitor on the other CPU holding on "tracker
+  # command: none"). With this on (real time only), a thread pinned to each CPU the monitor may
+  # run on wakes every 5 ms; a CPU whose thread has not run for stall_after_s ran nothing
+  # meanwhile, and that frozen time is left out of the silence triggers as above (same cap, each
+  # freeze logged and counted). A process hung on a CPU that runs is still caught on time.
+  cpu_witness: true
   takeoff_altitude: 1.2          # m above the take-off point
   climb_rate: 0.5                # m/s, take-off
   land_descent_rate: 0.4         # m/s

@@ -5,7 +5,7 @@ target_link_libraries(aeroact_safety PUBLIC aeroact_control aeroact_control_conf
   PRIVATE aeroact_messages aeroact_config aeroact_warnings)
 
 add_library(aeroact_safety_node STATIC src/node.cpp)
-target_link_libraries(aeroact_safety_node PUBLIC aeroact_safety aeroact_transport aeroact_topics aeroact_messages aeroact_time
+target_link_libraries(aeroact_safety_node PUBLIC aeroact_safety aeroact_host aeroact_transport aeroact_topics aeroact_messages aeroact_time
   PRIVATE aeroact_config aeroact_log aeroact_warnings)
 
 add_executable(aeroact-safety src/safety_main.cpp)

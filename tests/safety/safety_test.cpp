@@ -296,6 +296,68 @@ TEST(Safety, AFreezeLongerThanTwoTimeoutsIsNotForgiven) {
   EXPECT_NE(rig.monitor->reason().find("tracker command: none"), std::string::npos) << rig.monitor->reason();
 }
 
+// Part of the host froze: the tracker's CPU ran nothing for 0.14 s while the monitor stepped on
+// (the CI's 0.114 s). The node's CPU witness reports it each step; that is no silence of the
+// tracker, and the mission goes on. Without the report the same silence holds at 0.1 s.
+TEST(Safety, ACpuFreezeThatStoppedTheTrackerIsNoSilenceOfIt) {
+  for (const bool reported : {true, false}) {
+    Rig rig;
+    ASSERT_NO_FATAL_FAILURE(rig.fly_to_policy());
+    rig.tracker = false;
+    const double from = rig.t();
+    rig.until(
+        [&] {
+          if (reported) rig.monitor->on_cpu_freeze(from, rig.t());
+          return rig.t() - from >= 0.14 - 1e-9 || rig.monitor->mode() != Mode::Policy;
+        },
+        1);
+    rig.tracker = true;
+    rig.run(1.0);
+    if (reported) {
+      EXPECT_EQ(rig.monitor->mode(), Mode::Policy) << rig.monitor->reason();
+      EXPECT_EQ(rig.monitor->cpu_freezes(), 1u);
+      EXPECT_EQ(rig.monitor->stalls(), 0u);
+    } else {
+      EXPECT_EQ(rig.monitor->mode(), Mode::Hold);
+      EXPECT_NE(rig.monitor->reason().find("tracker command: none"), std::string::npos) << rig.monitor->reason();
+    }
+  }
+}
+
+// A freeze forgives at most two timeouts, as the monitor's own stalls: a tracker that died on a
+// CPU that then stays frozen is caught 0.3 s after its last command. And a stall of the monitor's
+// own inside a CPU freeze is the same frozen time, not twice it.
+TEST(Safety, ACpuFreezeForgivesAtMostTwoTimeoutsAndOverlapsCountOnce) {
+  Rig rig;
+  ASSERT_NO_FATAL_FAILURE(rig.fly_to_policy());
+  rig.tracker = false;
+  double from = rig.t();
+  double took = rig.until(
+      [&] {
+        rig.monitor->on_cpu_freeze(from, rig.t());
+        return rig.monitor->mode() != Mode::Policy;
+      },
+      2);
+  EXPECT_EQ(rig.monitor->mode(), Mode::Hold);
+  EXPECT_NEAR(took, 0.3, 0.025);
+
+  Rig overlap;
+  ASSERT_NO_FATAL_FAILURE(overlap.fly_to_policy());
+  // Our own step 0.1 s late, inside a CPU freeze of the same 0.1 s: 0.1 s frozen in all.
+  from = overlap.t();
+  overlap.tracker = false;
+  overlap.sim->advance_to(from + 0.1);
+  overlap.monitor->on_cpu_freeze(from, overlap.t());
+  overlap.tick();
+  EXPECT_EQ(overlap.monitor->stalls(), 1u);
+  EXPECT_EQ(overlap.monitor->mode(), Mode::Policy) << overlap.monitor->reason();
+  // Silent since `from`, 0.1 s of it frozen: held when the awake silence passes 0.1 s, at 0.2 s
+  // (counted twice, the frozen 0.2 s would put it at 0.3 s).
+  took = overlap.until([&] { return overlap.monitor->mode() != Mode::Policy; }, 2);
+  EXPECT_EQ(overlap.monitor->mode(), Mode::Hold);
+  EXPECT_NEAR(overlap.t() - from, 0.2, 0.025);
+}
+
 // A monitor whose every step is late (a starved loop, 60 ms apart) would never see the tracker's
 // silence if all frozen time were left out: at most two timeouts of it are, so a dead tracker is
 // caught within three times the timeout.

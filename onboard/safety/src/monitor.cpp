@@ -1,7 +1,9 @@
 #include "aeroact/safety/monitor.hpp"
 #include "aeroact/control/config.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <sstream>
 
 #include "aeroact/config/checked.hpp"
@@ -75,6 +77,7 @@ SafetySettings SafetySettings::from_config(const config::Config& cfg) {
   s.rate_hz = positive("safety.rate_hz");
   s.stop_land_timeout_s = positive("safety.stop_land_timeout_s");
   s.stall_after_s = positive("safety.stall_after_s");
+  s.cpu_witness = cfg.get<bool>("safety.cpu_witness");
   if (s.stall_after_s < 1.0 / s.rate_hz)
     throw config::ConfigError("config key 'safety.stall_after_s': " + std::to_string(s.stall_after_s) +
                               " s is shorter than one step at safety.rate_hz");
@@ -151,6 +154,30 @@ bool SafetyMonitor::land_before_stopping(double t) {
 bool SafetyMonitor::airborne() const {
   return mode_ == Mode::Takeoff || mode_ == Mode::Hover || mode_ == Mode::Policy || mode_ == Mode::Hold ||
          mode_ == Mode::Land;
+}
+
+void SafetyMonitor::add_frozen(double from, double to) {
+  if (!(to > from)) return;
+  // Kept sorted and disjoint: silence() sums the overlaps, so overlapping stretches (a stall of
+  // our own during a CPU freeze) would count twice.
+  auto at = stalls_.begin();
+  while (at != stalls_.end() && at->first < from) ++at;
+  at = stalls_.insert(at, {from, to});
+  if (at != stalls_.begin() && std::prev(at)->second >= at->first) {
+    std::prev(at)->second = std::max(std::prev(at)->second, at->second);
+    at = std::prev(stalls_.erase(at));
+  }
+  while (std::next(at) != stalls_.end() && std::next(at)->first <= at->second) {
+    at->second = std::max(at->second, std::next(at)->second);
+    stalls_.erase(std::next(at));
+  }
+}
+
+void SafetyMonitor::on_cpu_freeze(double from, double to) {
+  // The same freeze again (its start as before, within a step's jitter) or a new one.
+  if (std::abs(from - cpu_freeze_from_) > 1.0 / settings_.rate_hz) ++cpu_freezes_;
+  cpu_freeze_from_ = from;
+  add_frozen(from, to);
 }
 
 double SafetyMonitor::silence(double t, double last_heard, double timeout) const {
@@ -501,7 +528,7 @@ StepResult SafetyMonitor::step(double t) {
   }
   if (t - last_step_t_ > settings_.stall_after_s && last_step_t_ > -1e8) {
     // Frozen from one step after the last to now: nothing could be heard in between.
-    stalls_.emplace_back(last_step_t_ + 1.0 / settings_.rate_hz, t);
+    add_frozen(last_step_t_ + 1.0 / settings_.rate_hz, t);
     ++stalls_count_;
     last_stall_s_ = t - last_step_t_;
   }

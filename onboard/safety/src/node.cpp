@@ -11,6 +11,7 @@ namespace aeroact::safety {
 namespace {
 
 constexpr const char* kLog = "safety";
+constexpr std::chrono::milliseconds kWitnessPeriod{5};  // each CPU witness wakes this often
 namespace OC = aeroact_msgs::msg::OperatorCommand_Constants;
 
 bool request_of(uint8_t code, OperatorRequest& out) {
@@ -213,6 +214,7 @@ void SafetyNode::publish_fc(double stamp_s, const FcCommand& command) {
 void SafetyNode::step(double t) {
   std::lock_guard lock(mutex_);
   const Mode before = monitor_.mode();
+  watch_cpus(t);
   const auto out = monitor_.step(t);
   if (monitor_.stalls() > stalls_logged_) {
     stalls_logged_ = monitor_.stalls();
@@ -238,12 +240,33 @@ void SafetyNode::step(double t) {
   }
 }
 
+void SafetyNode::watch_cpus(double t) {
+  if (!witness_) return;
+  const auto silent = witness_->longest_silence();
+  if (silent.seconds > settings_.stall_after_s) {
+    // Frozen from the witness's next wake-up after its last: one period after it last ran.
+    monitor_.on_cpu_freeze(t - silent.seconds + kWitnessPeriod.count() * 1e-3, t);
+    if (freeze_.cpu < 0 || silent.seconds > freeze_.seconds) {
+      if (freeze_.cpu >= 0 && freeze_.seconds < 1.0 && silent.seconds >= 1.0)
+        log::warn(kLog, "cpu ", silent.cpu, " has run nothing of ours for 1 s (a real-time task hogging it?): ",
+                  "silence triggers are slower by up to two timeouts while it lasts");
+      freeze_ = silent;
+    }
+  } else if (freeze_.cpu >= 0) {
+    log::warn(kLog, "cpu ", freeze_.cpu, " ran nothing of ours for ", freeze_.seconds,
+              " s (a part of the host froze; freeze ", monitor_.cpu_freezes(),
+              "): silence triggers left that time out");
+    freeze_ = {};
+  }
+}
+
 std::string SafetyNode::summary() {
   std::lock_guard lock(mutex_);
   std::ostringstream out;
   out << "final mode " << to_string(monitor_.mode()) << ", invalid tracker commands "
       << monitor_.invalid_tracker_commands() << ", own stalls " << monitor_.stalls();
   if (monitor_.stalls() > 0) out << " (last " << monitor_.last_stall_s() << " s)";
+  if (witness_) out << ", cpu freezes " << monitor_.cpu_freezes();
   return out.str();
 }
 
@@ -296,6 +319,7 @@ void SafetyNode::run(const std::atomic<bool>& stop, const std::atomic<bool>* now
     }
     return;
   }
+  if (settings_.cpu_witness) witness_ = std::make_unique<host::CpuWitness>(kWitnessPeriod);
   const auto period = std::chrono::duration<double>(1.0 / settings_.rate_hz);
   auto next = std::chrono::steady_clock::now();
   while (!stop || !may_exit(now_flag)) {

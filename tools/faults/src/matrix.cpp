@@ -7,7 +7,8 @@ namespace aeroact::faults {
 
 const char* to_string(FaultKind k) {
   static const char* names[] = {
-      "none", "kill", "stop", "mocap dropout", "hostile chunks", "operator misuse", "kill repeatedly", "host freeze"};
+      "none",        "kill",      "stop", "mocap dropout", "hostile chunks", "operator misuse", "kill repeatedly",
+      "host freeze", "cpu freeze"};
   return names[static_cast<int>(k)];
 }
 
@@ -150,6 +151,16 @@ std::vector<Case> default_matrix() {
   // says nothing could be heard meanwhile, so no failsafe.
   add("host_freeze", "SIGSTOP every process of the stack for 0.15 s; the monitor continues 30 ms first",
       fault(FaultKind::HostFreeze, "safety", 4, 0.15), nominal);
+  // Part of the host stops: a hypervisor stopped one virtual CPU 0.114 s, the CI's tracker with
+  // it, while the monitor on the other CPU went on (and held on "tracker command: none" before
+  // it had a CPU witness). Made here by a real-time spin on the tracker's CPU; the monitor's
+  // witness of that CPU is silent as long, so that time is no silence of the tracker's.
+  {
+    Expect e = nominal;
+    e.safety_log = {"ran nothing of ours for"};
+    add("cpu_freeze", "the tracker's CPU runs nothing else for 0.15 s (a real-time spin); the monitor is on another",
+        fault(FaultKind::CpuFreeze, "tracker", 4, 0.15), e);
+  }
   add("operator_misuse", "operator commands in every wrong state along the mission", fault(FaultKind::OperatorMisuse),
       nominal);
   return m;
@@ -224,6 +235,8 @@ std::vector<std::string> judge(const Case& c, const FlightRecord& r) {
     for (const auto& m : r.modes) found = found || m.reason.find(want) != std::string::npos;
     if (!found) miss.push_back("no transition for \"" + want + "\"");
   }
+  for (const auto& want : e.safety_log)
+    if (r.safety_log.find(want) == std::string::npos) miss.push_back("the monitor's log has no \"" + want + "\"");
   if (e.policy_to_the_end) {
     if (r.episode_end_t < 0) miss.push_back("the episode did not run to its end");
   }

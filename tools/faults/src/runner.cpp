@@ -4,10 +4,13 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <sched.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -15,6 +18,7 @@
 
 #include "aeroact/config/config.hpp"
 #include "aeroact/faults/hostile.hpp"
+#include "aeroact/host/cpu_starve.hpp"
 #include "aeroact/launch/launcher.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
@@ -317,6 +321,10 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
     std::stringstream text;
     text << results.rdbuf();
     if (text.str().find("\"collided\": true") != std::string::npos) rec.collided = true;
+    std::ifstream safety_log(out / "safety.log");
+    std::stringstream log_text;
+    log_text << safety_log.rdbuf();
+    rec.safety_log = log_text.str();
     return rec;
   };
   auto deadline_after = [](double s) { return Clock::now() + std::chrono::duration<double>(s); };
@@ -385,6 +393,9 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
   // into a hold: the operator would not wait), until the vehicle is down.
   bool injected = false, continued = false, landing = false;
   std::vector<int> stopped_pids;
+  std::future<std::string> spin;               // CpuFreeze: the real-time spin
+  std::vector<host::ThreadAffinity> repinned;  // CpuFreeze: the threads moved, to move back
+  int frozen_cpu = -1;
   size_t hostile_next = 0;
   Clock::time_point next_hostile = t0, hold_since{}, down_since{};
   std::vector<std::pair<HostileKind, uint64_t>> sent;
@@ -422,6 +433,35 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
           if (name != c.fault.process && p.pid > 0) stopped_pids.push_back(p.pid);
         for (const int pid : stopped_pids) ::kill(pid, SIGSTOP);
         say("SIGSTOP all " + std::to_string(stopped_pids.size()) + " processes");
+      } else if (c.fault.kind == FaultKind::CpuFreeze) {
+        const auto status = launched(out / "status.txt");
+        const auto victim = status.find(c.fault.process), monitor = status.find("safety");
+        if (victim == status.end() || victim->second.pid <= 0 || monitor == status.end() || monitor->second.pid <= 0)
+          return finish("no pid for " + c.fault.process + " or safety");
+        cpu_set_t mine;
+        CPU_ZERO(&mine);
+        sched_getaffinity(0, sizeof(mine), &mine);
+        std::vector<int> others;
+        for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
+          if (CPU_ISSET(cpu, &mine)) others.push_back(cpu);
+        if (others.size() < 2) return finish("a cpu freeze needs two CPUs");
+        frozen_cpu = others.back();
+        others.pop_back();
+        std::string error;
+        repinned = host::pin_threads(victim->second.pid, {frozen_cpu}, "", &error);
+        // The monitor's own threads off it; its CPU witnesses stay where they watch.
+        const auto moved = host::pin_threads(monitor->second.pid, others, "cpu-witness", &error);
+        repinned.insert(repinned.end(), moved.begin(), moved.end());
+        if (!error.empty()) {
+          host::restore_affinity(repinned);
+          return finish("cpu freeze: " + error);
+        }
+        const auto length =
+            std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(c.fault.length_s));
+        spin = std::async(std::launch::async, [cpu = frozen_cpu, length] { return host::starve_cpu(cpu, length); });
+        say(c.fault.process + " pinned to cpu " + std::to_string(frozen_cpu) +
+            ", the monitor off it; nothing else runs there for " + std::to_string(c.fault.length_s).substr(0, 4) +
+            " s");
       } else if (c.fault.kind != FaultKind::None) {
         say(std::string("fault: ") + to_string(c.fault.kind));
       }
@@ -455,6 +495,12 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
       for (size_t i = 1; i < stopped_pids.size(); ++i) ::kill(stopped_pids[i], SIGCONT);
       continued = true;
       say("SIGCONT " + c.fault.process + ", 30 ms later the other " + std::to_string(stopped_pids.size() - 1));
+    }
+    if (spin.valid() && spin.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+      const std::string error = spin.get();
+      host::restore_affinity(repinned);
+      if (!error.empty()) return finish("cpu freeze: " + error);
+      say("cpu " + std::to_string(frozen_cpu) + " runs everything again; the threads moved are back");
     }
     // Hostile chunks, one every 0.3 s, each kind once; overheard ones from the newest real chunk.
     if (c.fault.kind == FaultKind::HostileChunks && injected && hostile_next < kinds.size() && now >= next_hostile &&

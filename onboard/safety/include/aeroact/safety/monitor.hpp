@@ -59,6 +59,7 @@ struct SafetySettings {
   Mode initial_mode = Mode::Disarmed;
   double stop_land_timeout_s = 30;  // asked to stop while airborne: land first, for at most this long
   double stall_after_s = 0.05;      // own step later than this: the host froze (see stalls())
+  bool cpu_witness = true;          // the node watches every CPU too (see on_cpu_freeze())
   double takeoff_altitude = 1.2, climb_rate = 0.5, land_descent_rate = 0.4, hold_brake_time_s = 1.5;
   double landed_height = 0.15, landed_time_s = 0.5;
   double arm_max_height = 0.3, arm_max_tilt_deg = 20;
@@ -127,6 +128,12 @@ class SafetyMonitor {
   void set_forward_on_receipt(bool on) { forward_on_receipt_ = on; }
   void on_tracker_status(double t, double reference_age_s);
   void on_offboard_heartbeat(double t);
+  // Part of the host froze: some CPU ran nothing of the monitor's process from `from` to `to`
+  // (host::CpuWitness; a stopped virtual CPU), while this monitor went on. Whatever ran there,
+  // the tracker say, was frozen as well and could not speak, so the silence triggers leave that
+  // time out as for the monitor's own stalls (the same cap applies). A freeze still going on is
+  // reported again each step, `to` growing; each is counted once.
+  void on_cpu_freeze(double from, double to);
   OperatorResult on_operator(double t, OperatorRequest request, const std::string& instruction = "");
   // The process is asked to stop: an airborne vehicle lands first (true while it is landing);
   // disarmed, armed on the ground or killed: nothing to land (false).
@@ -153,6 +160,7 @@ class SafetyMonitor {
   // timeout even by a monitor whose every step is late.
   uint64_t stalls() const { return stalls_count_; }
   double last_stall_s() const { return last_stall_s_; }  // how long the last one lasted
+  uint64_t cpu_freezes() const { return cpu_freezes_; }  // on_cpu_freeze() stretches, counted once each
 
  private:
   // The tracker's command as the FC gets it (policy mode and a valid command), else nothing.
@@ -199,7 +207,9 @@ class SafetyMonitor {
   uint64_t invalid_commands_ = 0;
   double last_step_t_ = -1e9;
   std::deque<std::pair<double, double>> stalls_;  // frozen stretches, the last 10 s
-  uint64_t stalls_count_ = 0;
+  uint64_t stalls_count_ = 0, cpu_freezes_ = 0;
+  double cpu_freeze_from_ = -1e9;  // start of the last on_cpu_freeze() stretch
+  void add_frozen(double from, double to);
   double last_stall_s_ = 0;
   double policy_since_ = 0;
   // Guard references.

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <optional>
 
+#include "aeroact/host/cpu_witness.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/geometry_msgs.hpp"
 #include "aeroact/msg/sensor_msgs.hpp"
@@ -33,6 +34,8 @@ class SafetyNode {
   // Under `stop`: true once the process may exit (landed, nothing to land, out of time or poses).
   bool may_exit(const std::atomic<bool>* now_flag);
   void step(double t);
+  // Reports a CPU that ran nothing of ours lately to the monitor, and logs each such freeze.
+  void watch_cpus(double t);
   void publish_fc(double stamp_s, const FcCommand& command);
   void publish_mode(double t);
   void on_operator(const aeroact_msgs::msg::OperatorCommand& msg);
@@ -45,6 +48,9 @@ class SafetyNode {
   uint64_t command_sequence_ = 0;
   long steps_ = 0;
   uint64_t stalls_logged_ = 0;
+  // Real time with safety.cpu_witness: one thread per CPU (host/cpu_witness.hpp).
+  std::unique_ptr<host::CpuWitness> witness_;
+  host::CpuWitness::Silence freeze_;  // the one going on (cpu -1: none)
   // Stopping while airborne: when it began, and the last mocap pose's arrival (wall clock).
   std::optional<std::chrono::steady_clock::time_point> stopping_since_;
   std::chrono::steady_clock::time_point last_pose_arrival_{};

@@ -22,6 +22,8 @@ enum class FaultKind {
   KillRepeatedly,  // SIGKILL `process`, and again as soon as the launcher restarted it: `count` times
   HostFreeze,      // SIGSTOP every process the launcher started for `length_s`, then SIGCONT
                    // (`process` first, 30 ms before the others)
+  CpuFreeze,       // part of the host frozen: `process` pinned to one CPU, the safety monitor off
+                   // it, then nothing else runs there for `length_s` (a real-time spin)
 };
 const char* to_string(FaultKind k);
 
@@ -51,10 +53,11 @@ struct Expect {
   // if it comes, its reason and delay are checked.
   bool failsafe_optional = false;
   FinalState final_state = FinalState::Landed;
-  int min_restarts = 0;              // of fault.process (the launcher restarted it)
-  std::vector<std::string> no_mode;  // modes that must never come (e.g. "killed")
-  std::vector<std::string> reasons;  // each in the reason of some transition after the mission start
-  bool policy_to_the_end = false;    // the policy flew until the episode ended
+  int min_restarts = 0;                 // of fault.process (the launcher restarted it)
+  std::vector<std::string> no_mode;     // modes that must never come (e.g. "killed")
+  std::vector<std::string> reasons;     // each in the reason of some transition after the mission start
+  bool policy_to_the_end = false;       // the policy flew until the episode ended
+  std::vector<std::string> safety_log;  // each in the safety monitor's log
 };
 
 struct Case {
@@ -97,6 +100,7 @@ struct FlightRecord {
   double max_distance_m = 0;            // from the start, horizontally
   std::map<std::string, int> restarts;  // per launched process
   std::string final_mode;
+  std::string safety_log;  // the monitor's log file (out/safety.log)
 };
 
 // Empty when the flight did what the case expects; else one line per miss.
