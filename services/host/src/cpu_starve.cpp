@@ -9,17 +9,11 @@
 #include <fstream>
 #include <thread>
 
+#include "cpu_sets.hpp"
+
 namespace aeroact::host {
-namespace {
 
-cpu_set_t mask_of(const std::vector<int>& cpus) {
-  cpu_set_t m;
-  CPU_ZERO(&m);
-  for (const int c : cpus) CPU_SET(c, &m);
-  return m;
-}
-
-}  // namespace
+using detail::mask_of;
 
 std::string starve_cpu(int cpu, std::chrono::nanoseconds length) {
   std::string error;
@@ -62,11 +56,7 @@ std::vector<ThreadAffinity> pin_threads(pid_t pid, const std::vector<int>& cpus,
       if (error) *error = "cannot pin thread " + std::to_string(tid) + ": " + std::strerror(errno);
       continue;
     }
-    ThreadAffinity a;
-    a.tid = tid;
-    for (int c = 0; c < CPU_SETSIZE; ++c)
-      if (CPU_ISSET(c, &old)) a.cpus.push_back(c);
-    saved.push_back(std::move(a));
+    saved.push_back({tid, detail::cpus_in(old)});
   }
   if (ec && error) *error = "cannot list the threads of pid " + std::to_string(pid) + ": " + ec.message();
   return saved;

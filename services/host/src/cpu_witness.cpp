@@ -6,6 +6,8 @@
 #include <latch>
 #include <string>
 
+#include "cpu_sets.hpp"
+
 namespace aeroact::host {
 namespace {
 
@@ -15,13 +17,15 @@ int64_t steady_ns(CpuWitness::Clock::time_point t) {
 
 }  // namespace
 
-CpuWitness::CpuWitness(std::chrono::milliseconds period) {
+std::vector<int> allowed_cpus() {
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
-  if (sched_getaffinity(0, sizeof(allowed), &allowed) != 0) return;
-  std::vector<int> wanted;
-  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-    if (CPU_ISSET(cpu, &allowed)) wanted.push_back(cpu);
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) != 0) return {};
+  return detail::cpus_in(allowed);
+}
+
+CpuWitness::CpuWitness(std::chrono::milliseconds period) {
+  const std::vector<int> wanted = allowed_cpus();
   std::vector<char> pinned(wanted.size(), 0);
   std::latch started(static_cast<std::ptrdiff_t>(wanted.size()));
   for (size_t i = 0; i < wanted.size(); ++i) {
@@ -31,9 +35,7 @@ CpuWitness::CpuWitness(std::chrono::milliseconds period) {
     Watch* watch = w.get();
     char* ok = &pinned[i];
     w->thread = std::thread([this, watch, ok, period, &started] {
-      cpu_set_t one;
-      CPU_ZERO(&one);
-      CPU_SET(watch->cpu, &one);
+      const cpu_set_t one = detail::mask_of({watch->cpu});
       *ok = pthread_setaffinity_np(pthread_self(), sizeof(one), &one) == 0;
       const std::string name = "cpu-witness-" + std::to_string(watch->cpu);
       pthread_setname_np(pthread_self(), name.substr(0, 15).c_str());

@@ -4,8 +4,6 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-#include <sched.h>
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -19,6 +17,7 @@
 #include "aeroact/config/config.hpp"
 #include "aeroact/faults/hostile.hpp"
 #include "aeroact/host/cpu_starve.hpp"
+#include "aeroact/host/cpu_witness.hpp"
 #include "aeroact/launch/launcher.hpp"
 #include "aeroact/msg/aeroact_msgs.hpp"
 #include "aeroact/msg/nav_msgs.hpp"
@@ -317,14 +316,13 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
     rec.final_mode = obs.mode();
     launch.stop(std::chrono::milliseconds(10000));
     // The simulator's own account (a collision after its last status, too).
-    std::ifstream results(out / "result.json");
-    std::stringstream text;
-    text << results.rdbuf();
-    if (text.str().find("\"collided\": true") != std::string::npos) rec.collided = true;
-    std::ifstream safety_log(out / "safety.log");
-    std::stringstream log_text;
-    log_text << safety_log.rdbuf();
-    rec.safety_log = log_text.str();
+    auto text_of = [](const fs::path& file) {
+      std::stringstream text;
+      text << std::ifstream(file).rdbuf();
+      return text.str();
+    };
+    if (text_of(out / "result.json").find("\"collided\": true") != std::string::npos) rec.collided = true;
+    rec.safety_log = text_of(out / "safety.log");
     return rec;
   };
   auto deadline_after = [](double s) { return Clock::now() + std::chrono::duration<double>(s); };
@@ -438,12 +436,7 @@ FlightRecord run_case(const Case& c, const RunnerOptions& o) {
         const auto victim = status.find(c.fault.process), monitor = status.find("safety");
         if (victim == status.end() || victim->second.pid <= 0 || monitor == status.end() || monitor->second.pid <= 0)
           return finish("no pid for " + c.fault.process + " or safety");
-        cpu_set_t mine;
-        CPU_ZERO(&mine);
-        sched_getaffinity(0, sizeof(mine), &mine);
-        std::vector<int> others;
-        for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu)
-          if (CPU_ISSET(cpu, &mine)) others.push_back(cpu);
+        std::vector<int> others = host::allowed_cpus();
         if (others.size() < 2) return finish("a cpu freeze needs two CPUs");
         frozen_cpu = others.back();
         others.pop_back();

@@ -14,6 +14,9 @@
 
 namespace aeroact::host {
 
+// The CPUs this process may run on (its affinity mask), ascending; empty if it cannot be read.
+std::vector<int> allowed_cpus();
+
 class CpuWitness {
  public:
   using Clock = std::chrono::steady_clock;
